@@ -1,0 +1,1 @@
+"""Analysis of wet granular shear runs: plain numpy/pandas, importable without YADE."""

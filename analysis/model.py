@@ -1,0 +1,75 @@
+"""The model's formulas (``shared/MODEL.md``), as plain numpy functions.
+
+They are the independent reference against which the C++ contact law is tested,
+and the building blocks of the measurements. Sign convention: forces along the
+line of centres are positive when repulsive, so capillary forces are negative.
+Gap ``h`` between surfaces; ``h < 0`` is an overlap (deflection ``-h``).
+"""
+import numpy as np
+
+
+def effective_diameter(r1, r2):
+    """Diameter ``a`` of Eq. 4 for unequal spheres: ``4 R1 R2 / (R1 + R2)``.
+
+    The Derjaguin approximation gives ``F0 = 2 pi Gamma R_eff`` with the harmonic-mean
+    radius ``R_eff = 2 R1 R2/(R1+R2)``; for equal spheres this is the diameter.
+    """
+    return 4.0 * r1 * r2 / (r1 + r2)
+
+
+def tensile_strength(gamma, a):
+    """``F0 = pi Gamma a``, the capillary force at contact (perfect wetting)."""
+    return np.pi * gamma * a
+
+
+def maugis_force(h, a, volume, gamma, rupture, form="diameter"):
+    """Capillary force of Eq. 4 (Maugis), negative = attractive.
+
+    ``F = -F0`` for ``h <= 0``; ``-F0 (1 - 1/sqrt(1 + lambda V/(pi a h^2)))`` for
+    ``0 < h <= D0``; 0 beyond. ``lambda = 2`` for the form printed in Khamseh et al.
+    (2015) (``form='diameter'``), ``4`` for the sphere-sphere form of Pitois et al.
+    (2000) written with the radius (``form='radius'``).
+    """
+    lam = {"diameter": 2.0, "radius": 4.0}[form]
+    h = np.asarray(h, dtype=float)
+    F0 = tensile_strength(gamma, a)
+    with np.errstate(divide="ignore"):
+        far = -F0 * (1.0 - 1.0 / np.sqrt(1.0 + lam * volume / (np.pi * a * h**2)))
+    return np.where(h <= 0, -F0, np.where(h <= rupture, far, 0.0))
+
+
+def soulie_force(h, r1, r2, volume, gamma, rupture):
+    """Capillary force of Soulie et al. (2006) at zero contact angle, negative = attractive.
+
+    ``F = -pi Gamma sqrt(R1 R2) [C + exp(A h/R2 + B)]`` with ``R2 = max(R1, R2)``,
+    ``A = -1.1 (V/R2^3)^-0.53``, ``B = -0.0082 ln(V/R2^3) + 0.48``,
+    ``C = 0.0018 ln(V/R2^3) + 0.078``; its contact value for ``h <= 0``; 0 beyond ``D0``.
+    """
+    h = np.asarray(h, dtype=float)
+    R2 = max(r1, r2)
+    v = volume / R2**3
+    A, B, C = -1.1 * v**-0.53, -0.0082 * np.log(v) + 0.48, 0.0018 * np.log(v) + 0.078
+    f = -np.pi * gamma * np.sqrt(r1 * r2) * (C + np.exp(A * np.maximum(h, 0.0) / R2 + B))
+    return np.where(h <= rupture, f, 0.0)
+
+
+def hertz_force(deflection, young, poisson, a):
+    """Hertz normal force of Eq. 2 for equal spheres: ``(Et sqrt(a)/3) h^(3/2)``, ``Et = E/(1-nu^2)``."""
+    et = young / (1.0 - poisson**2)
+    return et * np.sqrt(a) / 3.0 * np.asarray(deflection, dtype=float) ** 1.5
+
+
+def hertz_stiffness(deflection, young, poisson, a):
+    """``K_N = dF_N/dh = (Et sqrt(a)/2) h^(1/2)``."""
+    et = young / (1.0 - poisson**2)
+    return et * np.sqrt(a) / 2.0 * np.sqrt(deflection)
+
+
+def tangential_stiffness_ratio(poisson):
+    """``K_T / K_N = (2 - 2 nu)/(2 - nu)`` (Mindlin, one material)."""
+    return (2.0 - 2.0 * poisson) / (2.0 - poisson)
+
+
+def stiffness_number(young, poisson, pressure):
+    """``kappa = (Et/P)^(2/3)`` (Eq. 3)."""
+    return (young / (1.0 - poisson**2) / pressure) ** (2.0 / 3.0)

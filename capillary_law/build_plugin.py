@@ -1,0 +1,142 @@
+"""Build the capillary-law plugin against the installed yade-double and lay out a
+shadow YADE prefix that loads it (run by capillary_law/yade-env, inside the YADE
+environment).
+
+The compile-time defines are derived from ``yade.config.features`` because class
+layouts (Scene, Body, ForceContainer, ...) depend on them. The prefix
+``capillary_law/build/prefix`` mirrors YADE's libDir with symlinks plus the plugin,
+so that ``YADE_PREFIX`` pointing there loads it without touching the system.
+"""
+import hashlib
+import importlib.util
+import os
+import shlex
+import subprocess
+import sys
+import sysconfig
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCES = ["BridgeForceModels.cpp", "PendularCapillary.cpp"]
+HEADERS = ["BridgeForceModels.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp"]
+LIBNAME = "libPendularCapillary.so"
+SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
+
+# YADE's CMakeLists.txt: feature name -> preprocessor defines it adds.
+FEATURE_DEFINES = {
+    "LOGGER": ["YADE_BOOST_LOG", "BOOST_LOG_DYN_LINK"],
+    "USEFUL_ERRORS": [],
+    "COMPLEX_MP": ["YADE_COMPLEX_MP"],
+    "MPFR": ["YADE_MPFR"],
+    "MPC": [],
+    "VTK": ["YADE_VTK"],
+    "OPENMP": ["YADE_OPENMP"],
+    "GTS": ["YADE_GTS"],
+    "QT5": ["YADE_OPENGL", "YADE_QT5", "QT_NO_KEYWORDS"],
+    "MPI": ["YADE_MPI"],
+    "LS_DEM": ["YADE_LS_DEM"],
+    "FEMLIKE": ["YADE_FEM"],
+    "GL2PS": ["YADE_GL2PS"],
+    "LBMFLOW": ["LBM_ENGINE"],
+    "POTENTIAL_PARTICLES": ["YADE_POTENTIAL_PARTICLES"],
+    "POTENTIAL_BLOCKS": ["YADE_POTENTIAL_BLOCKS"],
+    "CGAL": ["CGAL_DISABLE_ROUNDING_MATH_CHECK"],
+    "SPH": ["YADE_SPH"],
+    "DEFORM": ["YADE_DEFORM"],
+    "LIQMIGRATION": ["YADE_LIQMIGRATION"],
+    "MASK_ARBITRARY": ["YADE_MASK_ARBITRARY"],
+    "PROFILING": ["USE_TIMING_DELTAS", "ISC_TIMING"],
+    "THERMAL": ["THERMAL"],
+    "PARTIALSAT": ["PARTIALSAT"],
+    "FAST_NATIVE": [],
+    "VECTORIZE": [],
+    "ASAN": [],
+    "PFVFLOW": ["FLOW_ENGINE"],
+    "LINSOLV": ["LINSOLV"],
+    "TWOPHASEFLOW": ["TWOPHASEFLOW"],
+}
+
+
+def load_config(libdir=SYSTEM_LIBDIR):
+    """YADE's config module, read without importing (and booting) the yade package."""
+    spec = importlib.util.spec_from_file_location("yade_config", os.path.join(libdir, "py", "yade", "config.py"))
+    cfg = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(cfg)
+    return cfg
+
+
+def defines(cfg):
+    unknown = [f for f in cfg.features if f not in FEATURE_DEFINES]
+    if unknown:
+        raise SystemExit(f"build_plugin: YADE feature(s) {unknown} have no known defines; extend FEATURE_DEFINES")
+    out = [d for f in cfg.features for d in FEATURE_DEFINES[f]]
+    out += [f"YADE_REAL_BIT={cfg.highPrecisionBits}", f"YADE_REAL_DEC={cfg.highPrecisionDecimalPlaces}", "MAX_LOG_LEVEL=5"]
+    if "VECTORIZE" not in cfg.features:  # Eigen alignment changes State/Se3r layouts
+        out += ["EIGEN_DONT_VECTORIZE", "EIGEN_DONT_ALIGN", "EIGEN_DISABLE_UNALIGNED_ARRAY_ASSERT"]
+    if not cfg.highPrecisionMpmath:
+        out.append("YADE_DISABLE_REAL_MULTI_HP")
+    return out
+
+
+def mpi_includes():
+    try:
+        return subprocess.run(["mpicxx", "--showme:incdirs"], capture_output=True, text=True, check=True).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        return []
+
+
+def compile_command(cfg, source_root, out):
+    incs = [source_root, "/usr/include/eigen3", sysconfig.get_paths()["include"], HERE + "/src"]
+    if "MPI" in cfg.features:
+        incs += mpi_includes()
+    cmd = ["g++", "-std=c++17", "-O2", "-fPIC", "-shared", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
+    cmd += ["-D" + d for d in defines(cfg)] + ["-I" + i for i in incs]
+    cmd += [os.path.join(HERE, "src", s) for s in SOURCES] + ["-o", out]
+    return cmd
+
+
+def fingerprint(cmd):
+    h = hashlib.sha256(" ".join(cmd).encode())
+    for f in SOURCES + HEADERS:
+        with open(os.path.join(HERE, "src", f), "rb") as fh:
+            h.update(fh.read())
+    return h.hexdigest()
+
+
+def shadow_prefix(build, libdir):
+    """build/prefix/lib/x86_64-linux-gnu/yade-double: YADE's libDir entries + the plugin."""
+    rel = os.path.relpath(libdir, "/usr")
+    target = os.path.join(build, "prefix", rel)
+    os.makedirs(target, exist_ok=True)
+    for name in os.listdir(libdir):
+        link = os.path.join(target, name)
+        if not os.path.lexists(link):
+            os.symlink(os.path.join(libdir, name), link)
+    plugin = os.path.join(target, LIBNAME)
+    if not os.path.lexists(plugin):
+        os.symlink(os.path.join(build, LIBNAME), plugin)
+
+
+def main():
+    source_root = os.environ.get("WETGRAN_YADE_SOURCE")
+    if not source_root or not os.path.isfile(os.path.join(source_root, "core", "Scene.hpp")):
+        raise SystemExit(f"build_plugin: YADE sources not found at WETGRAN_YADE_SOURCE={source_root!r}; run through capillary_law/yade-env")
+    cfg = load_config()
+    build = os.path.join(HERE, "build")
+    os.makedirs(build, exist_ok=True)
+    out = os.path.join(build, LIBNAME)
+    cmd = compile_command(cfg, source_root, out + ".tmp")
+    stamp = os.path.join(build, "stamp")
+    fp = fingerprint(cmd)
+    if not (os.path.exists(out) and os.path.exists(stamp) and open(stamp).read() == fp):
+        print("build_plugin: compiling", LIBNAME, file=sys.stderr)
+        r = subprocess.run(cmd)
+        if r.returncode:
+            raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(cmd)}")
+        os.replace(out + ".tmp", out)  # atomic: a running YADE never sees a half-written library
+        with open(stamp, "w") as fh:
+            fh.write(fp)
+    shadow_prefix(build, SYSTEM_LIBDIR)
+
+
+if __name__ == "__main__":
+    main()

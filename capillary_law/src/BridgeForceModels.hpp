@@ -1,0 +1,80 @@
+// Capillary bridge force models: stateless physics, one small struct per model.
+//
+// Each model precomputes its per-pair coefficients once (prepare), then gives the
+// force at a gap h >= 0 (force; negative = attractive) and the magnitude of its
+// slope at contact (contactSlope, used by the time-step rule). A new bridge
+// formula is one struct here and one entry in bridgeModels() (BridgeForceModels.cpp).
+#pragma once
+
+#include <lib/base/Math.hpp>
+#include <lib/high-precision/Constants.hpp>
+#include <string>
+#include <vector>
+
+namespace yade {
+namespace pendular {
+
+	// What a model may use to prepare its coefficients for one pair.
+	struct PairLiquid {
+		Real r1, r2;   // sphere radii
+		Real gamma;    // surface tension
+		Real volume;   // bridge volume V
+	};
+
+	// Per-pair coefficients, meaning fixed by each model.
+	struct BridgeCoefs {
+		Real c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+	};
+
+	// Diameter `a` of Eq. 4 generalised to unequal spheres: the harmonic-mean
+	// diameter 4 R1 R2 / (R1 + R2) of the Derjaguin approximation, which makes
+	// F0 = 2 pi Gamma R_eff exact for sphere-sphere contact and gives `a` for equal spheres.
+	inline Real effectiveDiameter(Real r1, Real r2) { return 4 * r1 * r2 / (r1 + r2); }
+
+	// Tensile strength at contact, F0 = pi Gamma a (perfect wetting).
+	inline Real tensileStrength(Real gamma, Real aEff) { return Mathr::PI * gamma * aEff; }
+
+	// Maugis law, written as -F0 (1 - h / sqrt(h^2 + s^2)) with s^2 = lambda V / (pi a):
+	// identical to Eq. 4 for h > 0, exact -F0 at h = 0, and free of 1/h^2 overflow.
+	inline Real maugisForce(Real h, Real F0, Real s2) { return -F0 * (1 - h / math::sqrt(h * h + s2)); }
+
+	// Eq. 4 as printed in the study: 2V/(pi a h^2), `a` the diameter.
+	struct MaugisDiameter {
+		static BridgeCoefs prepare(const PairLiquid& p);
+		static Real        force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
+		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
+	};
+
+	// Sphere-sphere form of Pitois et al. (2000) with the radius R = a/2: 2V/(pi R h^2).
+	struct MaugisRadius {
+		static BridgeCoefs prepare(const PairLiquid& p);
+		static Real        force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
+		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
+	};
+
+	// Soulie et al. (2006), zero contact angle: F = -pi Gamma sqrt(R1 R2) [C + exp(A h/R2 + B)],
+	// R2 the larger radius, A = -1.1 (V/R2^3)^-0.53, B = -0.0082 ln(V/R2^3) + 0.48,
+	// C = 0.0018 ln(V/R2^3) + 0.078. Coefficients: c0 = prefactor, c1 = A/R2, c2 = B, c3 = C.
+	struct Soulie {
+		static BridgeCoefs prepare(const PairLiquid& p);
+		static Real        force(Real h, const BridgeCoefs& c) { return -c.c0 * (c.c3 + math::exp(c.c1 * h + c.c2)); }
+		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 * math::abs(c.c1) * math::exp(c.c2); }
+	};
+
+	struct BridgeModel {
+		std::string name;
+		std::string doc;
+		BridgeCoefs (*prepare)(const PairLiquid&);
+		Real (*force)(Real, const BridgeCoefs&);
+		Real (*contactSlope)(const BridgeCoefs&);
+	};
+
+	// Registry; index 0 is "none" (dry), with null function pointers.
+	const std::vector<BridgeModel>& bridgeModels();
+	// Index of a model by name, -1 when unknown.
+	int bridgeModelIndex(const std::string& name);
+	// "maugis, maugis_radius, ..." for error messages and docs.
+	std::string bridgeModelNames();
+
+} // namespace pendular
+} // namespace yade

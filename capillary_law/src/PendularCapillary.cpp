@@ -1,0 +1,214 @@
+#include "PendularCapillary.hpp"
+#include "HertzMindlinForces.hpp"
+
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+
+#include <sstream>
+
+namespace yade {
+
+YADE_PLUGIN((CapillaryHertzPhys)(Ip2_FrictMat_FrictMat_CapillaryHertzPhys)(Law2_ScGeom_CapillaryHertzPhys_Pendular));
+CREATE_LOGGER(Ip2_FrictMat_FrictMat_CapillaryHertzPhys);
+CREATE_LOGGER(Law2_ScGeom_CapillaryHertzPhys_Pendular);
+
+namespace {
+	void requireNonNegative(const char* name, Real value)
+	{
+		if (!(math::isfinite(value) && value >= 0)) {
+			std::ostringstream s;
+			s << name << " must be finite and >= 0, got " << value;
+			throw std::invalid_argument(s.str());
+		}
+	}
+
+	// Materials are checked when a pair is first created; the message names the parameter.
+	std::string materialProblem(const FrictMat& m)
+	{
+		std::ostringstream s;
+		if (!(math::isfinite(m.young) && m.young > 0)) s << "young must be finite and > 0, got " << m.young;
+		else if (!(math::isfinite(m.poisson) && m.poisson > -1 && m.poisson <= 0.5))
+			s << "poisson must lie in (-1, 0.5], got " << m.poisson;
+		else if (!(math::isfinite(m.frictionAngle) && m.frictionAngle >= 0 && m.frictionAngle < Mathr::HALF_PI))
+			s << "frictionAngle must be finite and in [0, pi/2), got " << m.frictionAngle;
+		else if (!(math::isfinite(m.density) && m.density > 0))
+			s << "density must be finite and > 0, got " << m.density;
+		else
+			return "";
+		return "material '" + m.label + "' (id " + std::to_string(m.id) + "): " + s.str();
+	}
+} // namespace
+
+/******************** Ip2_FrictMat_FrictMat_CapillaryHertzPhys *******/
+
+void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::validate()
+{
+	requireNonNegative("surfaceTension", surfaceTension);
+	requireNonNegative("volume", volume);
+	requireNonNegative("volumeRatio", volumeRatio);
+	requireNonNegative("ruptureFactor (D0 / V^(1/3))", ruptureFactor);
+	requireNonNegative("dampingRatio", dampingRatio);
+	if (volume > 0 && volumeRatio > 0) throw std::invalid_argument("set either volume or volumeRatio, not both");
+	const int idx = pendular::bridgeModelIndex(forceModel);
+	if (idx < 0) throw std::invalid_argument("forceModel '" + forceModel + "' is unknown; choose one of: " + pendular::bridgeModelNames());
+	modelIndex = idx;
+}
+
+bool Ip2_FrictMat_FrictMat_CapillaryHertzPhys::isWet() const { return modelIndex != 0 && surfaceTension > 0 && (volume > 0 || volumeRatio > 0); }
+
+Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::detectionFactor(Real rMin) const
+{
+	if (!(rMin > 0)) throw std::invalid_argument("rMin must be > 0");
+	if (hysteresis || !isWet()) return 1;
+	// D0/(r1+r2): with an absolute volume largest for the smallest pair; with V/a^3 it is
+	// ruptureFactor*cbrt(V/a^3)*a/(r1+r2), and a = 4 r1 r2/(r1+r2) <= r1+r2.
+	if (volume > 0) return 1 + ruptureFactor * math::cbrt(volume) / (2 * rMin);
+	return 1 + ruptureFactor * math::cbrt(volumeRatio);
+}
+
+Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::contactSlope(Real r1, Real r2) const
+{
+	if (!isWet()) return 0;
+	const Real a = pendular::effectiveDiameter(r1, r2);
+	const auto& m = pendular::bridgeModels()[modelIndex];
+	return m.contactSlope(m.prepare({ r1, r2, surfaceTension, volume > 0 ? volume : volumeRatio * a * a * a }));
+}
+
+void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
+{
+	if (I->phys) return;
+	const auto* mat1 = YADE_CAST<FrictMat*>(m1.get());
+	const auto* mat2 = YADE_CAST<FrictMat*>(m2.get());
+	auto        p    = shared_ptr<CapillaryHertzPhys>(new CapillaryHertzPhys());
+	I->phys          = p;
+	// This runs inside InteractionLoop's OpenMP region, where an exception would abort
+	// YADE: a bad material leaves the pair inert (all stiffnesses zero), names the
+	// parameter in materialError and the log, and stops the run after this step.
+	for (const auto* m : { mat1, mat2 }) {
+		const std::string problem = materialProblem(*m);
+		if (problem.empty()) continue;
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularMaterialError)
+#endif
+		if (materialError.empty()) {
+			materialError = problem;
+			LOG_ERROR(problem << "; the run stops.");
+		}
+		scene->stopAtIter = scene->iter + 1;
+		return;
+	}
+	const auto* geom = YADE_CAST<ScGeom*>(I->geom.get());
+	const Real  r1 = geom->radius1, r2 = geom->radius2;
+
+	p->kno  = pendular::hertzPrefactor(mat1->young, mat1->poisson, mat2->young, mat2->poisson, r1, r2);
+	p->kso  = pendular::mindlinPrefactor(mat1->young, mat1->poisson, mat2->young, mat2->poisson, r1, r2);
+	p->tangensOfFrictionAngle = math::tan(math::min(mat1->frictionAngle, mat2->frictionAngle));
+	p->dampingRatio           = dampingRatio;
+
+	const Body* b1 = Body::byId(I->getId1(), scene).get();
+	const Body* b2 = Body::byId(I->getId2(), scene).get();
+	const Real  mA = b1->state->mass, mB = b2->state->mass;
+	p->reducedMass = !b1->isDynamic() ? mB : (!b2->isDynamic() ? mA : mA * mB / (mA + mB));
+
+	p->hysteresis = hysteresis;
+	p->forceModel = modelIndex;
+	p->wet        = isWet();
+	if (p->wet) {
+		const Real a = pendular::effectiveDiameter(r1, r2);
+		p->volume    = volume > 0 ? volume : volumeRatio * a * a * a;
+		p->D0        = ruptureFactor * math::cbrt(p->volume);
+		p->F0        = pendular::tensileStrength(surfaceTension, a);
+		const auto c = pendular::bridgeModels()[modelIndex].prepare({ r1, r2, surfaceTension, p->volume });
+		p->bridgeCoefs = Vector3r(c.c0, c.c1, c.c2);
+		p->bridgeCoef3 = c.c3;
+	}
+}
+
+/******************** Law2_ScGeom_CapillaryHertzPhys_Pendular *******/
+
+void Law2_ScGeom_CapillaryHertzPhys_Pendular::recordEnding(const Interaction* I, int kind, Real start, long startIter)
+{
+	if (!recordEndings) return;
+	const Ending e { I->getId1(), I->getId2(), kind, start, scene->time, startIter, scene->iter };
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularEndings)
+#endif
+	endings.push_back(e);
+}
+
+boost::python::list Law2_ScGeom_CapillaryHertzPhys_Pendular::takeEndings()
+{
+	boost::python::list out;
+	for (const auto& e : endings)
+		out.append(boost::python::make_tuple(e.id1, e.id2, e.kind == 0 ? "contact" : "bridge", e.start, e.end, e.startIter, e.endIter));
+	endings.clear();
+	return out;
+}
+
+bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
+{
+	auto*          geom     = static_cast<ScGeom*>(ig.get());
+	auto*          p        = static_cast<CapillaryHertzPhys*>(ip.get());
+	const Real     pen      = geom->penetrationDepth; // = -h
+	const bool     touching = pen >= 0;
+	const Vector3r n        = geom->normal;
+
+	if (touching) {
+		if (!p->isContact) {
+			p->isContact        = true;
+			p->contactStart     = scene->time;
+			p->contactStartIter = scene->iter;
+			p->ks               = 0;
+			p->shearForce       = Vector3r::Zero();
+		}
+		p->fElastic     = pendular::hertzForce(p->kno, pen);
+		p->kn           = pendular::hertzStiffness(p->kno, pen);
+		const Real ksNew = p->kso * math::sqrt(pen);
+		Vector3r&  ft    = geom->rotate(p->shearForce);
+		p->isSliding     = pendular::updateTangentialForce(ft, p->ks, ksNew, geom->shearIncrement(), p->tangensOfFrictionAngle * p->fElastic);
+		p->ks            = ksNew;
+		if (p->dampingRatio > 0) {
+			const State* s1 = Body::byId(I->getId1(), scene)->state.get();
+			const State* s2 = Body::byId(I->getId2(), scene)->state.get();
+			Vector3r     v  = s2->vel - s1->vel;
+			if (scene->isPeriodic) v += scene->cell->intrShiftVel(I->cellDist);
+			p->fViscous = math::max(pendular::viscousForce(p->dampingRatio, p->reducedMass, p->kn, -n.dot(v)), -p->fElastic);
+		}
+	} else if (p->isContact) {
+		recordEnding(I, 0, p->contactStart, p->contactStartIter);
+		p->isContact = p->isSliding = false;
+		p->fElastic = p->fViscous = p->kn = p->ks = 0;
+		p->contactStart                          = NaN;
+		p->contactStartIter                      = -1;
+		p->shearForce                            = Vector3r::Zero();
+	}
+
+	if (p->wet) {
+		const Real h = -pen;
+		if (!p->bridge) {
+			if (touching || (!p->hysteresis && h <= p->D0)) {
+				p->bridge          = true;
+				p->bridgeStart     = scene->time;
+				p->bridgeStartIter = scene->iter;
+			}
+		} else if (h > p->D0) {
+			recordEnding(I, 1, p->bridgeStart, p->bridgeStartIter);
+			p->bridge = false;
+		}
+		p->fCap = p->bridge ? pendular::bridgeModels()[p->forceModel].force(math::max(h, Real(0)), p->coefs()) : 0;
+	}
+	if (!touching && !p->bridge) return false;
+
+	p->normalForce = (p->fElastic + p->fViscous + p->fCap) * n;
+	// Force on body 1; torque arms to the contact point, normal parts give none.
+	const Vector3r f = -p->normalForce - p->shearForce;
+	scene->forces.addForce(I->getId1(), f);
+	scene->forces.addForce(I->getId2(), -f);
+	if (touching) {
+		scene->forces.addTorque(I->getId1(), (geom->radius1 - 0.5 * pen) * n.cross(f));
+		scene->forces.addTorque(I->getId2(), (geom->radius2 - 0.5 * pen) * n.cross(f));
+	}
+	return true;
+}
+
+} // namespace yade

@@ -1,0 +1,137 @@
+// Hertz-Mindlin frictional contacts with pendular capillary bridges (Khamseh, Roux & Chevoir 2015).
+#pragma once
+
+#include <core/Dispatching.hpp>
+#include <pkg/common/ElastMat.hpp>
+#include <pkg/dem/FrictPhys.hpp>
+#include <pkg/dem/ScGeom.hpp>
+
+#include "BridgeForceModels.hpp"
+
+namespace yade {
+
+class CapillaryHertzPhys : public FrictPhys {
+public:
+	virtual ~CapillaryHertzPhys() = default;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR(CapillaryHertzPhys, FrictPhys,
+		R"""(State of one pair for :yref:`Law2_ScGeom_CapillaryHertzPhys_Pendular`: a Hertz-Mindlin contact and a pendular liquid bridge.
+
+Sign convention: scalar normal force parts are positive when repulsive; ``normalForce`` (inherited) is their sum times the unit normal, so YADE's stress utilities see the total force. ``shearForce`` is the tangential elastic force. Gap ``h = -penetrationDepth``; the pair is in contact when ``h <= 0``.
+
+Times are :yref:`Scene.time` values (NaN when the state is absent); iterations are :yref:`Omega.iter` values (-1 when absent).)""",
+		((Real,kno,0,Attr::readonly,"Hertz prefactor: elastic normal force ``kno*h^1.5`` for a deflection ``h``."))
+		((Real,kso,0,Attr::readonly,"Mindlin prefactor: tangential stiffness ``kso*sqrt(h)``."))
+		((Real,dampingRatio,0,Attr::readonly,"Normal viscous damping, fraction of the critical damping of the tangent normal stiffness."))
+		((Real,reducedMass,0,Attr::readonly,"Reduced mass m1 m2/(m1+m2) of the pair (the dynamic body's mass against a fixed one)."))
+		((Real,fElastic,0,Attr::readonly,"Hertz (elastic) normal force, >= 0."))
+		((Real,fViscous,0,Attr::readonly,"Normal viscous force (positive resists approach); elastic + viscous is kept >= 0."))
+		((Real,fCap,0,Attr::readonly,"Capillary force along the normal (negative = attractive)."))
+		((bool,isContact,false,Attr::readonly,"True while the grains touch (h <= 0)."))
+		((bool,isSliding,false,Attr::readonly,"True when the tangential force sits on the Coulomb limit."))
+		((bool,bridge,false,Attr::readonly,"True while a liquid bridge joins the pair."))
+		((bool,wet,false,Attr::readonly,"True when the pair can hold a bridge (force model not 'none', V > 0, surface tension > 0)."))
+		((bool,hysteresis,true,Attr::readonly,"Bridges form only at contact (true) or as soon as h <= D0 (false)."))
+		((int,forceModel,0,Attr::readonly,"Index of the bridge force model in the registry (see :yref:`Ip2_FrictMat_FrictMat_CapillaryHertzPhys.forceModel`)."))
+		((Real,volume,0,Attr::readonly,"Bridge volume V."))
+		((Real,D0,0,Attr::readonly,"Rupture distance: the bridge breaks when h > D0."))
+		((Real,F0,0,Attr::readonly,"Tensile strength pi*Gamma*a, ``a`` the effective diameter 4 R1 R2/(R1+R2)."))
+		((Vector3r,bridgeCoefs,Vector3r::Zero(),Attr::readonly,"Model coefficients c0, c1, c2 (see BridgeForceModels.hpp)."))
+		((Real,bridgeCoef3,0,Attr::readonly,"Model coefficient c3."))
+		((Real,contactStart,NaN,Attr::readonly,"Time at which the current contact began."))
+		((long,contactStartIter,-1,Attr::readonly,"Iteration at which the current contact began."))
+		((Real,bridgeStart,NaN,Attr::readonly,"Time at which the current bridge formed."))
+		((long,bridgeStartIter,-1,Attr::readonly,"Iteration at which the current bridge formed.")),
+		createIndex();
+	);
+	// clang-format on
+	pendular::BridgeCoefs coefs() const { return pendular::BridgeCoefs { bridgeCoefs[0], bridgeCoefs[1], bridgeCoefs[2], bridgeCoef3 }; }
+	REGISTER_CLASS_INDEX(CapillaryHertzPhys, FrictPhys);
+};
+REGISTER_SERIALIZABLE(CapillaryHertzPhys);
+
+class Ip2_FrictMat_FrictMat_CapillaryHertzPhys : public IPhysFunctor {
+public:
+	void go(const shared_ptr<Material>& b1, const shared_ptr<Material>& b2, const shared_ptr<Interaction>& interaction) override;
+	// Throws std::invalid_argument (Python ValueError) naming the first bad parameter.
+	void validate();
+	void postLoad(Ip2_FrictMat_FrictMat_CapillaryHertzPhys&) { validate(); }
+	Real contactSlope(Real r1, Real r2) const;
+	FUNCTOR2D(FrictMat, FrictMat);
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Ip2_FrictMat_FrictMat_CapillaryHertzPhys, IPhysFunctor,
+		R"""(Create :yref:`CapillaryHertzPhys` from two :yref:`FrictMat` materials and the liquid parameters.
+
+Elasticity: Hertz (Eq. 2 of Khamseh et al. 2015) from the materials' ``young`` and ``poisson``; tangential stiffness from Mindlin, so that ``K_T/K_N = (2-2nu)/(2-nu)`` for one material. Friction coefficient: tan of the smaller friction angle.
+
+Liquid: one bridge of volume V per pair, formed at contact (or at h <= D0 when ``hysteresis`` is off) and broken when ``h > D0``. Either ``volume`` (absolute) or ``volumeRatio`` (V/a^3) is set, not both; ``a`` is the effective diameter ``4 R1 R2/(R1+R2)`` (equal to the diameter for equal spheres; the Derjaguin generalisation for unequal ones), used in F0 and in Eq. 4. D0 = ``ruptureFactor`` * V^(1/3), so the default 1 is the study's D0 = V^(1/3) and 0 breaks bridges at contact loss.
+
+Force models (``forceModel``): ``maugis`` is Eq. 4 as printed in the study, with the diameter, 2V/(pi a h^2); ``maugis_radius`` the sphere-sphere form of Pitois et al. (2000) with the radius, 2V/(pi R h^2) = 4V/(pi a h^2); ``soulie`` the formula of Soulie et al. (2006) at zero contact angle; ``none`` dry grains. With ``none``, ``volume = volumeRatio = 0`` or ``surfaceTension = 0`` the pair is dry and costs nothing extra.
+
+Detection range: with hysteresis a bridge only exists on a pair that touched, and YADE keeps real interactions whatever their bounds, so the default :yref:`Ig2_Sphere_Sphere_ScGeom` and :yref:`Bo1_Sphere_Aabb` suffice. Without hysteresis, set :yref:`Ig2_Sphere_Sphere_ScGeom.interactionDetectionFactor` and :yref:`Bo1_Sphere_Aabb.aabbEnlargeFactor` to ``detectionFactor(rMin)``.
+
+Invalid parameters raise ValueError at construction or assignment. Invalid materials (young <= 0, poisson outside (-1, 0.5], friction angle NaN, negative or >= pi/2, density <= 0) are met inside the parallel interaction loop, where an exception would abort YADE: the pair is left inert, ``materialError`` names the parameter, the error is logged and the run stops after that step. ``yade_scripts.pendular.check_materials`` raises ValueError for them before a scene runs.)""",
+		((Real,surfaceTension,0,Attr::triggerPostLoad,"Surface tension Gamma of the liquid, >= 0."))
+		((Real,volume,0,Attr::triggerPostLoad,"Bridge volume V (absolute), >= 0; exclusive with ``volumeRatio``."))
+		((Real,volumeRatio,0,Attr::triggerPostLoad,"Bridge volume in units of a^3 (V/a^3), >= 0; exclusive with ``volume``."))
+		((Real,ruptureFactor,1,Attr::triggerPostLoad,"Rupture distance D0 in units of V^(1/3), >= 0 (default 1: D0 = V^(1/3))."))
+		((bool,hysteresis,true,,"True: bridges form only at contact (the study's standard model). False: as soon as h <= D0."))
+		((std::string,forceModel,"maugis",Attr::triggerPostLoad,"Bridge force model: maugis | maugis_radius | soulie | none."))
+		((Real,dampingRatio,0.95,Attr::triggerPostLoad,"Normal viscous damping as a fraction of critical, >= 0; the default gives a restitution coefficient near zero."))
+		((std::string,materialError,"",Attr::readonly,"First invalid material met while creating pairs (empty if none). Such pairs carry no force and the run stops after the step.")),
+		/*ctor*/,
+		/*py*/
+		.def("detectionFactor", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::detectionFactor, (boost::python::arg("rMin")),
+		     "Interaction detection factor (distance / (r1+r2)) reaching D0 for every pair of spheres of radius >= rMin: 1 with hysteresis or when dry (real interactions persist), else 1 + max D0/(r1+r2).")
+		.def("contactSlope", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::contactSlope, (boost::python::arg("r1"), boost::python::arg("r2")),
+		     "|dF_cap/dh| at contact for a pair of radii r1, r2 (0 when dry): the capillary stiffness the time-step rule must resolve.")
+	);
+	// clang-format on
+	Real detectionFactor(Real rMin) const;
+	bool isWet() const;
+	int  modelIndex = 1;
+	DECLARE_LOGGER;
+};
+REGISTER_SERIALIZABLE(Ip2_FrictMat_FrictMat_CapillaryHertzPhys);
+
+class Law2_ScGeom_CapillaryHertzPhys_Pendular : public LawFunctor {
+public:
+	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
+	boost::python::list takeEndings();
+	FUNCTOR2D(ScGeom, CapillaryHertzPhys);
+	// A contact or bridge that ended: kind 0 = contact, 1 = bridge.
+	struct Ending {
+		Body::id_t id1, id2;
+		int        kind;
+		Real       start, end;
+		long       startIter, endIter;
+	};
+	std::vector<Ending> endings;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(Law2_ScGeom_CapillaryHertzPhys_Pendular, LawFunctor,
+		R"""(Hertz-Mindlin contact with Coulomb friction, normal viscous damping and a pendular capillary bridge, for spheres (Khamseh, Roux & Chevoir, PRE 92, 022201, 2015).
+
+Per step and pair, with gap ``h = -penetrationDepth``:
+
+* contact (``h <= 0``): Hertz force ``kno*|h|^1.5``; tangential force incremental with stiffness ``kso*sqrt(|h|)``, carried with the contact frame (rotation and twist) and scaled by the stiffness ratio when the stiffness drops (Agnolin & Roux 2007), limited by ``mu`` times the elastic normal force (the capillary attraction is not subtracted); normal viscous force ``2 zeta sqrt(m* K_N)`` times the approach velocity, with elastic + viscous kept >= 0;
+* bridge: formed at contact (or at ``h <= D0`` without hysteresis), broken when ``h > D0``; force ``-F0`` at contact and the model's law for ``0 < h <= D0``;
+* the interaction is erased when neither contact nor bridge remains.
+
+Forces act along the line of centres (normal) and in the tangent plane at the contact point; spheres only.)""",
+		((bool,recordEndings,false,,"Record every contact and bridge ending (pair, kind, start and end time and iteration) for :yref:`takeEndings<Law2_ScGeom_CapillaryHertzPhys_Pendular.takeEndings>`. Off by default: a run that does not study ages pays nothing.")),
+		/*ctor*/,
+		/*py*/
+		.def("takeEndings", &Law2_ScGeom_CapillaryHertzPhys_Pendular::takeEndings,
+		     "Return the recorded endings as a list of tuples (id1, id2, kind, start, end, startIter, endIter), kind 'contact' or 'bridge', and clear them.")
+		.add_property("nEndings", &Law2_ScGeom_CapillaryHertzPhys_Pendular::nEndings, "Number of endings recorded and not yet taken.")
+	);
+	// clang-format on
+	size_t nEndings() const { return endings.size(); }
+	DECLARE_LOGGER;
+
+private:
+	void recordEnding(const Interaction* I, int kind, Real start, long startIter);
+};
+REGISTER_SERIALIZABLE(Law2_ScGeom_CapillaryHertzPhys_Pendular);
+
+} // namespace yade

@@ -1,0 +1,47 @@
+"""Building blocks of a scene with the capillary contact law (needs YADE and the plugin).
+
+``contact_engines`` returns the collider and interaction loop a scene needs: a dry
+scene gets the plain functors and no enlarged detection range, a wet one the same
+functors with the liquid parameters, and the enlarged range only for bridges that
+form at a distance (no hysteresis).
+"""
+import math
+
+from yade import wrapper
+
+
+def check_materials(materials):
+    """Raise ValueError naming the parameter of the first invalid FrictMat."""
+    for m in materials:
+        checks = [
+            ("young", m.young, m.young > 0),
+            ("poisson", m.poisson, -1 < m.poisson <= 0.5),
+            ("frictionAngle", m.frictionAngle, 0 <= m.frictionAngle < math.pi / 2),
+            ("density", m.density, m.density > 0),
+        ]
+        for name, value, ok in checks:
+            if not (math.isfinite(value) and ok):
+                raise ValueError(f"material {m.label!r} (id {m.id}): invalid {name} = {value}")
+
+
+def capillary_physics(surface_tension=0.0, volume=0.0, volume_ratio=0.0, rupture_factor=1.0,
+                      hysteresis=True, force_model="maugis", damping_ratio=0.95):
+    """The Ip2 functor; invalid values raise ValueError naming the parameter."""
+    return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(
+        surfaceTension=surface_tension, volume=volume, volumeRatio=volume_ratio, ruptureFactor=rupture_factor,
+        hysteresis=hysteresis, forceModel=force_model, dampingRatio=damping_ratio)
+
+
+def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=-0.5):
+    """[collider, interaction loop] for spheres of radius >= r_min with the law of ``ip2``.
+
+    ``verlet_dist`` is passed to InsertionSortCollider (negative: fraction of the
+    smallest radius). Returns the list and the Law2 functor.
+    """
+    check_materials(materials)
+    factor = ip2.detectionFactor(r_min)
+    bo1 = wrapper.Bo1_Sphere_Aabb(aabbEnlargeFactor=factor) if factor > 1 else wrapper.Bo1_Sphere_Aabb()
+    ig2 = wrapper.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=factor) if factor > 1 else wrapper.Ig2_Sphere_Sphere_ScGeom()
+    law = wrapper.Law2_ScGeom_CapillaryHertzPhys_Pendular(recordEndings=record_endings)
+    collider = wrapper.InsertionSortCollider([bo1], verletDist=verlet_dist)
+    return [collider, wrapper.InteractionLoop([ig2], [ip2], [law])], law

@@ -35,14 +35,16 @@ def test_tangential_loading_to_coulomb_and_sliding():
     p = phys()
     kt = p.kn * model.tangential_stiffness_ratio(POISSON)
     assert p.ks == pytest.approx(kt, rel=1e-12)
-    speed, ft = 1e-3, []
+    speed, ft = 2e-2, []
     b2.state.vel = Vector3(0, speed, 0)
     for _ in range(400):
         O.step()
         ft.append((phys().shearForce.norm(), phys().fElastic, phys().isSliding))
     ft = np.array(ft)
-    # elastic part: F_T = K_T u, u = speed*dt per step (small geometric change of K_T)
-    u = speed * O.dt * np.arange(1, 6)
+    # elastic part: F_T = K_T u; YADE's ratcheting-free kinematics (Ig2 default) scale the
+    # slip by alpha = (r1+r2)/(r1+r2-deflection)
+    alpha = 1 / (1 - 1e-3)
+    u = alpha * speed * O.dt * np.arange(1, 6)
     assert ft[:5, 0] == pytest.approx(kt * u, rel=1e-4)
     sliding = ft[ft[:, 2] == 1]
     assert len(sliding) > 100
@@ -53,19 +55,19 @@ def tangential_work_of_cycle(rescale_legs):
     """Closed path (d1, 0) -> (d1, u) -> (d2, u) -> (d2, 0) -> (d1, 0) in (deflection, slip)."""
     _, b2, _ = pair_scene(capillary_physics(damping_ratio=0), gap=-2e-3, friction=5.0)
     O.step()
-    v, n_leg, work = 1e-3, 200, 0.0
+    v, vn, n_leg, work = 1e-3, 5e-2, 200, 0.0  # slip 2e-5, normal unloading 1e-3 (half the deflection)
     k1 = phys().ks
-    legs = [(0, v, 0), (v, 0, 0), (0, -v, 0), (-v, 0, 0)] if rescale_legs else [(0, v, 0), (0, -v, 0)]
+    legs = [(0, v, 0), (vn, 0, 0), (0, -v, 0), (-vn, 0, 0)] if rescale_legs else [(0, v, 0), (0, -v, 0)]
     for vel in legs:
         b2.state.vel = Vector3(*vel)
         for _ in range(n_leg):
-            f_before = -phys().shearForce  # force on sphere 2
+            f_before = Vector3(phys().shearForce)  # a copy: the attribute is updated in place
             O.step()
-            f_after = -phys().shearForce
+            f_after = Vector3(phys().shearForce)
             dx = Vector3(*vel) * O.dt
             # work done BY the driver ON the pair = -(contact force on 2) . dx
             work -= 0.5 * (f_before + f_after).dot(dx)
-        if vel == (v, 0, 0):
+        if vel == (0, -v, 0):  # stiffness during the return slip, at deflection d2
             k2 = phys().ks
     u = v * O.dt * n_leg
     return work, k1, (k2 if rescale_legs else k1), u
@@ -74,8 +76,11 @@ def tangential_work_of_cycle(rescale_legs):
 def test_closed_cycle_creates_no_energy():
     work, k1, k2, u = tangential_work_of_cycle(True)
     assert k2 < 0.9 * k1  # the normal unloading really softened the contact
-    # exact for this path: the rescaling dissipates (K1 - K2) u^2 / 2, nothing is created
-    assert work == pytest.approx(0.5 * (k1 - k2) * u * u, rel=2e-3)
+    # for this path the rescaling dissipates (K1 - K2) u^2/2 and nothing is created; YADE's
+    # slip is alpha = 1/(1 - deflection) times the displacement (deflections 2e-3, then 1e-3)
+    a1, a2 = 1 / (1 - 2e-3), 1 / (1 - 1e-3)
+    assert work == pytest.approx(0.5 * u * u * (k1 * a1 - k2 * (2 * a1 - a2)), rel=2e-3)
+    assert work == pytest.approx(0.5 * (k1 - k2) * u * u, rel=2e-2)
     assert work >= 0
 
 

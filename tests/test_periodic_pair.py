@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from yade import Matrix3, Vector3
 
+from analysis import model
 from tests.pair import O, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
 
@@ -44,11 +45,24 @@ def test_across_sheared_boundary():
 
 
 def test_across_boundary_of_shearing_cell():
-    # cell shearing at rate gdot: the image across y moves with gdot*L along x, so
-    # sphere 2 is given the opposite velocity to keep the same relative motion
+    # cell shearing at rate gdot: each step the law must see the image of sphere 2 at
+    # pos2 + hSize e_2 with the cell YADE uses in that step (updated before the engines)
     gdot = 0.05
-    grad = Matrix3(0, gdot, 0, 0, 0, 0, 0, 0, 0)
-    free = history(VEL, centre=(5, 5, 5), direction=DIRECTION)
-    across = history(VEL - Vector3(gdot * L, 0, 0), periodic=True, vel_grad=grad, centre=(5, L - 0.3, 5),
-                     direction=DIRECTION, offset=(0, -L, 0))
-    assert across == pytest.approx(free, rel=1e-6, abs=1e-6)
+    _, b2, _ = pair_scene(capillary_physics(surface_tension=1.0, volume_ratio=1e-3), gap=-2e-3, periodic=True,
+                          vel_grad=Matrix3(0, gdot, 0, 0, 0, 0, 0, 0, 0), centre=(5, L - 0.3, 5),
+                          direction=DIRECTION, offset=(0, -L, 0))
+    b2.state.vel = VEL
+    checked = 0
+    for _ in range(1500):
+        x1, x2 = O.bodies[0].state.pos, O.bodies[1].state.pos
+        O.step()
+        p = phys()
+        if p is None:
+            break
+        branch = x2 + O.cell.hSize * Vector3(0, 1, 0) - x1
+        h = branch.norm() - 1.0
+        assert -O.interactions[0, 1].geom.penetrationDepth == pytest.approx(h, abs=1e-12)
+        assert p.fCap == pytest.approx(float(model.maugis_force(h, 1.0, 1e-3, 1.0, 0.1)), rel=1e-9)
+        assert p.normalForce.normalized().cross(branch.normalized()).norm() < 1e-12  # along the line of centres
+        checked += 1
+    assert checked > 500 and O.cell.hSize[0, 1] > 0  # many bridged steps in a tilting cell

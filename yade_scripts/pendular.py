@@ -25,7 +25,7 @@ def check_materials(materials):
 
 
 def capillary_physics(surface_tension=0.0, volume=0.0, volume_ratio=0.0, rupture_factor=1.0,
-                      hysteresis=True, force_model="maugis", damping_ratio=0.95):
+                      hysteresis=True, force_model="maugis", damping_ratio=1.5):
     """The Ip2 functor; invalid values raise ValueError naming the parameter."""
     return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(
         surfaceTension=surface_tension, volume=volume, volumeRatio=volume_ratio, ruptureFactor=rupture_factor,

@@ -94,7 +94,8 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(const shared_ptr<Material>& m1
 			materialError = problem;
 			LOG_ERROR(problem << "; the run stops.");
 		}
-		scene->stopAtIter = scene->iter + 1;
+		scene->stopAtIter       = scene->iter + 1;
+		p->tangensOfFrictionAngle = 0;
 		return;
 	}
 	const auto* geom = YADE_CAST<ScGeom*>(I->geom.get());

@@ -77,7 +77,7 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 		((Real,ruptureFactor,1,Attr::triggerPostLoad,"Rupture distance D0 in units of V^(1/3), >= 0 (default 1: D0 = V^(1/3))."))
 		((bool,hysteresis,true,,"True: bridges form only at contact (the study's standard model). False: as soon as h <= D0."))
 		((std::string,forceModel,"maugis",Attr::triggerPostLoad,"Bridge force model: maugis | maugis_radius | soulie | none."))
-		((Real,dampingRatio,0.95,Attr::triggerPostLoad,"Normal viscous damping as a fraction of critical, >= 0; the default gives a restitution coefficient near zero."))
+		((Real,dampingRatio,1.5,Attr::triggerPostLoad,"Normal viscous damping ratio zeta, >= 0 (c_n = 2 zeta sqrt(m* K_N)). For Hertz contacts the restitution coefficient then does not depend on the impact velocity: e = 0.27, 0.12, 0.066, 0.041 for zeta = 0.5, 1, 1.5, 2; the default 1.5 gives the near-zero restitution of the study."))
 		((std::string,materialError,"",Attr::readonly,"First invalid material met while creating pairs (empty if none). Such pairs carry no force and the run stops after the step.")),
 		/*ctor*/,
 		/*py*/

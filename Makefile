@@ -9,7 +9,7 @@ test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
-	$(YADE_ENV) python3 -m yade_scripts.demo
+	$(YADE_ENV) python3 -m yade_scripts.demo_pair
 
 bench-law:
 	$(YADE_ENV) python3 -m yade_scripts.bench_law

@@ -3,16 +3,13 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo bench-law setup clean
+.PHONY: test demo setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
 	$(YADE_ENV) python3 -m yade_scripts.demo_pair
-
-bench-law:
-	$(YADE_ENV) python3 -m yade_scripts.bench_law
 
 setup:
 	$(YADE_ENV) --setup

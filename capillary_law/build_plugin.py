@@ -21,7 +21,9 @@ HEADERS = ["BridgeForceModels.hpp", "HertzMindlinForces.hpp", "PendularCapillary
 LIBNAME = "libPendularCapillary.so"
 SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
 
-# YADE's CMakeLists.txt: feature name -> preprocessor defines it adds.
+# YADE's CMakeLists.txt: feature name -> preprocessor defines it adds. MASK_ARBITRARY is
+# left out on purpose: its mask size (a Body layout) is a build option that
+# yade.config does not record, so such a YADE is refused rather than guessed at.
 FEATURE_DEFINES = {
     "LOGGER": ["YADE_BOOST_LOG", "BOOST_LOG_DYN_LINK"],
     "USEFUL_ERRORS": [],
@@ -39,11 +41,10 @@ FEATURE_DEFINES = {
     "LBMFLOW": ["LBM_ENGINE"],
     "POTENTIAL_PARTICLES": ["YADE_POTENTIAL_PARTICLES"],
     "POTENTIAL_BLOCKS": ["YADE_POTENTIAL_BLOCKS"],
-    "CGAL": ["CGAL_DISABLE_ROUNDING_MATH_CHECK"],
+    "CGAL": ["YADE_CGAL", "CGAL_DISABLE_ROUNDING_MATH_CHECK"],
     "SPH": ["YADE_SPH"],
     "DEFORM": ["YADE_DEFORM"],
     "LIQMIGRATION": ["YADE_LIQMIGRATION"],
-    "MASK_ARBITRARY": ["YADE_MASK_ARBITRARY"],
     "PROFILING": ["USE_TIMING_DELTAS", "ISC_TIMING"],
     "THERMAL": ["THERMAL"],
     "PARTIALSAT": ["PARTIALSAT"],

@@ -54,6 +54,8 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::validate()
 	modelIndex = idx;
 }
 
+Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::pairVolume(Real a) const { return volume > 0 ? volume : volumeRatio * a * a * a; }
+
 bool Ip2_FrictMat_FrictMat_CapillaryHertzPhys::isWet() const { return modelIndex != 0 && surfaceTension > 0 && (volume > 0 || volumeRatio > 0); }
 
 Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::detectionFactor(Real rMin) const
@@ -69,9 +71,8 @@ Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::detectionFactor(Real rMin) const
 Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::contactSlope(Real r1, Real r2) const
 {
 	if (!isWet()) return 0;
-	const Real a = pendular::effectiveDiameter(r1, r2);
 	const auto& m = pendular::bridgeModels()[modelIndex];
-	return m.contactSlope(m.prepare({ r1, r2, surfaceTension, volume > 0 ? volume : volumeRatio * a * a * a }));
+	return m.contactSlope(m.prepare({ r1, r2, surfaceTension, pairVolume(pendular::effectiveDiameter(r1, r2)) }));
 }
 
 void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(const shared_ptr<Material>& m1, const shared_ptr<Material>& m2, const shared_ptr<Interaction>& I)
@@ -116,7 +117,7 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(const shared_ptr<Material>& m1
 	p->wet        = isWet();
 	if (p->wet) {
 		const Real a = pendular::effectiveDiameter(r1, r2);
-		p->volume    = volume > 0 ? volume : volumeRatio * a * a * a;
+		p->volume    = pairVolume(a);
 		p->D0        = ruptureFactor * math::cbrt(p->volume);
 		p->F0        = pendular::tensileStrength(surfaceTension, a);
 		const auto c = pendular::bridgeModels()[modelIndex].prepare({ r1, r2, surfaceTension, p->volume });

@@ -89,6 +89,8 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 	// clang-format on
 	Real detectionFactor(Real rMin) const;
 	bool isWet() const;
+	// Bridge volume of a pair of effective diameter a: `volume`, or `volumeRatio` a^3.
+	Real pairVolume(Real a) const;
 	int  modelIndex = 1;
 	DECLARE_LOGGER;
 };

@@ -24,12 +24,19 @@ def check_materials(materials):
                 raise ValueError(f"material {m.label!r} (id {m.id}): invalid {name} = {value}")
 
 
-def capillary_physics(surface_tension=0.0, volume=0.0, volume_ratio=0.0, rupture_factor=1.0,
-                      hysteresis=True, force_model="maugis", damping_ratio=1.5):
-    """The Ip2 functor; invalid values raise ValueError naming the parameter."""
-    return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(
-        surfaceTension=surface_tension, volume=volume, volumeRatio=volume_ratio, ruptureFactor=rupture_factor,
-        hysteresis=hysteresis, forceModel=force_model, dampingRatio=damping_ratio)
+# Python names of the Ip2 attributes; defaults stay those of the C++ class.
+_IP2_NAMES = dict(surface_tension="surfaceTension", volume="volume", volume_ratio="volumeRatio",
+                  rupture_factor="ruptureFactor", hysteresis="hysteresis", force_model="forceModel",
+                  damping_ratio="dampingRatio")
+
+
+def capillary_physics(**liquid):
+    """The Ip2 functor from snake_case liquid parameters (see ``_IP2_NAMES``); omitted ones
+    keep the class defaults. Invalid values raise ValueError naming the parameter."""
+    unknown = sorted(set(liquid) - set(_IP2_NAMES))
+    if unknown:
+        raise TypeError(f"unknown liquid parameter(s) {unknown}; expected some of {sorted(_IP2_NAMES)}")
+    return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(**{_IP2_NAMES[k]: v for k, v in liquid.items()})
 
 
 def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=-0.5):

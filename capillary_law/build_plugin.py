@@ -7,6 +7,7 @@ layouts (Scene, Body, ForceContainer, ...) depend on them. The prefix
 ``capillary_law/build/prefix`` mirrors YADE's libDir with symlinks plus the plugin,
 so that ``YADE_PREFIX`` pointing there loads it without touching the system.
 """
+import fcntl
 import hashlib
 import importlib.util
 import os
@@ -16,8 +17,8 @@ import sys
 import sysconfig
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCES = ["BridgeForceModels.cpp", "PendularCapillary.cpp"]
-HEADERS = ["BridgeForceModels.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp"]
+SOURCES = ["BridgeForceModels.cpp", "PendularCapillary.cpp", "SimpleShearServo.cpp"]
+HEADERS = ["BridgeForceModels.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp", "SimpleShearServo.hpp"]
 LIBNAME = "libPendularCapillary.so"
 SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
 
@@ -85,18 +86,21 @@ def mpi_includes():
         return []
 
 
-def compile_command(cfg, source_root, out):
+def compile_commands(cfg, source_root, build, out):
+    """One compile command per source (run in parallel: YADE's headers are slow) and the link."""
     incs = [source_root, "/usr/include/eigen3", sysconfig.get_paths()["include"], HERE + "/src"]
     if "MPI" in cfg.features:
         incs += mpi_includes()
-    cmd = ["g++", "-std=c++17", "-O2", "-fPIC", "-shared", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
-    cmd += ["-D" + d for d in defines(cfg)] + ["-I" + i for i in incs]
-    cmd += [os.path.join(HERE, "src", s) for s in SOURCES] + ["-o", out]
-    return cmd
+    flags = ["-std=c++17", "-O2", "-fPIC", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
+    flags += ["-D" + d for d in defines(cfg)] + ["-I" + i for i in incs]
+    objects = [os.path.join(build, os.path.splitext(s)[0] + ".o") for s in SOURCES]
+    compiles = [["g++", *flags, "-c", os.path.join(HERE, "src", s), "-o", o] for s, o in zip(SOURCES, objects)]
+    link = ["g++", "-shared", "-fopenmp", *objects, "-o", out]
+    return compiles, link
 
 
-def fingerprint(cmd):
-    h = hashlib.sha256(" ".join(cmd).encode())
+def fingerprint(cmds):
+    h = hashlib.sha256(repr(cmds).encode())
     for f in SOURCES + HEADERS:
         with open(os.path.join(HERE, "src", f), "rb") as fh:
             h.update(fh.read())
@@ -125,14 +129,20 @@ def main():
     build = os.path.join(HERE, "build")
     os.makedirs(build, exist_ok=True)
     out = os.path.join(build, LIBNAME)
-    cmd = compile_command(cfg, source_root, out + ".tmp")
+    # Concurrent jobs (batch runs, parallel tests) share the build folder: one compiles.
+    lock = open(os.path.join(build, "lock"), "w")
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    compiles, link = compile_commands(cfg, source_root, build, out + ".tmp")
     stamp = os.path.join(build, "stamp")
-    fp = fingerprint(cmd)
+    fp = fingerprint(compiles + [link])
     if not (os.path.exists(out) and os.path.exists(stamp) and open(stamp).read() == fp):
         print("build_plugin: compiling", LIBNAME, file=sys.stderr)
-        r = subprocess.run(cmd)
-        if r.returncode:
-            raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(cmd)}")
+        jobs = [subprocess.Popen(c) for c in compiles]
+        for c, j in zip(compiles, jobs):
+            if j.wait():
+                raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(c)}")
+        if subprocess.run(link).returncode:
+            raise SystemExit(f"build_plugin: link failed:\n{shlex.join(link)}")
         os.replace(out + ".tmp", out)  # atomic: a running YADE never sees a half-written library
         with open(stamp, "w") as fh:
             fh.write(fp)

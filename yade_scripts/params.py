@@ -1,0 +1,110 @@
+"""Dimensionless parameters of a shear run, checked before anything runs (no YADE needed)."""
+import dataclasses
+import math
+
+FORCE_MODELS = ("maugis", "maugis_radius", "soulie", "none")
+
+
+@dataclasses.dataclass(frozen=True)
+class ShearParams:
+    """One stress-controlled simple-shear run (symbols of MODEL.md).
+
+    Lengths in grain diameters ``a``, strains dimensionless, ``P_star = inf`` for dry grains.
+    ``D0`` None means ``V^(1/3)``. ``steady_from`` (strain where averaging starts) None
+    means half the run. ``snapshot_every`` 0: no snapshots. ``checkpoint_every``: strain
+    between ``O.save`` checkpoints (0: none).
+    """
+    N: int = 4000
+    kappa: float = 8400.0
+    mu: float = 0.3
+    poisson: float = 0.3
+    I: float = 0.1
+    P_star: float = math.inf
+    V: float = 1e-3
+    D0: float = None
+    hysteresis: bool = True
+    force_model: str = "maugis"
+    damping: float = 1.5
+    seed: int = 1
+    strain: float = 10.0
+    record_every: float = 0.01
+    snapshot_every: float = 0.0
+    endings: bool = False
+    dt_factor: float = 0.1
+    aspect: float = 1.0
+    steady_from: float = None
+    checkpoint_every: float = 1.0
+    servo_factor: float = 4.0
+
+    def __post_init__(self):
+        problems = list(self._problems())
+        if problems:
+            raise ValueError("invalid shear parameters: " + "; ".join(problems))
+
+    def _problems(self):
+        def bad(name, ok):
+            return None if ok else f"{name} = {getattr(self, name)!r}"
+
+        finite = {k: isinstance(v, (int, float)) and math.isfinite(v)
+                  for k, v in dataclasses.asdict(self).items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+        checks = [
+            bad("N", isinstance(self.N, int) and self.N >= 8),
+            bad("kappa", finite["kappa"] and self.kappa > 0),
+            bad("mu", finite["mu"] and self.mu >= 0),
+            bad("poisson", finite["poisson"] and -1 < self.poisson <= 0.5),
+            bad("I", finite["I"] and 0 < self.I <= 1),
+            bad("P_star", self.P_star > 0 and not math.isnan(self.P_star)),
+            bad("V", finite["V"] and self.V >= 0),
+            bad("D0", self.D0 is None or (math.isfinite(self.D0) and self.D0 >= 0)),
+            bad("force_model", self.force_model in FORCE_MODELS),
+            bad("damping", finite["damping"] and self.damping >= 0),
+            bad("strain", finite["strain"] and self.strain > 0),
+            bad("record_every", finite["record_every"] and 0 < self.record_every <= self.strain),
+            bad("snapshot_every", finite["snapshot_every"] and self.snapshot_every >= 0),
+            bad("dt_factor", finite["dt_factor"] and 0 < self.dt_factor <= 0.3),
+            bad("aspect", finite["aspect"] and 0.25 <= self.aspect <= 8),
+            bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain),
+            bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0),
+            bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1),
+        ]
+        yield from (c for c in checks if c)
+        if math.isfinite(self.P_star) and (self.V == 0 or self.force_model == "none"):
+            yield f"P_star = {self.P_star} asks for liquid but V = {self.V}, force_model = {self.force_model!r} (use P_star = inf for dry grains)"
+
+    @property
+    def wet(self):
+        return math.isfinite(self.P_star)
+
+    @property
+    def rupture_factor(self):
+        """D0 / V^(1/3), the form the Ip2 functor takes."""
+        if self.D0 is None:
+            return 1.0
+        return self.D0 / self.V ** (1.0 / 3.0) if self.V > 0 else 0.0
+
+    @property
+    def averaging_start(self):
+        return self.strain / 2 if self.steady_from is None else self.steady_from
+
+    @classmethod
+    def from_mapping(cls, values):
+        """From a dict (a parameter-table row); unknown names raise TypeError."""
+        names = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - set(names))
+        if unknown:
+            raise TypeError(f"unknown shear parameter(s) {unknown}; expected some of {sorted(names)}")
+        return cls(**{k: _coerce(names[k], v) for k, v in values.items()})
+
+    def as_dict(self):
+        return dataclasses.asdict(self)
+
+
+def _coerce(field, value):
+    """Table cells arrive as numbers or strings; give each field its declared type."""
+    if value is None or field.type is str:
+        return value
+    if field.type is bool:
+        return value if isinstance(value, bool) else str(value).lower() in ("1", "true", "yes")
+    if field.type is int:
+        return int(value)
+    return float(value)

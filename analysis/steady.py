@@ -1,0 +1,78 @@
+"""Steady-state averages of a shear run's time series, and how their error bars shrink with cost.
+
+The time series is a DataFrame with one row per record (columns written by
+``yade_scripts.recording``): ``strain``, compression-positive stresses ``s11 ... s23``
+and parts ``<part>_11 ...``, ``Phi``, ``z_c``, ``z_d``, ``Delta``, ``wall``, ``cpu``.
+"""
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from .blocking import blocking
+
+HOMOGENEOUS_DELTA = 0.1  # MODEL.md: flow counted homogeneous when Delta <= 0.1
+PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
+
+
+class Estimate(NamedTuple):
+    mean: float
+    error: float
+
+
+def derived_series(ts):
+    """Per-record dimensionless series: mu* = |s12|/s22, N1/s22, N2/s22, Phi, z_c, z_d, and
+    each stress part of s22 and s12 as a fraction of the total."""
+    out = pd.DataFrame({"mu": ts["s12"].abs() / ts["s22"], "N1": (ts["s11"] - ts["s22"]) / ts["s22"],
+                        "N2": (ts["s22"] - ts["s33"]) / ts["s22"], "Phi": ts["Phi"],
+                        "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
+    for part in PARTS:
+        if f"{part}_22" in ts:
+            out[f"{part}_22"] = ts[f"{part}_22"] / ts["s22"]
+            out[f"{part}_12"] = ts[f"{part}_12"] / ts["s12"]
+    return out
+
+
+def average(x, min_blocks=8):
+    """Mean and blocking error bar of a series (NaN error when too short to block)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) < 2 * min_blocks:
+        return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan)
+    r = blocking(x, min_blocks=min_blocks)
+    return Estimate(r.mean, r.error)
+
+
+def steady_state_summary(ts, start):
+    """Every derived series averaged over ``strain >= start``, with its error bar.
+
+    Returns a dict: ``window`` (first and last strain, number of records),
+    ``values`` (name -> Estimate) and ``homogeneous`` (mean Delta <= 0.1).
+    """
+    w = ts[ts["strain"] >= start]
+    if len(w) < 2:
+        raise ValueError(f"fewer than 2 records after strain {start} (last strain {ts['strain'].max():.3g})")
+    values = {name: average(col) for name, col in derived_series(w).items()}
+    return dict(window=(float(w["strain"].iloc[0]), float(w["strain"].iloc[-1]), len(w)),
+                values=values, homogeneous=bool(values["Delta"].mean <= HOMOGENEOUS_DELTA))
+
+
+def error_against_cost(ts, start, names=("mu", "Phi"), points=8):
+    """Error bars of ``names`` over growing stretches of the averaging window, against the
+    wall-clock and CPU time the run had spent when each stretch ended.
+
+    Returns a DataFrame with columns ``strain``, ``wall``, ``cpu``, ``records`` and, per
+    name, ``<name>`` and ``<name>_error`` (relative error |error/mean|).
+    """
+    w = ts[ts["strain"] >= start]
+    d = derived_series(w)
+    ends = np.unique(np.geomspace(min(32, len(w)), len(w), points).astype(int)) if len(w) >= 2 else []
+    rows = []
+    for n in ends:
+        row = dict(strain=float(w["strain"].iloc[n - 1]), wall=float(w["wall"].iloc[n - 1]),
+                   cpu=float(w["cpu"].iloc[n - 1]), records=int(n))
+        for name in names:
+            e = average(d[name].iloc[:n])
+            row[name], row[f"{name}_error"] = e.mean, abs(e.error / e.mean) if e.mean else np.nan
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -1,0 +1,77 @@
+"""Recording helpers and steady-state summaries on hand-built series (no YADE)."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import steady
+from yade_scripts import recording
+
+
+def test_linear_profile_has_no_deviation():
+    # v1 = gdot x2 exactly: the fluctuation is uniform (here a shift), Delta = 0.
+    assert recording.deviation_from_linear(np.full(100, 0.3), 2.0) == pytest.approx(0, abs=1e-15)
+
+
+@pytest.mark.parametrize("H", [0.2, 0.5, 0.8])
+def test_band_of_thickness_H(H):
+    # All the shear in a band of thickness H L2: v1 rises by gdot L2 across the band, flat outside.
+    L2, gdot, n = 1.0, 1.0, 20000
+    x = (np.arange(n) + 0.5) / n - 0.5
+    v = np.clip(x / H, -0.5, 0.5) * gdot * L2
+    delta = recording.deviation_from_linear(v - gdot * x, gdot * L2)
+    assert delta == pytest.approx((1 - H) ** 2, rel=1e-3)
+
+
+def test_compression_positive_sign():
+    class M:  # YADE Matrix3 stand-in: m[i, j]
+        def __getitem__(self, ij):
+            return {(0, 1): 0.3, (1, 0): 0.3, (1, 1): -2.0}.get(ij, 0.0)
+
+    s = recording.compression(M())
+    assert s[1, 1] == 2.0 and s[0, 1] == -0.3
+
+
+def test_truncate_after_keeps_rows_up_to_the_checkpoint(tmp_path):
+    path = str(tmp_path / "ts.csv")
+    log = recording.CsvLog(path, ["iter", "x"])
+    log.write_many({"iter": i, "x": i * 0.5} for i in range(0, 100, 10))
+    log.close()
+    recording.truncate_after(path, "iter", 40)
+    log = recording.CsvLog(path, ["iter", "x"])  # resumed: appends, no second header
+    log.write({"iter": 50, "x": 25.0})
+    log.close()
+    assert list(pd.read_csv(path)["iter"]) == [0, 10, 20, 30, 40, 50]
+
+
+def _series(n=4000, seed=0, mu=0.4, phi=0.58):
+    rng = np.random.default_rng(seed)
+    strain = np.arange(n) * 0.01
+    s22 = 1 + 0.1 * rng.standard_normal(n)
+    ts = pd.DataFrame(dict(strain=strain, s22=s22, s12=-mu * s22 * (1 + 0.05 * rng.standard_normal(n)),
+                           s11=s22 * 1.02, s33=s22 * 0.9, Phi=phi + 0.002 * rng.standard_normal(n),
+                           z_c=3.5 + 0 * s22, z_d=0 * s22, Delta=0.02 + 0 * s22, wall=strain * 3, cpu=strain * 6))
+    ts["contact_22"], ts["contact_12"] = 0.7 * ts["s22"], 0.7 * ts["s12"]
+    ts["kinetic_22"], ts["kinetic_12"] = 0.3 * ts["s22"], 0.3 * ts["s12"]
+    return ts
+
+
+def test_steady_summary_recovers_known_means_with_sane_error_bars():
+    ts = _series()
+    s = steady.steady_state_summary(ts, start=10.0)
+    v = s["values"]
+    n = (ts["strain"] >= 10).sum()
+    assert s["window"][2] == n and s["homogeneous"]
+    assert abs(v["mu"].mean - 0.4) < 4 * v["mu"].error
+    # White noise: sigma/sqrt(n). The plateau is the largest level estimate (conservative); its
+    # last levels have 8-15 blocks, i.e. a relative uncertainty ~ 1/sqrt(2*7) = 27% each.
+    assert 0.9 < v["mu"].error / (0.4 * 0.05 / np.sqrt(n)) < 1.6
+    assert v["N1"].mean == pytest.approx(0.02, abs=1e-12)
+    assert v["N2"].mean == pytest.approx(0.1, abs=1e-12)
+    assert v["contact_22"].mean + v["kinetic_22"].mean == pytest.approx(1.0, abs=1e-12)
+
+
+def test_error_against_cost_shrinks_like_one_over_sqrt_time():
+    cost = steady.error_against_cost(_series(8000), start=0.0)
+    assert list(cost["wall"]) == sorted(cost["wall"])
+    slope = np.polyfit(np.log(cost["wall"]), np.log(cost["mu_error"]), 1)[0]
+    assert slope == pytest.approx(-0.5, abs=0.15)

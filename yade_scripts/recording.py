@@ -1,0 +1,81 @@
+"""What a shear run records: time-series rows, snapshots and ending logs as CSV files.
+
+Every stress is written compression positive (the study's convention): the one sign
+change from YADE's tension-positive tensors happens here, in ``compression``.
+Files are appended row by row and flushed, so an interrupted run leaves readable
+files; ``truncate_after`` drops the rows a resumed run will write again.
+"""
+import csv
+import math
+import os
+
+import numpy as np
+
+COMPONENTS = (("11", 0, 0), ("22", 1, 1), ("33", 2, 2), ("12", 0, 1), ("13", 0, 2), ("23", 1, 2))
+STRESS_PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
+PROFILE_SLICES = 100
+
+
+def compression(m):
+    """3x3 numpy array, compression positive, from a YADE Matrix3 (tension positive)."""
+    return -np.array([[m[i, j] for j in range(3)] for i in range(3)])
+
+
+def stress_columns(prefix, s):
+    """``{prefix}11 ... {prefix}23``; off-diagonal parts symmetrised (the kinetic and
+    contact tensors of a pair sum are symmetric only on average)."""
+    return {f"{prefix}{name}": 0.5 * (s[i, j] + s[j, i]) for name, i, j in COMPONENTS}
+
+
+def deviation_from_linear(profile, shear_rate):
+    """Delta of Eq. 8 from the mean fluctuation velocity per slice (uniform slices of x2/L2).
+
+    With ``v'(x2) = v1(x2) - gdot x2``, ``Delta = 12/(L2^3 gdot^2) int (v' - <v'>)^2 dx2``
+    is ``12 <(v' - <v'>)^2> / (gdot L2)^2``; the caller passes ``shear_rate * L2``.
+    Empty slices are skipped.
+    """
+    v = np.asarray(profile, dtype=float)
+    v = v[np.isfinite(v)]
+    if len(v) == 0 or shear_rate == 0:
+        return math.nan
+    return float(12.0 * np.mean((v - v.mean()) ** 2) / shear_rate**2)
+
+
+class CsvLog:
+    """Append-only CSV with a fixed header; rows are flushed as they come."""
+
+    def __init__(self, path, columns):
+        self.path, self.columns = path, list(columns)
+        fresh = not os.path.exists(path) or os.path.getsize(path) == 0
+        self._fh = open(path, "a", newline="")
+        self._w = csv.DictWriter(self._fh, fieldnames=self.columns, extrasaction="raise")
+        if fresh:
+            self._w.writeheader()
+            self._fh.flush()
+
+    def write(self, row):
+        self._w.writerow(row)
+        self._fh.flush()
+
+    def write_many(self, rows):
+        self._w.writerows(rows)
+        self._fh.flush()
+
+    def close(self):
+        self._fh.close()
+
+
+def truncate_after(path, column, last):
+    """Keep the header and the rows whose ``column`` is <= ``last`` (resume without duplicates)."""
+    if not os.path.exists(path):
+        return
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        return
+    k = rows[0].index(column)
+    kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(rows[0]) and float(r[k]) <= last]
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as fh:
+        csv.writer(fh).writerows(kept)
+    os.replace(tmp, path)

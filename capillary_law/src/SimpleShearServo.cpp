@@ -105,12 +105,15 @@ void SimpleShearServo::action()
 	});
 	const Real V = scene->cell->getVolume();
 	stress       = contact / V + kineticStress();
-	stiffness    = k / V;
-	viscosity    = c / V;
+	// Envelopes: jump up at once, decay over ~1000 updates. A cap that followed the
+	// instantaneous stiffness would weigh positive errors (dense moments, stiff) less
+	// than negative ones and bias the mean stress upwards.
+	stiffness = math::max(k / V, stiffness * (1 - envelopeDecay));
+	viscosity = math::max(c / V, viscosity * (1 - envelopeDecay));
 	const Real p    = isotropic ? -stress.trace() / 3 : -stress(1, 1);
 	const Real e    = (p - pressure) / pressure;
 	// Caps that keep both loops stable (see the class documentation).
-	const Real G    = math::min(gain, pressure / (4 * stiffness * scene->dt * interval + 1e-300));
+	const Real G    = math::min(gain, pressure / (stiffness * scene->dt * interval + 1e-300));
 	const Real beta = math::min(relaxation, 0.5 / (1 + G * viscosity / pressure));
 	Real       rate = G * e;
 	if (isotropic && p < pressure) rate -= compressionRate * (1 - p / pressure);
@@ -140,7 +143,8 @@ boost::python::dict SimpleShearServo::stressParts() const
 		tangential += outer(ft, t.branch);
 		if (t.phys->getClassIndex() == capIndex) {
 			const auto*    p = static_cast<const CapillaryHertzPhys*>(t.phys);
-			const Vector3r n = t.phys->normalForce.normalized();
+			// The law's unit normal (normalForce may point either way: attraction flips it).
+			const Vector3r& n = static_cast<const GenericSpheresContact*>(t.I->geom.get())->normal;
 			elastic += outer(p->fElastic * n, t.branch);
 			viscous += outer(p->fViscous * n, t.branch);
 			cap += outer(p->fCap * n, t.branch);

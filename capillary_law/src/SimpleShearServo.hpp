@@ -28,15 +28,16 @@ Feedback law, with the relative error e = (-sigma_22 - pressure)/pressure (mean 
     target = G e   [ - compressionRate (1 - p/pressure) while p < pressure, isotropic only ]
     D_22  += beta (target - D_22),   clamped to |D_22| <= maxStrainRate
 
-The cell is strained affinely (every grain's velocity follows the velocity gradient), so the contact network answers D_22 at once, elastically (d sigma_22/dt = ``stiffness`` D_22, stiffness = sum k_n (n_2 b_2)^2 / Omega over real pairs) and through the dashpots of :yref:`CapillaryHertzPhys` (sigma_22 = ``viscosity`` D_22, with c = 2 zeta sqrt(m* k_n) in place of k_n). Both are measured at each update and cap the loop: G = min(``gain``, pressure/(4 stiffness dt interval)), so one update corrects at most a quarter of the error; beta = min(``relaxation``, 0.5/(1 + G viscosity/pressure)), so the dashpots' answer cannot make the error change sign from one update to the next. ``gain`` sets the slow, rheological response: a relative error relaxes within a strain of order shearRate/gain.
+The cell is strained affinely (every grain's velocity follows the velocity gradient), so the contact network answers D_22 at once, elastically (d sigma_22/dt = ``stiffness`` D_22, stiffness = sum k_n (n_2 b_2)^2 / Omega over real pairs) and through the dashpots of :yref:`CapillaryHertzPhys` (sigma_22 = ``viscosity`` D_22, with c = 2 zeta sqrt(m* k_n) in place of k_n). Both are measured at each update (kept as slowly decaying envelopes) and cap the loop: G = min(``gain``, pressure/(stiffness dt interval)), so one update at most cancels the error elastically (the lag below keeps that loop damped); beta = min(``relaxation``, 0.5/(1 + G viscosity/pressure)), so the dashpots' answer cannot make the error change sign from one update to the next. ``gain`` sets the slow, rheological response: a relative error relaxes within a strain of order shearRate/gain.
 
 Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrator` (it sets :yref:`Cell.nextVelGrad`).)""",
 		((Real,shearRate,0,,"Shear rate gdot: velocity gradient component (0,1)."))
 		((Real,pressure,0,,"Target compressive normal stress (> 0)."))
 		((Real,gain,0,,"Largest strain rate D_22 per unit relative stress error (> 0); capped at each update (see above)."))
 		((Real,relaxation,1,,"Largest fraction of the way D_22 moves to its target at each update, in (0, 1]; capped at each update."))
-		((Real,stiffness,0,Attr::readonly,"Affine elastic stiffness d(sigma_22)/d(strain_22) of the contact network at the last update."))
-		((Real,viscosity,0,Attr::readonly,"Affine viscous coefficient sigma_22/D_22 of the dashpots at the last update."))
+		((Real,stiffness,0,Attr::readonly,"Affine elastic stiffness d(sigma_22)/d(strain_22) of the contact network: envelope of the values measured at the updates (see ``envelopeDecay``)."))
+		((Real,viscosity,0,Attr::readonly,"Affine viscous coefficient sigma_22/D_22 of the dashpots: envelope as ``stiffness``."))
+		((Real,envelopeDecay,1e-3,,"Relative decay per update of the ``stiffness`` and ``viscosity`` envelopes (a new larger value replaces them at once); slow, so that the caps do not follow the stress fluctuations."))
 		((Real,maxStrainRate,0,,"Bound on |D_22| (> 0)."))
 		((Real,compressionRate,0,,"Isotropic mode: strain rate of compression while the mean pressure is below ``pressure``."))
 		((int,interval,1,,"Iterations between stress evaluations (and updates of D_22); >= 1."))

@@ -31,12 +31,12 @@ def test_compression_positive_sign():
     assert s[1, 1] == 2.0 and s[0, 1] == -0.3
 
 
-def test_truncate_after_keeps_rows_up_to_the_checkpoint(tmp_path):
+def test_truncate_from_keeps_rows_before_the_checkpoint(tmp_path):
     path = str(tmp_path / "ts.csv")
     log = recording.CsvLog(path, ["iter", "x"])
     log.write_many({"iter": i, "x": i * 0.5} for i in range(0, 100, 10))
     log.close()
-    recording.truncate_after(path, "iter", 40)
+    recording.truncate_from(path, "iter", 50)
     log = recording.CsvLog(path, ["iter", "x"])  # resumed: appends, no second header
     log.write({"iter": 50, "x": 25.0})
     log.close()

@@ -3,7 +3,7 @@
 Every stress is written compression positive (the study's convention): the one sign
 change from YADE's tension-positive tensors happens here, in ``compression``.
 Files are appended row by row and flushed, so an interrupted run leaves readable
-files; ``truncate_after`` drops the rows a resumed run will write again.
+files; ``truncate_from`` drops the rows a resumed run will write again.
 """
 import csv
 import math
@@ -65,8 +65,9 @@ class CsvLog:
         self._fh.close()
 
 
-def truncate_after(path, column, last):
-    """Keep the header and the rows whose ``column`` is <= ``last`` (resume without duplicates)."""
+def truncate_from(path, column, first):
+    """Keep the header and the rows whose ``column`` is < ``first``: a run resumed at
+    iteration ``first`` writes that step's rows again."""
     if not os.path.exists(path):
         return
     with open(path, newline="") as fh:
@@ -74,7 +75,7 @@ def truncate_after(path, column, last):
     if not rows:
         return
     k = rows[0].index(column)
-    kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(rows[0]) and float(r[k]) <= last]
+    kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(rows[0]) and float(r[k]) < first]
     tmp = path + ".tmp"
     with open(tmp, "w", newline="") as fh:
         csv.writer(fh).writerows(kept)

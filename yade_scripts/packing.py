@@ -1,0 +1,79 @@
+"""Dense isotropic packings: frictionless compression to P in the periodic cell, cached.
+
+A packing depends on N, seed, kappa, nu and the cell aspect L2/L1 only; it is saved as
+``<cache>/packing-N..-seed..-kappa..-nu..-aspect...npz`` (positions, cell) and reused by
+every run with the same values. Friction and liquid are switched on afterwards, when a
+shear scene is built from it (new interactions start from the compressed overlaps).
+"""
+import math
+import os
+import sys
+import time
+
+import numpy as np
+from yade import Matrix3, pack, wrapper
+
+from . import scene, units
+from .pendular import capillary_physics
+
+INITIAL_FRACTION = 0.2
+# Compression at inertial number 0.02 (strain rate over sqrt(a P/m)): fast enough to
+# stay amorphous (no crystallisation of equal spheres), slow enough to end near RCP.
+COMPRESSION_INERTIAL_NUMBER = 0.02
+SETTLE_TOLERANCE = 0.01
+
+
+def packing_path(cache, N, seed, kappa, poisson, aspect):
+    return os.path.join(cache, f"packing-N{N}-seed{seed}-kappa{kappa:g}-nu{poisson:g}-aspect{aspect:g}.npz")
+
+
+def load_or_prepare(cache, N, seed, kappa, poisson, aspect=1.0, dt_factor=0.1, log=sys.stderr):
+    """The packing as a dict (positions, hsize, fraction, pressure), computed once per key."""
+    path = packing_path(cache, N, seed, kappa, poisson, aspect)
+    if os.path.exists(path):
+        with np.load(path) as f:
+            return {k: f[k] for k in f.files}
+    t0 = time.time()
+    out = compress(N, seed, kappa, poisson, aspect, dt_factor)
+    os.makedirs(cache, exist_ok=True)
+    tmp = path + f".{os.getpid()}.tmp.npz"
+    np.savez(tmp, **out)
+    os.replace(tmp, path)  # concurrent batch jobs: the last complete file wins
+    print(f"packing: N={N} seed={seed} Phi={float(out['fraction']):.4f} in {time.time() - t0:.0f} s -> {path}", file=log)
+    return out
+
+
+def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):
+    """Random gas at Phi = 0.2 compressed isotropically, frictionless, to mean pressure P."""
+    side = (N * math.pi / 6 / (INITIAL_FRACTION * aspect)) ** (1 / 3)
+    size = (side, aspect * side, side)
+    sp = pack.SpherePack()
+    n = sp.makeCloud((0, 0, 0), size, rMean=scene.RADIUS, rRelFuzz=0, num=N, periodic=True, seed=seed)
+    if n != N:
+        raise RuntimeError(f"packing: placed {n} of {N} grains at Phi = {INITIAL_FRACTION}")
+    material = scene.grain_material(kappa, poisson, mu=0.0)
+    hsize = np.diag(size)
+    scene.new_periodic_scene(Matrix3(*hsize.flatten()), [c for c, _ in sp], material)
+    ip2 = capillary_physics(force_model="none")
+    dt = scene.step_size(ip2, kappa, poisson, dt_factor)
+    rate = units.shear_rate(COMPRESSION_INERTIAL_NUMBER)
+    # The gain saturates at 1% error; the servo's own caps (measured stiffness) take over at jamming.
+    servo = wrapper.SimpleShearServo(isotropic=True, pressure=units.PRESSURE, gain=100 * rate,
+                                     interval=scene.SERVO_INTERVAL,
+                                     compressionRate=rate, maxStrainRate=rate, label="servo")
+    scene.O.engines, _ = scene.engines(ip2, servo)
+    scene.O.dt = dt
+    settled, chunk = 0, 500
+    while settled < 3:
+        if scene.O.iter > max_steps:
+            raise RuntimeError(f"packing: no equilibrium at P after {max_steps} steps (error {servo.stressError:.3g})")
+        scene.O.run(chunk, True)
+        kinetic = -servo.kineticStress().trace() / 3
+        ok = abs(servo.stressError) < SETTLE_TOLERANCE and kinetic < 1e-4 * units.PRESSURE
+        settled = settled + 1 if ok else 0
+    bodies = [b for b in scene.O.bodies]
+    pos = np.array([scene.O.cell.wrap(b.state.pos) for b in bodies])
+    hs = np.array([[scene.O.cell.hSize[i, j] for j in range(3)] for i in range(3)])
+    volume = abs(np.linalg.det(hs))
+    return dict(positions=pos, hsize=hs, fraction=np.float64(N * math.pi / 6 / volume),
+                pressure=np.float64(-servo.stress.trace() / 3), seed=np.int64(seed))

@@ -1,0 +1,51 @@
+"""Scene pieces shared by preparation and shear: cell, grains, engines, time step, servo gain."""
+import math
+
+from yade import utils, wrapper
+from yade.wrapper import Omega
+
+from . import units
+from .pendular import capillary_physics, contact_engines
+from .timestep import time_step
+
+O = Omega()
+RADIUS = units.DIAMETER / 2
+
+
+def grain_material(kappa, poisson, mu):
+    return wrapper.FrictMat(young=units.young_modulus(kappa, poisson), poisson=poisson,
+                            frictionAngle=math.atan(mu), density=units.DENSITY, label="grains")
+
+
+def new_periodic_scene(hsize, positions, material):
+    """Reset Omega to a periodic cell ``hsize`` holding equal grains at ``positions``."""
+    O.reset()
+    O.periodic = True
+    O.cell.hSize = hsize
+    O.materials.append(material)
+    O.bodies.append([utils.sphere(tuple(c), RADIUS, material=material) for c in positions])
+
+
+def liquid_physics(p):
+    """The Ip2 functor for ShearParams ``p``: dry (force model 'none') unless P* is finite."""
+    if not p.wet:
+        return capillary_physics(force_model="none", damping_ratio=p.damping)
+    return capillary_physics(surface_tension=units.surface_tension(p.P_star), volume_ratio=p.V,
+                             rupture_factor=p.rupture_factor, hysteresis=p.hysteresis,
+                             force_model=p.force_model, damping_ratio=p.damping)
+
+
+SERVO_INTERVAL = 4  # steps between stress evaluations of the servo (its cost / 4)
+
+
+def step_size(ip2, kappa, poisson, dt_factor):
+    """Time step of the documented rule (``timestep.time_step``) for this scene's law."""
+    return time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
+                     capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
+
+
+def engines(ip2, servo, record_endings=False, verlet_dist=-0.5, extra=()):
+    """[ForceResetter, collider, InteractionLoop, servo, NewtonIntegrator, *extra] and the Law2."""
+    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings, verlet_dist=verlet_dist)
+    newton = wrapper.NewtonIntegrator(damping=0, label="newton")
+    return [wrapper.ForceResetter()] + contact + [servo, newton] + list(extra), law

@@ -1,0 +1,285 @@
+"""Stress-controlled simple shear of (wet) grains in YADE's periodic cell.
+
+One call builds a run and another drives it::
+
+    from yade_scripts import shear
+    run = shear.ShearRun.create(shear.ShearParams(N=500, I=0.1, P_star=1, strain=6), "results/my-run")
+    run.run()              # unattended: progress, checkpoints, summary
+    # or, in the yade shell: O.run(); then run.finish() for the summary
+
+``ShearRun.resume(out_dir)`` continues from the last checkpoint. Batch mode (one job
+per parameter-table line): ``yade-batch table.txt yade_scripts/batch_job.py``.
+
+Files in the run folder: ``params.json``; ``timeseries.csv`` (one row per
+``record_every`` of strain, stresses compression positive); ``endings.csv`` and
+``snapshots/`` when asked for; ``checkpoint.yade.gz`` (+ ``checkpoint.json``);
+``summary.json``, ``cost.csv`` and PNG figures at the end.
+"""
+import dataclasses
+import json
+import math
+import os
+import resource
+import signal
+import sys
+import time
+
+import numpy as np
+from yade import wrapper
+
+from analysis import steady
+from . import packing, recording, scene, units
+from .params import ShearParams
+
+O = scene.O
+ACTIVE = None  # the run PyRunners report to (there is one scene per process)
+TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
+              + [f"s{c}" for c, _, _ in recording.COMPONENTS]
+              + [f"{p}_{c}" for p in recording.STRESS_PARTS for c, _, _ in recording.COMPONENTS]
+              + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
+ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
+GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
+PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "gap", "f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z",
+                "is_contact", "bridge", "contact_start", "bridge_start"]
+
+
+def _cpu():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _engine(cls):
+    return next(e for e in O.engines if isinstance(e, cls))
+
+
+def _law():
+    loop = _engine(wrapper.InteractionLoop)
+    return loop.lawDispatcher.functors[0]
+
+
+class ShearRun:
+    """A shear run bound to the current scene and its output folder."""
+
+    def __init__(self, params, out_dir, log=sys.stderr, live_plot=False):
+        self.p, self.out, self.log, self.live_plot = params, out_dir, log, live_plot
+        self.servo = _engine(wrapper.SimpleShearServo)
+        self.law = _law()
+        self.N = len(O.bodies)
+        self.wall_before = self.cpu_before = 0.0  # time spent before this process (resumed runs)
+        self._t0, self._c0 = time.time(), _cpu()
+        self._stop = None
+        os.makedirs(out_dir, exist_ok=True)
+        self.series = recording.CsvLog(os.path.join(out_dir, "timeseries.csv"), TS_COLUMNS)
+        self.endings = recording.CsvLog(os.path.join(out_dir, "endings.csv"), ENDING_COLUMNS) if params.endings else None
+        global ACTIVE
+        ACTIVE = self
+
+    # ---- construction -------------------------------------------------------------
+    @classmethod
+    def create(cls, params, out_dir, cache=None, log=sys.stderr, live_plot=False):
+        """A new scene sheared from the cached dense packing of (N, seed, kappa, nu, aspect)."""
+        cache = cache or os.environ.get("WETGRAN_PACKINGS", os.path.join("results", "packings"))
+        pk = packing.load_or_prepare(cache, params.N, params.seed, params.kappa, params.poisson, params.aspect,
+                                     params.dt_factor, log=log)
+        from yade import Matrix3
+        scene.new_periodic_scene(Matrix3(*np.asarray(pk["hsize"]).flatten()), pk["positions"],
+                                 scene.grain_material(params.kappa, params.poisson, params.mu))
+        O.cell.flipFlippable = True
+        ip2 = scene.liquid_physics(params)
+        gdot = units.shear_rate(params.I)
+        O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
+        # The gain sets the slow response; the servo caps it from the measured stiffness and dashpots.
+        servo = wrapper.SimpleShearServo(shearRate=gdot, pressure=units.PRESSURE, gain=params.servo_factor * gdot,
+                                         maxStrainRate=gdot,
+                                         interval=scene.SERVO_INTERVAL, label="servo")
+        O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot))
+        os.makedirs(out_dir, exist_ok=True)
+        for f in ("timeseries.csv", "endings.csv"):
+            if os.path.exists(os.path.join(out_dir, f)):
+                os.remove(os.path.join(out_dir, f))
+        with open(os.path.join(out_dir, "params.json"), "w") as fh:
+            json.dump(dict(params.as_dict(), packing_fraction=float(pk["fraction"]), dt=O.dt,
+                           servo_gain=params.servo_factor * gdot, units=_units_note()), fh, indent=1, default=str)
+        return cls(params, out_dir, log, live_plot)
+
+    @staticmethod
+    def _runners(p, gdot):
+        every = lambda strain: max(1, int(round(strain / (gdot * O.dt))))  # noqa: E731
+        runners = [wrapper.PyRunner(command="import yade_scripts.shear as s; s.ACTIVE.record()",
+                                    iterPeriod=every(p.record_every), label="recorder")]
+        if p.snapshot_every > 0:
+            runners.append(wrapper.PyRunner(command="import yade_scripts.shear as s; s.ACTIVE.snapshot()",
+                                            iterPeriod=every(p.snapshot_every), label="snapshotter"))
+        return runners
+
+    @classmethod
+    def resume(cls, out_dir, strain=None, log=sys.stderr):
+        """Load ``checkpoint.yade.gz`` and drop the rows recorded after it; ``strain``
+        extends the run's target."""
+        with open(os.path.join(out_dir, "checkpoint.json")) as fh:
+            meta = json.load(fh)
+        O.load(os.path.join(out_dir, "checkpoint.yade.gz"), quiet=True)
+        for f, col in (("timeseries.csv", "iter"), ("endings.csv", "end_iter")):
+            recording.truncate_from(os.path.join(out_dir, f), col, meta["iter"])
+        snaps = os.path.join(out_dir, "snapshots")
+        if os.path.isdir(snaps):
+            for f in os.listdir(snaps):
+                if int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
+                    os.remove(os.path.join(snaps, f))
+        params = ShearParams.from_mapping(meta["params"])
+        if strain is not None:
+            params = dataclasses.replace(params, strain=strain)
+        run = cls(params, out_dir, log)
+        run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
+        return run
+
+    # ---- recording (called by PyRunners) --------------------------------------------
+    def wall(self):
+        return self.wall_before + time.time() - self._t0
+
+    def cpu(self):
+        return self.cpu_before + _cpu() - self._c0
+
+    def record(self):
+        parts = self.servo.stressParts()
+        size, vol = O.cell.size, parts["volume"]
+        total = recording.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
+        row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
+                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=self.N * math.pi / 6 * units.DIAMETER**3 / vol)
+        row.update(recording.stress_columns("s", total))
+        for part in recording.STRESS_PARTS:
+            row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))
+        profile = self.servo.velocityProfile(recording.PROFILE_SLICES)
+        row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
+                   Delta=recording.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
+                   err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)
+        self.series.write(row)
+        if self.endings is not None:
+            self._write_endings()
+        if self.live_plot:
+            from yade import plot
+            plot.addData(strain=row["strain"], mu=abs(row["s12"]) / row["s22"], Phi=row["Phi"], err22=row["err22"])
+        if not all(math.isfinite(v) for k, v in row.items() if k != "Delta"):
+            O.pause()
+            self._stop = "non-finite values in the record (see timeseries.csv)"
+
+    def _write_endings(self):
+        gdot = self.servo.shearRate
+        self.endings.write_many(dict(id1=i1, id2=i2, kind=k, start=s, end=e, start_iter=si, end_iter=ei,
+                                     lifetime_strain=(e - s) * gdot)
+                                for i1, i2, k, s, e, si, ei in self.law.takeEndings())
+
+    def snapshot(self):
+        """Grains (position, velocity) and pairs (branch, gap, force parts, start times) now."""
+        d = os.path.join(self.out, "snapshots")
+        os.makedirs(d, exist_ok=True)
+        grains = recording.CsvLog(os.path.join(d, f"grains-{O.iter}.csv"), GRAIN_COLUMNS)
+        grains.write_many(dict(id=b.id, x=b.state.pos[0], y=b.state.pos[1], z=b.state.pos[2],
+                               vx=b.state.vel[0], vy=b.state.vel[1], vz=b.state.vel[2]) for b in O.bodies)
+        grains.close()
+        pairs = recording.CsvLog(os.path.join(d, f"pairs-{O.iter}.csv"), PAIR_COLUMNS)
+        pairs.write_many(self._pair_row(i) for i in O.interactions if i.isReal)
+        pairs.close()
+
+    @staticmethod
+    def _pair_row(i):
+        g, ph = i.geom, i.phys
+        b = O.bodies[i.id2].state.pos - O.bodies[i.id1].state.pos + O.cell.hSize * i.cellDist
+        ft = ph.shearForce
+        return dict(id1=i.id1, id2=i.id2, bx=b[0], by=b[1], bz=b[2], gap=-g.penetrationDepth,
+                    f_elastic=ph.fElastic, f_viscous=ph.fViscous, f_cap=ph.fCap, ft_x=ft[0], ft_y=ft[1], ft_z=ft[2],
+                    is_contact=int(ph.isContact), bridge=int(ph.bridge),
+                    contact_start=ph.contactStart, bridge_start=ph.bridgeStart)
+
+    # ---- driving --------------------------------------------------------------------
+    def checkpoint(self):
+        path = os.path.join(self.out, "checkpoint.yade.gz")
+        O.save(path + ".tmp.yade.gz", quiet=True)
+        os.replace(path + ".tmp.yade.gz", path)
+        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.as_dict())
+        with open(os.path.join(self.out, "checkpoint.json.tmp"), "w") as fh:
+            json.dump(meta, fh, default=str)
+        os.replace(os.path.join(self.out, "checkpoint.json.tmp"), os.path.join(self.out, "checkpoint.json"))
+
+    def set_inertial_number(self, I):
+        """Change I mid-run (shear rate and recording periods follow)."""
+        self.p = dataclasses.replace(self.p, I=I)
+        gdot = units.shear_rate(I)
+        self.servo.shearRate = gdot
+        self.servo.maxStrainRate = gdot
+        self.servo.gain = self.p.servo_factor * gdot
+        for r in self._runners(self.p, gdot):
+            _named(r.label).iterPeriod = r.iterPeriod
+
+    def run(self, progress_every=10.0):
+        """Shear up to ``params.strain``; SIGINT/SIGTERM stop cleanly after a checkpoint."""
+        gdot = self.servo.shearRate
+        chunk = max(1, int(0.02 / (gdot * O.dt)))  # 0.02 strain: signals are seen within seconds
+        next_ckpt = self.servo.strain + self.p.checkpoint_every if self.p.checkpoint_every > 0 else math.inf
+        last_print, last_iter, t_last = time.time(), O.iter, time.time()
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            while self.servo.strain < self.p.strain - 0.5 * gdot * O.dt and self._stop is None:
+                O.run(min(chunk, max(1, int(math.ceil((self.p.strain - self.servo.strain) / (gdot * O.dt))))), True)
+                if self.servo.strain >= next_ckpt:
+                    self.checkpoint()
+                    next_ckpt += self.p.checkpoint_every
+                now = time.time()
+                if now - last_print >= progress_every:
+                    rate = (O.iter - last_iter) / (now - t_last)
+                    left = (self.p.strain - self.servo.strain) / (gdot * O.dt) / rate
+                    print(f"shear: strain {self.servo.strain:.3f}/{self.p.strain:g}  {rate:.0f} steps/s  "
+                          f"sigma22 error {self.servo.stressError:+.3f}  ~{left:.0f} s left", file=self.log, flush=True)
+                    last_print, last_iter, t_last = now, O.iter, now
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        if self._stop:
+            self.checkpoint()
+            print(f"shear: stopped at strain {self.servo.strain:.3f} ({self._stop}); resume with ShearRun.resume",
+                  file=self.log)
+        return self.finish()
+
+    def _on_signal(self, signum, frame):
+        self._stop = signal.Signals(signum).name
+
+    def finish(self):
+        """Summary (steady-state averages with error bars, error against cost) and figures."""
+        import pandas as pd
+        from analysis import figures
+        self.series.close()
+        if self.endings is not None:
+            self._write_endings()
+            self.endings.close()
+        ts = pd.read_csv(os.path.join(self.out, "timeseries.csv"))
+        start = self.p.averaging_start
+        out = dict(params=self.p.as_dict(), steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(),
+                   strain=self.servo.strain, stopped=self._stop, grains=self.N)
+        if (ts["strain"] >= start).sum() >= 2:
+            s = steady.steady_state_summary(ts, start)
+            cost = steady.error_against_cost(ts, start)
+            cost.to_csv(os.path.join(self.out, "cost.csv"), index=False)
+            out.update(window=s["window"], homogeneous=s["homogeneous"],
+                       values={k: dict(mean=v.mean, error=v.error) for k, v in s["values"].items()},
+                       cost=cost.to_dict(orient="records"))
+            figures.save_run_figures(ts, start, cost, self.out)
+        with open(os.path.join(self.out, "summary.json"), "w") as fh:
+            json.dump(out, fh, indent=1, default=str)
+        return out
+
+
+def _named(label):
+    return next(e for e in O.engines if getattr(e, "label", "") == label)
+
+
+def _units_note():
+    return (f"a = {units.DIAMETER}, P = {units.PRESSURE}, m = {units.MASS:g}: inertial time "
+            f"{units.INERTIAL_TIME:g} time units, gdot = I/{units.INERTIAL_TIME:g}")
+
+
+def scene_for_shell(out_dir="results/shell", **params):
+    """Interactive use: build a run with live ``plot.addData`` plots (``plot.plot()`` shows them)."""
+    from yade import plot
+    run = ShearRun.create(ShearParams(**params), out_dir, live_plot=True)
+    plot.plots = {"strain": ("mu",), "strain ": ("Phi",), " strain": ("err22",)}
+    return run

@@ -76,3 +76,17 @@ def error_against_cost(ts, start, names=("mu", "Phi"), points=8):
             row[name], row[f"{name}_error"] = e.mean, abs(e.error / e.mean) if e.mean else np.nan
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def summary_table(summaries):
+    """One row per run summary (dicts as written by a shear run): its parameters, cost and
+    every steady-state value with its error bar (``<name>`` and ``<name>_error``)."""
+    rows = []
+    for s in summaries:
+        row = {"run": s.get("run")}
+        row.update(s.get("params", {}))
+        row.update(steps=s.get("steps"), wall=s.get("wall"), cpu=s.get("cpu"), homogeneous=s.get("homogeneous"))
+        for name, v in s.get("values", {}).items():
+            row[name], row[f"{name}_error"] = v["mean"], v["error"]
+        rows.append(row)
+    return pd.DataFrame(rows)

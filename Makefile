@@ -3,13 +3,20 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo setup clean
+.PHONY: test demo demo-pair bench-law setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
+	$(YADE_ENV) python3 -m yade_scripts.demo_shear
+
+demo-pair:
 	$(YADE_ENV) python3 -m yade_scripts.demo_pair
+
+# Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2 thread counts.
+bench-law:
+	$(YADE_ENV) python3 -m yade_scripts.bench_law
 
 setup:
 	$(YADE_ENV) --setup

@@ -1,0 +1,129 @@
+"""The shear driver on small assemblies: stress bookkeeping, feedback, scene contents, resume, batch."""
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+from yade import utils, wrapper
+
+from yade_scripts import shear, units
+from yade_scripts.params import ShearParams
+
+O = shear.O
+N = 256
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("packings"))
+
+
+def _run(cache, out, **kw):
+    kw.setdefault("N", N)
+    return shear.ShearRun.create(ShearParams(**kw), str(out), cache=cache, log=open(os.devnull, "w"))
+
+
+def _matrix(m):
+    return np.array([[m[i, j] for j in range(3)] for i in range(3)])
+
+
+def test_stress_parts_add_up(cache, tmp_path):
+    run = _run(cache, tmp_path, P_star=1.0, strain=0.05)
+    O.run(600, True)
+    d = {k: (_matrix(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
+    contact = _matrix(run.servo.contactStress())
+    scale = np.abs(contact).max()
+    assert d["nDistant"] > 0 and d["nContacts"] > 0  # both kinds present
+    np.testing.assert_allclose(d["contact"] + d["distant"], contact, atol=1e-12 * scale)
+    np.testing.assert_allclose(_matrix(utils.getStress()), contact, atol=1e-12 * scale)
+    by_force = d["capillary"] + d["elastic"] + d["viscous"] + d["tangential"]
+    np.testing.assert_allclose(by_force, contact, atol=1e-10 * scale)
+    L = _matrix(O.cell.velGrad)
+    kin = np.zeros((3, 3))
+    for b in O.bodies:
+        v = np.array(b.state.vel) - L @ np.array(b.state.pos)
+        kin -= b.state.mass * np.outer(v, v)
+    np.testing.assert_allclose(d["kinetic"], kin / O.cell.volume, rtol=1e-9)
+    assert d["capillary"][1, 1] > 0  # attraction is tension (YADE's sign) ...
+    assert shear.recording.compression(run.servo.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
+
+
+@pytest.mark.parametrize("p_star", [math.inf, 1.0])
+def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star):
+    # The servo ties the mean error to the net change of L2: |<e>| = |ln(L2 end/start)| /
+    # (G/gdot * window) with G/gdot ~ 0.3 here: the window must be long and start once the
+    # initial dilation (Phi 0.63 -> 0.575) is over.
+    run = _run(cache, tmp_path, I=0.1, P_star=p_star, strain=6.0, steady_from=3.0, checkpoint_every=0)
+    s = run.run()
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    w = ts[ts["strain"] >= 3.0]
+    s22 = w["s22"].mean()
+    assert abs(s22 / units.PRESSURE - 1) < 0.01
+    inertial = run.servo.shearRate * math.sqrt(units.MASS / (units.DIAMETER * s22))
+    assert inertial == pytest.approx(0.1, rel=0.01)
+    v = s["values"]
+    assert s["homogeneous"] and v["Delta"]["mean"] < 0.1
+    if math.isinf(p_star):
+        assert 0.3 < v["mu"]["mean"] < 0.6 and 0.54 < v["Phi"]["mean"] < 0.62  # dry, I = 0.1
+        assert v["z_d"]["mean"] == 0
+    else:
+        assert v["z_d"]["mean"] > 0 and v["capillary_22"]["mean"] < 0
+
+
+def test_dry_scene_has_no_capillary_machinery(cache, tmp_path):
+    _run(cache, tmp_path, strain=0.01)
+    loop = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop))
+    collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
+    assert loop.physDispatcher.functors[0].forceModel == "none"
+    assert loop.geomDispatcher.functors[0].interactionDetectionFactor == 1
+    assert collider.boundDispatcher.functors[0].aabbEnlargeFactor <= 0  # unset: no enlargement
+    assert not loop.lawDispatcher.functors[0].recordEndings
+    assert [e.label for e in O.engines if isinstance(e, wrapper.PyRunner)] == ["recorder"]
+    O.run(200, True)
+    assert not any(i.phys.wet for i in O.interactions if i.isReal)
+
+
+def test_resume_continues_the_series(cache, tmp_path):
+    run = _run(cache, tmp_path, strain=0.25, checkpoint_every=0.1, record_every=0.01)
+    run.run()
+    before = pd.read_csv(tmp_path / "timeseries.csv")
+    ckpt_iter = pd.read_json(tmp_path / "checkpoint.json", typ="series")["iter"]
+    run = shear.ShearRun.resume(str(tmp_path), strain=0.4, log=open(os.devnull, "w"))
+    assert O.iter == ckpt_iter
+    run.run()
+    after = pd.read_csv(tmp_path / "timeseries.csv")
+    steps = np.diff(after["iter"])
+    assert (steps == steps[0]).all()  # no row lost or written twice
+    kept = before[before["iter"] < ckpt_iter]
+    pd.testing.assert_frame_equal(after.iloc[: len(kept)], kept)
+    assert after["strain"].iloc[-1] == pytest.approx(0.4, abs=0.011)
+    assert (np.diff(after["wall"]) > 0).all()
+
+
+@pytest.mark.parametrize("I", [0.562, 1e-4])
+def test_extreme_settings_run_without_nan_or_runaway(cache, tmp_path, I):
+    # About one record per 100 steps (gdot dt ~ 3e-4 I here).
+    _run(cache, tmp_path, N=128, kappa=39000.0, V=1e-6, P_star=0.1, I=I, strain=1.0, record_every=0.03 * I)
+    h0 = O.cell.hSize[1, 1]
+    O.run(4000, True)
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    assert len(ts) > 10 and np.isfinite(ts.drop(columns="Delta").to_numpy()).all()
+    assert 0.8 < O.cell.hSize[1, 1] / h0 < 1.25
+    assert all(math.isfinite(c) for b in O.bodies for c in b.state.pos)
+
+
+def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
+    table = tmp_path / "table.txt"
+    table.write_text("N I strain record_every\n64 0.1 0.1 0.005\n64 0.05 0.05 0.005\n")
+    env = dict(os.environ, WETGRAN_PACKINGS=cache, WETGRAN_BATCH_OUT=str(tmp_path / "batch"))
+    script = os.path.join(os.path.dirname(shear.__file__), "batch_job.py")
+    for line in (2, 3):
+        subprocess.run([sys.executable, script], env=dict(env, YADE_BATCH=f"{table}:{line}"), check=True,
+                       capture_output=True)
+    out = subprocess.run([sys.executable, "-m", "yade_scripts.collect", str(tmp_path / "batch")], env=env,
+                         check=True, capture_output=True, text=True)
+    rows = pd.read_csv(tmp_path / "batch" / "summary.csv")
+    assert len(rows) == 2 and sorted(rows["I"]) == [0.05, 0.1], out.stdout

@@ -1,0 +1,175 @@
+"""``make bench-law``: cost of the contact law against YADE's stock laws on one sheared packing.
+
+A dense periodic assembly (N = 4000 by default, ``BENCH_N``) is sheared dry at
+I = 0.1 to steady state (strain ``BENCH_STRAIN`` = 2, flipped cell) once; its state
+(positions, velocities, cell) is cached. Each case rebuilds that same state with its
+own law, runs ``BENCH_WARMUP`` steps and times ``BENCH_STEPS`` more, for 1 and 2
+OpenMP threads (one child process per thread count, all cases timed in it, in
+``BENCH_ROUNDS`` interleaved rounds; the median is printed with the spread):
+
+(a) Law2_ScGeom_MindlinPhys_Mindlin, dry (betan = 1.5, betas = 0: our damping);
+(b) this law dry (force model 'none');
+(c) this law, V = 1e-3 a^3, P* = 1, hysteresis (no enlarged detection range);
+(d) Law2_ScGeom_ViscElCapPhys_Basic, CapillarType 'Lambert', same V and P*, linear
+    springs with the Hertz contact time at the mean force and restitution 0.1.
+
+Printed: steps/s, real interactions, real-interaction updates/s, collider runs per
+step, and the goals of issue 2: (b) >= 0.95 (a) in steps/s, (c) >= 0.9 (a) in updates/s,
+(c) >= 1.0 (d) in steps/s.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+OUT = os.environ.get("BENCH_OUT", os.path.join("results", "bench-law"))
+CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet")
+V, P_STAR, I = 1e-3, 1.0, 0.1
+
+
+def _env_int(name, default):
+    return int(os.environ.get(name, default))
+
+
+def sheared_state(N, strain):
+    """Positions, velocities and cell of a dry packing sheared to ``strain`` (cached)."""
+    path = os.path.join(OUT, f"state-N{N}-strain{strain:g}.npz")
+    if os.path.exists(path):
+        with np.load(path) as f:
+            return {k: f[k] for k in f.files}
+    from yade_scripts import shear
+    from yade_scripts.params import ShearParams
+    p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
+    run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
+    if run.run()["stopped"]:
+        raise SystemExit("bench-law: the preparatory shear was interrupted; nothing cached")
+    O = shear.O
+    bodies = list(O.bodies)
+    state = dict(pos=np.array([tuple(b.state.pos) for b in bodies]), vel=np.array([tuple(b.state.vel) for b in bodies]),
+                 angvel=np.array([tuple(b.state.angVel) for b in bodies]),
+                 hsize=np.array([[O.cell.hSize[i, j] for j in range(3)] for i in range(3)]),
+                 velgrad=np.array([[O.cell.velGrad[i, j] for j in range(3)] for i in range(3)]), dt=np.float64(O.dt))
+    np.savez(path, **state)
+    return state
+
+
+def build_case(case, state):
+    from yade import Matrix3, Vector3, utils, wrapper
+    from yade_scripts import scene, units
+    from yade_scripts.params import ShearParams
+    O = scene.O
+    kappa, nu, mu = 8400.0, 0.3, 0.3
+    young, gamma = units.young_modulus(kappa, nu), units.surface_tension(P_STAR)
+    O.reset()
+    O.periodic = True
+    O.cell.hSize = Matrix3(*state["hsize"].flatten())
+    O.cell.flipFlippable = True
+    if case.startswith("d"):
+        m_red = units.MASS / 2
+        k = young / (1 - nu**2) / 3
+        k_n = 1.5 * k ** (2 / 3) * (units.PRESSURE * units.DIAMETER**2) ** (1 / 3)
+        mat = wrapper.ViscElCapMat(tc=math.pi * math.sqrt(m_red / k_n), en=0.1, et=1.0, frictionAngle=math.atan(mu),
+                                   density=units.DENSITY, Capillar=True, Vb=V, gamma=gamma, theta=0.0,
+                                   CapillarType="Lambert")
+    else:
+        mat = scene.grain_material(kappa, nu, mu)
+    O.materials.append(mat)
+    O.bodies.append([utils.sphere(tuple(c), scene.RADIUS, material=mat) for c in state["pos"]])
+    for b, v, w in zip(O.bodies, state["vel"], state["angvel"]):
+        b.state.vel, b.state.angVel = Vector3(*v), Vector3(*w)
+    gdot = state["velgrad"][0, 1]
+    servo = wrapper.SimpleShearServo(shearRate=gdot, pressure=units.PRESSURE, gain=4 * gdot, maxStrainRate=gdot,
+                                     interval=scene.SERVO_INTERVAL, label="servo")
+    newton = wrapper.NewtonIntegrator(damping=0)
+    bo1, ig2 = wrapper.Bo1_Sphere_Aabb(), wrapper.Ig2_Sphere_Sphere_ScGeom()
+    if case.startswith("a"):
+        # The same normal damping as ours (c = 2 zeta sqrt(m* k_n), zeta = 1.5), none tangential.
+        ip2 = wrapper.Ip2_FrictMat_FrictMat_MindlinPhys(betan=wrapper.MatchMaker(algo="val", val=1.5),
+                                                        betas=wrapper.MatchMaker(algo="val", val=0.0))
+        law = wrapper.Law2_ScGeom_MindlinPhys_Mindlin()
+        engines = [wrapper.InsertionSortCollider([bo1], verletDist=-0.5), wrapper.InteractionLoop([ig2], [ip2], [law])]
+    elif case.startswith("d"):
+        ip2 = wrapper.Ip2_ViscElCapMat_ViscElCapMat_ViscElCapPhys()
+        law = wrapper.Law2_ScGeom_ViscElCapPhys_Basic()
+        engines = [wrapper.InsertionSortCollider([bo1], verletDist=-0.5), wrapper.InteractionLoop([ig2], [ip2], [law])]
+    else:
+        wet = case.startswith("c")
+        p = ShearParams(N=len(state["pos"]), P_star=P_STAR if wet else math.inf, V=V)
+        engines, _ = scene.engines(scene.liquid_physics(p), servo)
+        engines = engines[1:3]
+    O.engines = [wrapper.ForceResetter()] + engines + [servo, newton]
+    O.cell.velGrad = Matrix3(*state["velgrad"].flatten())
+    O.dt = float(state["dt"])
+    return O
+
+
+def time_cases(state, warmup, steps, rounds):
+    """Median over ``rounds`` interleaved rounds (a, b, c, d, a, b, ...): machine noise
+    hits every case alike."""
+    samples = {case: [] for case in CASES}
+    for _ in range(rounds):
+        for case in CASES:
+            O = build_case(case, state)
+            O.run(warmup, True)
+            collider = O.engines[1]
+            n0 = collider.numAction
+            t = time.time()
+            O.run(steps, True)
+            wall = time.time() - t
+            real = sum(1 for i in O.interactions if i.isReal)
+            samples[case].append((steps / wall, real, (collider.numAction - n0) / steps))
+    rows = []
+    for case, s in samples.items():
+        rate, real, coll = (float(np.median([x[k] for x in s])) for k in range(3))
+        rows.append(dict(case=case, threads=int(os.environ.get("OMP_NUM_THREADS", "0")), steps_per_s=rate,
+                         spread=(max(x[0] for x in s) - min(x[0] for x in s)) / rate, real=int(real),
+                         updates_per_s=rate * real, collider_fraction=coll))
+    return rows
+
+
+def main():
+    N, strain = _env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
+    warmup, steps, rounds = _env_int("BENCH_WARMUP", 200), _env_int("BENCH_STEPS", 800), _env_int("BENCH_ROUNDS", 3)
+    os.makedirs(OUT, exist_ok=True)
+    if "--child" in sys.argv:
+        json.dump(time_cases(sheared_state(N, strain), warmup, steps, rounds), sys.stdout)
+        return
+    t0 = time.time()
+    sheared_state(N, strain)
+    print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
+    rows = []
+    for threads in (1, 2):
+        env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+        out = subprocess.run([sys.executable, "-m", "yade_scripts.bench_law", "--child"], env=env, check=True,
+                             capture_output=True, text=True).stdout
+        rows += json.loads(out.strip().splitlines()[-1])
+    report(rows, N)
+
+
+def report(rows, N):
+    lines = [f"# bench-law: N = {N}, I = {I}, V = {V} a^3, P* = {P_STAR} (wet cases)", "",
+             "| case | threads | steps/s (median) | spread | real interactions | updates/s | collider runs/step |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['threads']} | {r['steps_per_s']:.1f} | {100 * r['spread']:.0f}% | {r['real']} | "
+                     f"{r['updates_per_s']:.3g} | {r['collider_fraction']:.3f} |")
+    lines.append("")
+    for threads in (1, 2):
+        by = {r["case"][0]: r for r in rows if r["threads"] == threads}
+        goals = [("(b)/(a) steps/s", by["b"]["steps_per_s"] / by["a"]["steps_per_s"], 0.95),
+                 ("(c)/(a) updates/s", by["c"]["updates_per_s"] / by["a"]["updates_per_s"], 0.9),
+                 ("(c)/(d) steps/s", by["c"]["steps_per_s"] / by["d"]["steps_per_s"], 1.0)]
+        for name, ratio, goal in goals:
+            lines.append(f"- {threads} thread(s): {name} = {ratio:.2f} (goal >= {goal}): {'met' if ratio >= goal else 'NOT met'}")
+    text = "\n".join(lines)
+    print(text)
+    with open(os.path.join(OUT, "bench-law.md"), "w") as fh:
+        fh.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -14,7 +14,7 @@ def save_run_figures(ts, start, cost, out):
     and ``cost.png`` (relative error bars of mu* and Phi against wall-clock time)."""
     d = derived_series(ts)
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6, 7))
-    for ax, y, label in zip(axes, (d["mu"], ts["Phi"], 100 * ts["err22"]),
+    for ax, y, label in zip(axes, (d["mu_star"], ts["Phi"], 100 * ts["err22"]),
                             (r"$\mu^* = |\sigma_{12}|/\sigma_{22}$", r"$\Phi$", r"$\sigma_{22}/P - 1$ (%)")):
         ax.plot(ts["strain"], y, lw=0.8)
         ax.axvspan(start, ts["strain"].max(), color="0.9")
@@ -25,7 +25,7 @@ def save_run_figures(ts, start, cost, out):
     plt.close(fig)
     if len(cost):
         fig, ax = plt.subplots(figsize=(5, 4))
-        for name, label in (("mu", r"$\mu^*$"), ("Phi", r"$\Phi$")):
+        for name, label in (("mu_star", r"$\mu^*$"), ("Phi", r"$\Phi$")):
             ax.loglog(cost["wall"], cost[f"{name}_error"], "o-", label=label)
         ax.set_xlabel("wall-clock time (s)")
         ax.set_ylabel("relative error bar (blocking)")

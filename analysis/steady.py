@@ -21,9 +21,9 @@ class Estimate(NamedTuple):
 
 
 def derived_series(ts):
-    """Per-record dimensionless series: mu* = |s12|/s22, N1/s22, N2/s22, Phi, z_c, z_d, and
+    """Per-record dimensionless series: mu_star = |s12|/s22, N1/s22, N2/s22, Phi, z_c, z_d, and
     each stress part of s22 and s12 as a fraction of the total."""
-    out = pd.DataFrame({"mu": ts["s12"].abs() / ts["s22"], "N1": (ts["s11"] - ts["s22"]) / ts["s22"],
+    out = pd.DataFrame({"mu_star": ts["s12"].abs() / ts["s22"], "N1": (ts["s11"] - ts["s22"]) / ts["s22"],
                         "N2": (ts["s22"] - ts["s33"]) / ts["s22"], "Phi": ts["Phi"],
                         "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
     for part in PARTS:
@@ -57,7 +57,7 @@ def steady_state_summary(ts, start):
                 values=values, homogeneous=bool(values["Delta"].mean <= HOMOGENEOUS_DELTA))
 
 
-def error_against_cost(ts, start, names=("mu", "Phi"), points=8):
+def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
     """Error bars of ``names`` over growing stretches of the averaging window, against the
     wall-clock and CPU time the run had spent when each stretch ended.
 

@@ -108,7 +108,14 @@ def fingerprint(cmds):
 
 
 def shadow_prefix(build, libdir):
-    """build/prefix/lib/x86_64-linux-gnu/yade-double: YADE's libDir entries + the plugin."""
+    """build/prefix/lib/x86_64-linux-gnu/yade-double: YADE's libDir entries + the plugin;
+    build/prefix/bin: YADE's launchers (yade-batch starts ``$YADE_PREFIX/bin/yade-double``)."""
+    bindir = os.path.join(build, "prefix", "bin")
+    os.makedirs(bindir, exist_ok=True)
+    for name in ("yade", "yade-double", "yade-batch", "yade-double-batch"):
+        src, link = os.path.join("/usr/bin", name), os.path.join(bindir, name)
+        if os.path.exists(src) and not os.path.lexists(link):
+            os.symlink(src, link)
     rel = os.path.relpath(libdir, "/usr")
     target = os.path.join(build, "prefix", rel)
     os.makedirs(target, exist_ok=True)

@@ -61,10 +61,10 @@ def test_steady_summary_recovers_known_means_with_sane_error_bars():
     v = s["values"]
     n = (ts["strain"] >= 10).sum()
     assert s["window"][2] == n and s["homogeneous"]
-    assert abs(v["mu"].mean - 0.4) < 4 * v["mu"].error
+    assert abs(v["mu_star"].mean - 0.4) < 4 * v["mu_star"].error
     # White noise: sigma/sqrt(n). The plateau is the largest level estimate (conservative); its
     # last levels have 8-15 blocks, i.e. a relative uncertainty ~ 1/sqrt(2*7) = 27% each.
-    assert 0.9 < v["mu"].error / (0.4 * 0.05 / np.sqrt(n)) < 1.6
+    assert 0.9 < v["mu_star"].error / (0.4 * 0.05 / np.sqrt(n)) < 1.6
     assert v["N1"].mean == pytest.approx(0.02, abs=1e-12)
     assert v["N2"].mean == pytest.approx(0.1, abs=1e-12)
     assert v["contact_22"].mean + v["kinetic_22"].mean == pytest.approx(1.0, abs=1e-12)
@@ -73,5 +73,5 @@ def test_steady_summary_recovers_known_means_with_sane_error_bars():
 def test_error_against_cost_shrinks_like_one_over_sqrt_time():
     cost = steady.error_against_cost(_series(8000), start=0.0)
     assert list(cost["wall"]) == sorted(cost["wall"])
-    slope = np.polyfit(np.log(cost["wall"]), np.log(cost["mu_error"]), 1)[0]
+    slope = np.polyfit(np.log(cost["wall"]), np.log(cost["mu_star_error"]), 1)[0]
     assert slope == pytest.approx(-0.5, abs=0.15)

@@ -67,7 +67,7 @@ def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star)
     v = s["values"]
     assert s["homogeneous"] and v["Delta"]["mean"] < 0.1
     if math.isinf(p_star):
-        assert 0.3 < v["mu"]["mean"] < 0.6 and 0.54 < v["Phi"]["mean"] < 0.62  # dry, I = 0.1
+        assert 0.3 < v["mu_star"]["mean"] < 0.6 and 0.54 < v["Phi"]["mean"] < 0.62  # dry, I = 0.1
         assert v["z_d"]["mean"] == 0
     else:
         assert v["z_d"]["mean"] > 0 and v["capillary_22"]["mean"] < 0
@@ -127,3 +127,4 @@ def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
                          check=True, capture_output=True, text=True)
     rows = pd.read_csv(tmp_path / "batch" / "summary.csv")
     assert len(rows) == 2 and sorted(rows["I"]) == [0.05, 0.1], out.stdout
+    assert (rows["mu"] == 0.3).all() and rows["mu_star"].notna().all()  # friction and mu* kept apart

@@ -1,4 +1,5 @@
-"""One shear run per line of a parameter table (``yade-batch TABLE yade_scripts/batch_job.py``).
+"""One shear run per line of a parameter table
+(``yade-batch --log 'results/batch/@.log' TABLE yade_scripts/batch_job.py``).
 
 Columns are ShearParams names (``N I P_star V ...``; strings quoted, ``inf`` allowed);
 missing columns keep their defaults. Each run writes to

@@ -18,7 +18,7 @@ def main():
     v = s["values"]
     print(f"\nwet assembly, N = {params.N}, P* = {params.P_star:g}, V = {params.V:g} a^3, I = {params.I:g};"
           f" average over strain {s['window'][0]:.2f}-{s['window'][1]:.2f}:")
-    for name, label in (("mu", "mu*"), ("Phi", "Phi"), ("z_c", "z_c"), ("z_d", "z_d"), ("capillary_22", "sigma22_cap/sigma22")):
+    for name, label in (("mu_star", "mu*"), ("Phi", "Phi"), ("z_c", "z_c"), ("z_d", "z_d"), ("capillary_22", "sigma22_cap/sigma22")):
         print(f"  {label:20s} = {v[name]['mean']:.4f} +- {v[name]['error']:.4f}")
     print(f"  homogeneous (Delta <= 0.1): {s['homogeneous']}  (Delta = {v['Delta']['mean']:.3f})")
     print(f"{s['steps']} steps in {s['wall']:.0f} s of shear ({time.time() - t0:.0f} s in all); files in {OUT}/",

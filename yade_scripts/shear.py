@@ -158,7 +158,7 @@ class ShearRun:
             self._write_endings()
         if self.live_plot:
             from yade import plot
-            plot.addData(strain=row["strain"], mu=abs(row["s12"]) / row["s22"], Phi=row["Phi"], err22=row["err22"])
+            plot.addData(strain=row["strain"], mu_star=abs(row["s12"]) / row["s22"], Phi=row["Phi"], err22=row["err22"])
         if not all(math.isfinite(v) for k, v in row.items() if k != "Delta"):
             O.pause()
             self._stop = "non-finite values in the record (see timeseries.csv)"
@@ -281,5 +281,5 @@ def scene_for_shell(out_dir="results/shell", **params):
     """Interactive use: build a run with live ``plot.addData`` plots (``plot.plot()`` shows them)."""
     from yade import plot
     run = ShearRun.create(ShearParams(**params), out_dir, live_plot=True)
-    plot.plots = {"strain": ("mu",), "strain ": ("Phi",), " strain": ("err22",)}
+    plot.plots = {"strain": ("mu_star",), "strain ": ("Phi",), " strain": ("err22",)}
     return run

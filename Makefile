@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-pair bench-law setup clean
+.PHONY: test demo demo-pair bench-law bench-shear setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -17,6 +17,10 @@ demo-pair:
 # Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2 thread counts.
 bench-law:
 	$(YADE_ENV) python3 -m yade_scripts.bench_law
+
+# Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
+bench-shear:
+	$(YADE_ENV) python3 -m yade_scripts.bench_shear
 
 setup:
 	$(YADE_ENV) --setup

@@ -76,14 +76,20 @@ class ShearRun:
 
     # ---- construction -------------------------------------------------------------
     @classmethod
-    def create(cls, params, out_dir, cache=None, log=sys.stderr, live_plot=False):
-        """A new scene sheared from the cached dense packing of (N, seed, kappa, nu, aspect)."""
-        cache = cache or os.environ.get("WETGRAN_PACKINGS", os.path.join("results", "packings"))
-        pk = packing.load_or_prepare(cache, params.N, params.seed, params.kappa, params.poisson, params.aspect,
-                                     params.dt_factor, log=log)
-        from yade import Matrix3
-        scene.new_periodic_scene(Matrix3(*np.asarray(pk["hsize"]).flatten()), pk["positions"],
+    def create(cls, params, out_dir, cache=None, log=sys.stderr, live_plot=False, start=None):
+        """A new scene sheared from the cached dense packing of (N, seed, kappa, nu, aspect),
+        or from ``start`` (a dict with ``positions``, ``hsize`` and optionally ``velocities``,
+        ``angular_velocities``: e.g. a state sheared before, as the benchmarks use)."""
+        from yade import Matrix3, Vector3
+        if start is None:
+            cache = cache or os.environ.get("WETGRAN_PACKINGS", os.path.join("results", "packings"))
+            start = packing.load_or_prepare(cache, params.N, params.seed, params.kappa, params.poisson, params.aspect,
+                                            params.dt_factor, log=log)
+        scene.new_periodic_scene(Matrix3(*np.asarray(start["hsize"]).flatten()), start["positions"],
                                  scene.grain_material(params.kappa, params.poisson, params.mu))
+        for key, attr in (("velocities", "vel"), ("angular_velocities", "angVel")):
+            for b, v in zip(O.bodies, start.get(key, ())):
+                setattr(b.state, attr, Vector3(*v))
         O.cell.flipFlippable = True
         ip2 = scene.liquid_physics(params)
         gdot = units.shear_rate(params.I)
@@ -98,7 +104,7 @@ class ShearRun:
             if os.path.exists(os.path.join(out_dir, f)):
                 os.remove(os.path.join(out_dir, f))
         with open(os.path.join(out_dir, "params.json"), "w") as fh:
-            json.dump(dict(params.as_dict(), packing_fraction=float(pk["fraction"]), dt=O.dt,
+            json.dump(dict(params.as_dict(), packing_fraction=solid_fraction(params.N, O.cell.volume), dt=O.dt,
                            servo_gain=params.servo_factor * gdot, units=_units_note()), fh, indent=1, default=str)
         return cls(params, out_dir, log, live_plot)
 
@@ -145,7 +151,7 @@ class ShearRun:
         size, vol = O.cell.size, parts["volume"]
         total = recording.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
         row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
-                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=self.N * math.pi / 6 * units.DIAMETER**3 / vol)
+                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=solid_fraction(self.N, vol))
         row.update(recording.stress_columns("s", total))
         for part in recording.STRESS_PARTS:
             row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))
@@ -266,6 +272,11 @@ class ShearRun:
         with open(os.path.join(self.out, "summary.json"), "w") as fh:
             json.dump(out, fh, indent=1, default=str)
         return out
+
+
+def solid_fraction(n, volume):
+    """Phi = N pi a^3 / (6 Omega)."""
+    return n * math.pi / 6 * units.DIAMETER**3 / volume
 
 
 def _named(label):

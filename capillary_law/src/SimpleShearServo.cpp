@@ -7,6 +7,9 @@
 #include <pkg/common/NormShearPhys.hpp>
 
 #include <sstream>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
 
 namespace yade {
 
@@ -21,27 +24,89 @@ namespace {
 		const NormShearPhys* phys;
 	};
 
-	// NormShearPhys pairs, dynamic_cast only when the phys class changes (it costs as much
-	// as the rest of the loop).
-	template <class F> void forEachRealPair(const Scene* scene, F&& f)
+	// Sum f(acc, pair) over the real NormShearPhys pairs, in parallel with one accumulator
+	// per thread (Acc: value-initialised, +=); dynamic_cast only when the phys class
+	// changes (it costs as much as the rest of the loop).
+	template <class Acc, class F> Acc reduceRealPairs(const Scene* scene, F&& f)
 	{
-		const bool per       = scene->isPeriodic;
-		const auto& bodies   = *scene->bodies;
-		int         lastType = -1;
-		bool        lastOk   = false;
-		for (const auto& I : *scene->interactions) {
-			if (!I->isReal()) continue;
-			const int type = I->phys->getClassIndex();
-			if (type != lastType) {
-				lastType = type;
-				lastOk   = dynamic_cast<const NormShearPhys*>(I->phys.get()) != nullptr;
+		const bool  per    = scene->isPeriodic;
+		const auto& bodies = *scene->bodies;
+		auto&       intrs  = *scene->interactions;
+		const long  n      = long(intrs.size());
+#ifdef YADE_OPENMP
+		std::vector<Acc> partial(omp_get_max_threads());
+#pragma omp parallel
+		{
+			Acc& acc = partial[omp_get_thread_num()];
+#else
+		std::vector<Acc> partial(1);
+		{
+			Acc& acc = partial[0];
+#endif
+			int  lastType = -1;
+			bool lastOk   = false;
+#ifdef YADE_OPENMP
+#pragma omp for schedule(static)
+#endif
+			for (long j = 0; j < n; ++j) {
+				const Interaction* I = intrs[j].get();
+				if (!I->isReal()) continue;
+				const int type = I->phys->getClassIndex();
+				if (type != lastType) {
+					lastType = type;
+					lastOk   = dynamic_cast<const NormShearPhys*>(I->phys.get()) != nullptr;
+				}
+				if (!lastOk) continue;
+				Vector3r branch = bodies[I->getId2()]->state->pos - bodies[I->getId1()]->state->pos;
+				if (per) branch += scene->cell->intrShiftPos(I->cellDist);
+				f(acc, PairTerm { branch, I, static_cast<const NormShearPhys*>(I->phys.get()) });
 			}
-			if (!lastOk) continue;
-			Vector3r branch = bodies[I->getId2()]->state->pos - bodies[I->getId1()]->state->pos;
-			if (per) branch += scene->cell->intrShiftPos(I->cellDist);
-			f(PairTerm { branch, I.get(), static_cast<const NormShearPhys*>(I->phys.get()) });
 		}
+		Acc total {};
+		for (const auto& p : partial)
+			total += p;
+		return total;
 	}
+
+	struct Tensor {
+		Matrix3r m = Matrix3r::Zero();
+		Tensor&  operator+=(const Tensor& o)
+		{
+			m += o.m;
+			return *this;
+		}
+	};
+
+	struct ServoSums {
+		Matrix3r   contact = Matrix3r::Zero();
+		Real       k = 0, c = 0;
+		ServoSums& operator+=(const ServoSums& o)
+		{
+			contact += o.contact;
+			k += o.k;
+			c += o.c;
+			return *this;
+		}
+	};
+
+	struct PartSums {
+		Matrix3r  contact = Matrix3r::Zero(), distant = Matrix3r::Zero(), cap = Matrix3r::Zero(), elastic = Matrix3r::Zero(),
+		         viscous = Matrix3r::Zero(), tangential = Matrix3r::Zero();
+		long      nContacts = 0, nDistant = 0, nReal = 0;
+		PartSums& operator+=(const PartSums& o)
+		{
+			contact += o.contact;
+			distant += o.distant;
+			cap += o.cap;
+			elastic += o.elastic;
+			viscous += o.viscous;
+			tangential += o.tangential;
+			nContacts += o.nContacts;
+			nDistant += o.nDistant;
+			nReal += o.nReal;
+			return *this;
+		}
+	};
 
 	Matrix3r outer(const Vector3r& f, const Vector3r& branch) { return -f * branch.transpose(); }
 }
@@ -65,9 +130,10 @@ void SimpleShearServo::checkParameters() const
 
 Matrix3r SimpleShearServo::contactStress() const
 {
-	Matrix3r s = Matrix3r::Zero();
-	forEachRealPair(scene, [&](const PairTerm& t) { s += outer(t.phys->normalForce + t.phys->shearForce, t.branch); });
-	return s / scene->cell->getVolume();
+	const auto s = reduceRealPairs<Tensor>(scene, [](Tensor& acc, const PairTerm& t) {
+		acc.m += outer(t.phys->normalForce + t.phys->shearForce, t.branch);
+	});
+	return s.m / scene->cell->getVolume();
 }
 
 Matrix3r SimpleShearServo::kineticStress() const
@@ -90,19 +156,19 @@ void SimpleShearServo::action()
 	checkParameters();
 	// Contact stress, and the network's instantaneous answers to an affine D_22: elastic
 	// d(sigma_22)/dt = stiffness * D_22, viscous sigma_22 = viscosity * D_22.
-	Matrix3r   contact = Matrix3r::Zero();
-	Real       k = 0, c = 0;
 	const auto capIndex = CapillaryHertzPhys::getClassIndexStatic();
-	forEachRealPair(scene, [&](const PairTerm& t) {
-		contact += outer(t.phys->normalForce + t.phys->shearForce, t.branch);
-		const Real b2   = t.branch[1] * t.branch[1];
-		const Real arm2 = b2 * b2 / t.branch.squaredNorm(); // (n_2 b_2)^2
-		k += t.phys->kn * arm2;
-		if (t.phys->getClassIndex() == capIndex) {
-			const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
-			c += 2 * p->dampingRatio * math::sqrt(p->reducedMass * p->kn) * arm2;
-		}
-	});
+	const auto sums     = reduceRealPairs<ServoSums>(scene, [capIndex](ServoSums& acc, const PairTerm& t) {
+                acc.contact += outer(t.phys->normalForce + t.phys->shearForce, t.branch);
+                const Real b2   = t.branch[1] * t.branch[1];
+                const Real arm2 = b2 * b2 / t.branch.squaredNorm(); // (n_2 b_2)^2
+                acc.k += t.phys->kn * arm2;
+                if (t.phys->getClassIndex() == capIndex) {
+                        const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
+                        acc.c += 2 * p->dampingRatio * math::sqrt(p->reducedMass * p->kn) * arm2;
+                }
+        });
+	const Matrix3r& contact = sums.contact;
+	const Real      k = sums.k, c = sums.c;
 	const Real V = scene->cell->getVolume();
 	stress       = contact / V + kineticStress();
 	// Envelopes: jump up at once, decay over ~1000 updates. A cap that followed the
@@ -133,30 +199,31 @@ void SimpleShearServo::action()
 
 boost::python::dict SimpleShearServo::stressParts() const
 {
-	Matrix3r   contact = Matrix3r::Zero(), distant = Matrix3r::Zero();
-	Matrix3r   cap = Matrix3r::Zero(), elastic = Matrix3r::Zero(), viscous = Matrix3r::Zero(), tangential = Matrix3r::Zero();
-	long       nContacts = 0, nDistant = 0, nReal = 0;
-	const auto capIndex  = CapillaryHertzPhys::getClassIndexStatic();
-	forEachRealPair(scene, [&](const PairTerm& t) {
-		++nReal;
-		const Vector3r ft = t.phys->shearForce;
-		tangential += outer(ft, t.branch);
-		if (t.phys->getClassIndex() == capIndex) {
-			const auto*    p = static_cast<const CapillaryHertzPhys*>(t.phys);
-			// The law's unit normal (normalForce may point either way: attraction flips it).
-			const Vector3r& n = static_cast<const GenericSpheresContact*>(t.I->geom.get())->normal;
-			elastic += outer(p->fElastic * n, t.branch);
-			viscous += outer(p->fViscous * n, t.branch);
-			cap += outer(p->fCap * n, t.branch);
-			if (p->isContact) ++nContacts;
-			else if (p->bridge) ++nDistant;
-			(p->isContact ? contact : distant) += outer(t.phys->normalForce + ft, t.branch);
-		} else {
-			elastic += outer(t.phys->normalForce, t.branch);
-			contact += outer(t.phys->normalForce + ft, t.branch);
-			++nContacts;
-		}
-	});
+	const auto capIndex = CapillaryHertzPhys::getClassIndexStatic();
+	const auto r        = reduceRealPairs<PartSums>(scene, [capIndex](PartSums& acc, const PairTerm& t) {
+                ++acc.nReal;
+                const Vector3r ft = t.phys->shearForce;
+                acc.tangential += outer(ft, t.branch);
+                if (t.phys->getClassIndex() == capIndex) {
+                        const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
+                        // The law's unit normal (normalForce may point either way: attraction flips it).
+                        const Vector3r& n = static_cast<const GenericSpheresContact*>(t.I->geom.get())->normal;
+                        acc.elastic += outer(p->fElastic * n, t.branch);
+                        acc.viscous += outer(p->fViscous * n, t.branch);
+                        acc.cap += outer(p->fCap * n, t.branch);
+                        if (p->isContact) ++acc.nContacts;
+                        else if (p->bridge)
+                                ++acc.nDistant;
+                        (p->isContact ? acc.contact : acc.distant) += outer(t.phys->normalForce + ft, t.branch);
+                } else {
+                        acc.elastic += outer(t.phys->normalForce, t.branch);
+                        acc.contact += outer(t.phys->normalForce + ft, t.branch);
+                        ++acc.nContacts;
+                }
+        });
+	const Matrix3r &contact = r.contact, &distant = r.distant, &cap = r.cap, &elastic = r.elastic, &viscous = r.viscous,
+	               &tangential = r.tangential;
+	const long nContacts = r.nContacts, nDistant = r.nDistant, nReal = r.nReal;
 	const Real           V = scene->cell->getVolume();
 	boost::python::dict  d;
 	d["contact"]    = Matrix3r(contact / V);

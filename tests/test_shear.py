@@ -128,3 +128,22 @@ def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
     rows = pd.read_csv(tmp_path / "batch" / "summary.csv")
     assert len(rows) == 2 and sorted(rows["I"]) == [0.05, 0.1], out.stdout
     assert (rows["mu"] == 0.3).all() and rows["mu_star"].notna().all()  # friction and mu* kept apart
+
+
+def test_snapshots_and_endings_only_when_asked(cache, tmp_path):
+    run = _run(cache, tmp_path, N=64, P_star=1.0, strain=0.3, snapshot_every=0.1, endings=True, checkpoint_every=0)
+    run.run()
+    snaps = sorted(os.listdir(tmp_path / "snapshots"))
+    assert len(snaps) == 6 and {s.split("-")[0] for s in snaps} == {"grains", "pairs"}
+    pairs = pd.read_csv(tmp_path / "snapshots" / snaps[-1])
+    # Equal grains of diameter 1: the branch vector's length is 1 + gap, up to one step of
+    # relative motion (gaps come from the step's force computation, positions from its end).
+    grains = pd.read_csv(tmp_path / "snapshots" / snaps[len(snaps) // 2 - 1])
+    vmax = np.sqrt(grains["vx"] ** 2 + grains["vy"] ** 2 + grains["vz"] ** 2).max()
+    branch = np.sqrt(pairs["bx"] ** 2 + pairs["by"] ** 2 + pairs["bz"] ** 2)
+    np.testing.assert_allclose(branch, 1 + pairs["gap"], atol=2 * vmax * O.dt)
+    assert ((pairs["gap"] <= 0) == (pairs["is_contact"] == 1)).all()
+    ends = pd.read_csv(tmp_path / "endings.csv")
+    assert len(ends) > 0 and set(ends["kind"]) <= {"contact", "bridge"}
+    np.testing.assert_allclose(ends["lifetime_strain"], (ends["end"] - ends["start"]) * run.servo.shearRate, rtol=1e-12)
+    assert (ends.loc[ends["kind"] == "bridge", "end"] >= ends.loc[ends["kind"] == "bridge", "start"]).all()

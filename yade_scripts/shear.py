@@ -176,7 +176,10 @@ class ShearRun:
                                 for i1, i2, k, s, e, si, ei in self.law.takeEndings())
 
     def snapshot(self):
-        """Grains (position, velocity) and pairs (branch, gap, force parts, start times) now."""
+        """Grains (position, velocity) and pairs (branch, gap, force parts, start times) now.
+
+        Gaps and forces are those the step computed, positions and branch vectors those
+        at its end (they differ by one step of motion)."""
         d = os.path.join(self.out, "snapshots")
         os.makedirs(d, exist_ok=True)
         grains = recording.CsvLog(os.path.join(d, f"grains-{O.iter}.csv"), GRAIN_COLUMNS)

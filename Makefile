@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-pair bench-law bench-shear setup clean
+.PHONY: test demo demo-pair bench-law bench-shear servo-check setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -21,6 +21,10 @@ bench-law:
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear:
 	$(YADE_ENV) python3 -m yade_scripts.bench_shear
+
+# The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
+servo-check:
+	$(YADE_ENV) python3 -m yade_scripts.servo_check
 
 setup:
 	$(YADE_ENV) --setup

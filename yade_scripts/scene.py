@@ -38,6 +38,13 @@ def liquid_physics(p):
 SERVO_INTERVAL = 4  # steps between stress evaluations of the servo (its cost / 4)
 
 
+def max_strain_rate(shear_rate):
+    """Bound on |D_22|: the shear rate, but never below the rate of I = 1e-3. At small I,
+    switching friction and liquid on (P* = 0.1: capillary tension ~ -6 P at first) asks
+    for a compaction of ~1e-3 that a bound of gdot would stretch over 10^4 steps."""
+    return max(shear_rate, units.shear_rate(1e-3))
+
+
 def step_size(ip2, kappa, poisson, dt_factor):
     """Time step of the documented rule (``timestep.time_step``) for this scene's law."""
     return time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,

@@ -96,7 +96,7 @@ class ShearRun:
         O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
         # The gain sets the slow response; the servo caps it from the measured stiffness and dashpots.
         servo = wrapper.SimpleShearServo(shearRate=gdot, pressure=units.PRESSURE, gain=params.servo_factor * gdot,
-                                         maxStrainRate=gdot,
+                                         maxStrainRate=scene.max_strain_rate(gdot),
                                          interval=scene.SERVO_INTERVAL, label="servo")
         O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot))
         os.makedirs(out_dir, exist_ok=True)
@@ -215,7 +215,7 @@ class ShearRun:
         self.p = dataclasses.replace(self.p, I=I)
         gdot = units.shear_rate(I)
         self.servo.shearRate = gdot
-        self.servo.maxStrainRate = gdot
+        self.servo.maxStrainRate = scene.max_strain_rate(gdot)
         self.servo.gain = self.p.servo_factor * gdot
         for r in self._runners(self.p, gdot):
             _named(r.label).iterPeriod = r.iterPeriod

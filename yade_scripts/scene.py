@@ -35,7 +35,7 @@ def liquid_physics(p):
                              force_model=p.force_model, damping_ratio=p.damping)
 
 
-SERVO_INTERVAL = 4  # steps between stress evaluations of the servo (its cost / 4)
+SERVO_INTERVAL = 6  # steps between stress evaluations of the servo (its cost / 6)
 
 
 def max_strain_rate(shear_rate):

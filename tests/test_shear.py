@@ -26,22 +26,18 @@ def _run(cache, out, **kw):
     return shear.ShearRun.create(ShearParams(**kw), str(out), cache=cache, log=open(os.devnull, "w"))
 
 
-def _matrix(m):
-    return np.array([[m[i, j] for j in range(3)] for i in range(3)])
-
-
 def test_stress_parts_add_up(cache, tmp_path):
     run = _run(cache, tmp_path, P_star=1.0, strain=0.05)
     O.run(600, True)
-    d = {k: (_matrix(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
-    contact = _matrix(run.servo.contactStress())
+    d = {k: (shear.recording.as_array(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
+    contact = shear.recording.as_array(run.servo.contactStress())
     scale = np.abs(contact).max()
     assert d["nDistant"] > 0 and d["nContacts"] > 0  # both kinds present
     np.testing.assert_allclose(d["contact"] + d["distant"], contact, atol=1e-12 * scale)
-    np.testing.assert_allclose(_matrix(utils.getStress()), contact, atol=1e-12 * scale)
+    np.testing.assert_allclose(shear.recording.as_array(utils.getStress()), contact, atol=1e-12 * scale)
     by_force = d["capillary"] + d["elastic"] + d["viscous"] + d["tangential"]
     np.testing.assert_allclose(by_force, contact, atol=1e-10 * scale)
-    L = _matrix(O.cell.velGrad)
+    L = shear.recording.as_array(O.cell.velGrad)
     kin = np.zeros((3, 3))
     for b in O.bodies:
         v = np.array(b.state.vel) - L @ np.array(b.state.pos)

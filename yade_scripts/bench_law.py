@@ -41,7 +41,7 @@ def sheared_state(N, strain):
     if os.path.exists(path):
         with np.load(path) as f:
             return {k: f[k] for k in f.files}
-    from yade_scripts import shear
+    from yade_scripts import recording, shear
     from yade_scripts.params import ShearParams
     p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
     run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
@@ -51,8 +51,7 @@ def sheared_state(N, strain):
     bodies = list(O.bodies)
     state = dict(pos=np.array([tuple(b.state.pos) for b in bodies]), vel=np.array([tuple(b.state.vel) for b in bodies]),
                  angvel=np.array([tuple(b.state.angVel) for b in bodies]),
-                 hsize=np.array([[O.cell.hSize[i, j] for j in range(3)] for i in range(3)]),
-                 velgrad=np.array([[O.cell.velGrad[i, j] for j in range(3)] for i in range(3)]), dt=np.float64(O.dt))
+                 hsize=recording.as_array(O.cell.hSize), velgrad=recording.as_array(O.cell.velGrad), dt=np.float64(O.dt))
     np.savez(path, **state)
     return state
 
@@ -61,6 +60,7 @@ def build_case(case, state):
     from yade import Matrix3, Vector3, utils, wrapper
     from yade_scripts import scene, units
     from yade_scripts.params import ShearParams
+    from yade_scripts.timestep import hertz_prefactor
     O = scene.O
     kappa, nu, mu = 8400.0, 0.3, 0.3
     young, gamma = units.young_modulus(kappa, nu), units.surface_tension(P_STAR)
@@ -70,8 +70,8 @@ def build_case(case, state):
     O.cell.flipFlippable = True
     if case.startswith("d"):
         m_red = units.MASS / 2
-        k = young / (1 - nu**2) / 3
-        k_n = 1.5 * k ** (2 / 3) * (units.PRESSURE * units.DIAMETER**2) ** (1 / 3)
+        k = hertz_prefactor(young, nu, units.DIAMETER)
+        k_n = 1.5 * k ** (2 / 3) * (units.PRESSURE * units.DIAMETER**2) ** (1 / 3)  # K_N at the mean force P a^2
         mat = wrapper.ViscElCapMat(tc=math.pi * math.sqrt(m_red / k_n), en=0.1, et=1.0, frictionAngle=math.atan(mu),
                                    density=units.DENSITY, Capillar=True, Vb=V, gamma=gamma, theta=0.0,
                                    CapillarType="Lambert")
@@ -82,8 +82,7 @@ def build_case(case, state):
     for b, v, w in zip(O.bodies, state["vel"], state["angvel"]):
         b.state.vel, b.state.angVel = Vector3(*v), Vector3(*w)
     gdot = state["velgrad"][0, 1]
-    servo = wrapper.SimpleShearServo(shearRate=gdot, pressure=units.PRESSURE, gain=4 * gdot, maxStrainRate=gdot,
-                                     interval=scene.SERVO_INTERVAL, label="servo")
+    servo = scene.shear_servo(gdot, ShearParams.servo_factor)
     newton = wrapper.NewtonIntegrator(damping=0)
     bo1, ig2 = wrapper.Bo1_Sphere_Aabb(), wrapper.Ig2_Sphere_Sphere_ScGeom()
     if case.startswith("a"):
@@ -131,6 +130,17 @@ def time_cases(state, warmup, steps, rounds):
     return rows
 
 
+def per_thread_count(module, threads=(1, 2)):
+    """Rows of ``python3 -m module --child`` (JSON on its last stdout line), one child per
+    OpenMP thread count: YADE reads OMP_NUM_THREADS only at start-up."""
+    rows = []
+    for n in threads:
+        out = subprocess.run([sys.executable, "-m", module, "--child"], env=dict(os.environ, OMP_NUM_THREADS=str(n)),
+                             check=True, capture_output=True, text=True).stdout
+        rows += json.loads(out.strip().splitlines()[-1])
+    return rows
+
+
 def main():
     N, strain = _env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
     warmup, steps, rounds = _env_int("BENCH_WARMUP", 200), _env_int("BENCH_STEPS", 800), _env_int("BENCH_ROUNDS", 3)
@@ -141,13 +151,7 @@ def main():
     t0 = time.time()
     sheared_state(N, strain)
     print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
-    rows = []
-    for threads in (1, 2):
-        env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-        out = subprocess.run([sys.executable, "-m", "yade_scripts.bench_law", "--child"], env=env, check=True,
-                             capture_output=True, text=True).stdout
-        rows += json.loads(out.strip().splitlines()[-1])
-    report(rows, N)
+    report(per_thread_count("yade_scripts.bench_law"), N)
 
 
 def report(rows, N):

@@ -11,7 +11,6 @@ driver's cost (servo + recorder) relative to the bare engine loop.
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 
@@ -52,11 +51,7 @@ def main():
     if "--child" in sys.argv:
         json.dump([run_case(state, wet, I, warmup, steps) for wet, I in CASES], sys.stdout)
         return
-    rows = []
-    for threads in (1, 2):
-        out = subprocess.run([sys.executable, "-m", "yade_scripts.bench_shear", "--child"], check=True, text=True,
-                             env=dict(os.environ, OMP_NUM_THREADS=str(threads)), capture_output=True).stdout
-        rows += json.loads(out.strip().splitlines()[-1])
+    rows = bench_law.per_thread_count("yade_scripts.bench_shear")
     lines = [f"# bench-shear: N = {N}", "", "| liquid | I | threads | steps/s | real | collider runs/step | driver cost | "
              "largest time shares |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:

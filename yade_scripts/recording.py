@@ -16,9 +16,14 @@ STRESS_PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscou
 PROFILE_SLICES = 100
 
 
+def as_array(m):
+    """3x3 numpy array from a YADE Matrix3 (same sign)."""
+    return np.array([[m[i, j] for j in range(3)] for i in range(3)])
+
+
 def compression(m):
     """3x3 numpy array, compression positive, from a YADE Matrix3 (tension positive)."""
-    return -np.array([[m[i, j] for j in range(3)] for i in range(3)])
+    return -as_array(m)
 
 
 def stress_columns(prefix, s):

@@ -1,4 +1,4 @@
-"""Scene pieces shared by preparation and shear: cell, grains, engines, time step, servo gain."""
+"""Scene pieces shared by preparation, shear and benchmarks: cell, grains, servo, engines, time step."""
 import math
 
 from yade import utils, wrapper
@@ -43,6 +43,14 @@ def max_strain_rate(shear_rate):
     switching friction and liquid on (P* = 0.1: capillary tension ~ -6 P at first) asks
     for a compaction of ~1e-3 that a bound of gdot would stretch over 10^4 steps."""
     return max(shear_rate, units.shear_rate(1e-3))
+
+
+def shear_servo(shear_rate, servo_factor):
+    """SimpleShearServo for simple shear at ``shear_rate`` holding sigma_22 = P: gain
+    ``servo_factor * gdot`` (the slow response; the engine caps it from the measured
+    stiffness and dashpots), |D_22| bounded by ``max_strain_rate``."""
+    return wrapper.SimpleShearServo(shearRate=shear_rate, pressure=units.PRESSURE, gain=servo_factor * shear_rate,
+                                    maxStrainRate=max_strain_rate(shear_rate), interval=SERVO_INTERVAL, label="servo")
 
 
 def step_size(ip2, kappa, poisson, dt_factor):

@@ -94,10 +94,7 @@ class ShearRun:
         ip2 = scene.liquid_physics(params)
         gdot = units.shear_rate(params.I)
         O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
-        # The gain sets the slow response; the servo caps it from the measured stiffness and dashpots.
-        servo = wrapper.SimpleShearServo(shearRate=gdot, pressure=units.PRESSURE, gain=params.servo_factor * gdot,
-                                         maxStrainRate=scene.max_strain_rate(gdot),
-                                         interval=scene.SERVO_INTERVAL, label="servo")
+        servo = scene.shear_servo(gdot, params.servo_factor)
         O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot))
         os.makedirs(out_dir, exist_ok=True)
         for f in ("timeseries.csv", "endings.csv"):
@@ -105,7 +102,7 @@ class ShearRun:
                 os.remove(os.path.join(out_dir, f))
         with open(os.path.join(out_dir, "params.json"), "w") as fh:
             json.dump(dict(params.as_dict(), packing_fraction=solid_fraction(params.N, O.cell.volume), dt=O.dt,
-                           servo_gain=params.servo_factor * gdot, units=_units_note()), fh, indent=1, default=str)
+                           servo_gain=servo.gain, units=_units_note()), fh, indent=1, default=str)
         return cls(params, out_dir, log, live_plot)
 
     @staticmethod
@@ -214,9 +211,8 @@ class ShearRun:
         """Change I mid-run (shear rate and recording periods follow)."""
         self.p = dataclasses.replace(self.p, I=I)
         gdot = units.shear_rate(I)
-        self.servo.shearRate = gdot
-        self.servo.maxStrainRate = scene.max_strain_rate(gdot)
-        self.servo.gain = self.p.servo_factor * gdot
+        new = scene.shear_servo(gdot, self.p.servo_factor)
+        self.servo.shearRate, self.servo.maxStrainRate, self.servo.gain = new.shearRate, new.maxStrainRate, new.gain
         for r in self._runners(self.p, gdot):
             _named(r.label).iterPeriod = r.iterPeriod
 

@@ -49,10 +49,12 @@ def test_stress_parts_add_up(cache, tmp_path):
 
 @pytest.mark.parametrize("p_star", [math.inf, 1.0])
 def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star):
-    # The servo ties the mean error to the net change of L2: |<e>| = |ln(L2 end/start)| /
-    # (G/gdot * window) with G/gdot ~ 0.3 here: the window must be long and start once the
-    # initial dilation (Phi 0.63 -> 0.575) is over.
-    run = _run(cache, tmp_path, I=0.1, P_star=p_star, strain=6.0, steady_from=3.0, checkpoint_every=0)
+    # The servo ties the mean error to the net change of L2 over the window, |<e>| ~
+    # |ln(L2 end/start)| / (G/gdot * window), G/gdot ~ 0.5-0.8 here: it falls as 1/window.
+    # Measured on 8 packings (seeds 1-4, dry and P* = 1): windows of strain 3 gave <e> of
+    # -1.3% ... +1.1% (sd 0.7%), windows of 6 gave -0.37% ... +0.13% (sd 0.17%, mean -0.18%).
+    # The window starts once the initial dilation (Phi 0.63 -> 0.575) is over.
+    run = _run(cache, tmp_path, I=0.1, P_star=p_star, strain=9.0, steady_from=3.0, checkpoint_every=0)
     s = run.run()
     ts = pd.read_csv(tmp_path / "timeseries.csv")
     w = ts[ts["strain"] >= 3.0]
@@ -143,3 +145,45 @@ def test_snapshots_and_endings_only_when_asked(cache, tmp_path):
     assert len(ends) > 0 and set(ends["kind"]) <= {"contact", "bridge"}
     np.testing.assert_allclose(ends["lifetime_strain"], (ends["end"] - ends["start"]) * run.servo.shearRate, rtol=1e-12)
     assert (ends.loc[ends["kind"] == "bridge", "end"] >= ends.loc[ends["kind"] == "bridge", "start"]).all()
+
+
+def _wet_pairs():
+    return [i for i in O.interactions if i.isReal and i.phys.wet]
+
+
+def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
+    run = _run(cache, tmp_path, N=128, P_star=1.0, strain=1.0, checkpoint_every=0)
+    O.run(300, True)
+    contacts = {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal and i.phys.isContact}
+    ages = {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
+    dt_wet, ip2 = O.dt, O.engines[2].physDispatcher.functors[0]
+    slope = ip2.contactSlope(0.5, 0.5)  # ~ Gamma; below the Hertz stiffness that sets dt at P* >= 0.01
+    run.set_capillary_number(0.5)  # Gamma and F0 = pi Gamma a doubled
+    np.testing.assert_allclose([i.phys.F0 for i in _wet_pairs()], 2 * units.PRESSURE * units.DIAMETER**2, rtol=1e-14)
+    assert contacts == {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal and i.phys.isContact}
+    assert ages == {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
+    assert O.dt == dt_wet
+    run.set_capillary_number(0.002)  # the capillary slope now sets the step
+    assert O.dt == pytest.approx(run.p.dt_factor * math.sqrt(units.MASS / (500 * slope)), rel=1e-12)
+    run.set_capillary_number(math.inf)
+    assert not _wet_pairs() and not any(i.phys.bridge or i.phys.fCap for i in O.interactions if i.isReal)
+    assert O.dt == dt_wet
+    O.run(300, True)
+    assert run.servo.stressParts()["nDistant"] == 0 and run.servo.stressParts()["capillary"].trace() == 0
+    run.set_capillary_number(1.0)  # wet again: bridges form on the pairs in contact at the next step
+    O.run(1, True)
+    touching = [i for i in O.interactions if i.isReal and i.phys.isContact]
+    assert touching and all(i.phys.bridge and i.phys.bridgeStart == O.time - O.dt for i in touching)
+    assert [c["name"] for c in run.finish()["changes"]] == ["P_star"] * 4
+
+
+def test_a_run_goes_on_after_its_summary(cache, tmp_path):
+    run = _run(cache, tmp_path, N=64, strain=0.05, record_every=0.01, checkpoint_every=0)
+    run.run()
+    rows = len(pd.read_csv(tmp_path / "timeseries.csv"))
+    run.set_inertial_number(0.05)
+    run.p = shear.dataclasses.replace(run.p, strain=0.1)
+    run.run()
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    assert len(ts) > rows and ts["strain"].iloc[-1] == pytest.approx(0.1, abs=0.011)
+    assert ts["iter"].is_monotonic_increasing

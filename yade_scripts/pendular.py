@@ -52,3 +52,19 @@ def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=
     law = wrapper.Law2_ScGeom_CapillaryHertzPhys_Pendular(recordEndings=record_endings)
     collider = wrapper.InsertionSortCollider([bo1], verletDist=verlet_dist)
     return [collider, wrapper.InteractionLoop([ig2], [ip2], [law])], law
+
+
+def change_liquid(collider, loop, new, r_min, interactions):
+    """Give a running scene the liquid of the Ip2 functor ``new``: its parameters are copied
+    into the live functor, the detection range follows (enlarged only without hysteresis)
+    and every existing pair is updated in place (contact state, forces and ages kept)."""
+    ip2 = loop.physDispatcher.functors[0]
+    ip2.volume = ip2.volumeRatio = 0  # exclusive: clear both before setting either
+    for name in _IP2_NAMES.values():
+        setattr(ip2, name, getattr(new, name))
+    factor = ip2.detectionFactor(r_min)
+    collider.boundDispatcher.functors[0].aabbEnlargeFactor = factor if factor > 1 else -1
+    loop.geomDispatcher.functors[0].interactionDetectionFactor = factor
+    for i in interactions:
+        if i.isReal:
+            ip2.updateLiquid(i)

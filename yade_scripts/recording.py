@@ -47,27 +47,35 @@ def deviation_from_linear(profile, shear_rate):
 
 
 class CsvLog:
-    """Append-only CSV with a fixed header; rows are flushed as they come."""
+    """Append-only CSV with a fixed header; rows are flushed as they come. Writing after
+    ``close`` reopens the file (a run continued after its summary goes on appending)."""
 
     def __init__(self, path, columns):
         self.path, self.columns = path, list(columns)
-        fresh = not os.path.exists(path) or os.path.getsize(path) == 0
-        self._fh = open(path, "a", newline="")
+        self._fh = None
+        self._open()
+
+    def _open(self):
+        fresh = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
+        self._fh = open(self.path, "a", newline="")
         self._w = csv.DictWriter(self._fh, fieldnames=self.columns, extrasaction="raise")
         if fresh:
             self._w.writeheader()
             self._fh.flush()
 
     def write(self, row):
-        self._w.writerow(row)
-        self._fh.flush()
+        self.write_many((row,))
 
     def write_many(self, rows):
+        if self._fh is None:
+            self._open()
         self._w.writerows(rows)
         self._fh.flush()
 
     def close(self):
-        self._fh.close()
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
 
 
 def truncate_from(path, column, first):

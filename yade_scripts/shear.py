@@ -28,7 +28,7 @@ import numpy as np
 from yade import wrapper
 
 from analysis import steady
-from . import packing, recording, scene, units
+from . import packing, pendular, recording, scene, units
 from .params import ShearParams
 
 O = scene.O
@@ -68,6 +68,7 @@ class ShearRun:
         self.wall_before = self.cpu_before = 0.0  # time spent before this process (resumed runs)
         self._t0, self._c0 = time.time(), _cpu()
         self._stop = None
+        self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
         os.makedirs(out_dir, exist_ok=True)
         self.series = recording.CsvLog(os.path.join(out_dir, "timeseries.csv"), TS_COLUMNS)
         self.endings = recording.CsvLog(os.path.join(out_dir, "endings.csv"), ENDING_COLUMNS) if params.endings else None
@@ -134,6 +135,7 @@ class ShearRun:
             params = dataclasses.replace(params, strain=strain)
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
+        run.changes = meta.get("changes", [])
         return run
 
     # ---- recording (called by PyRunners) --------------------------------------------
@@ -202,18 +204,40 @@ class ShearRun:
         path = os.path.join(self.out, "checkpoint.yade.gz")
         O.save(path + ".tmp.yade.gz", quiet=True)
         os.replace(path + ".tmp.yade.gz", path)
-        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.as_dict())
+        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.as_dict(),
+                    changes=self.changes)
         with open(os.path.join(self.out, "checkpoint.json.tmp"), "w") as fh:
             json.dump(meta, fh, default=str)
         os.replace(os.path.join(self.out, "checkpoint.json.tmp"), os.path.join(self.out, "checkpoint.json"))
 
     def set_inertial_number(self, I):
         """Change I mid-run (shear rate and recording periods follow)."""
-        self.p = dataclasses.replace(self.p, I=I)
-        gdot = units.shear_rate(I)
-        new = scene.shear_servo(gdot, self.p.servo_factor)
+        self._change(I=I)
+        new = scene.shear_servo(units.shear_rate(I), self.p.servo_factor)
         self.servo.shearRate, self.servo.maxStrainRate, self.servo.gain = new.shearRate, new.maxStrainRate, new.gain
-        for r in self._runners(self.p, gdot):
+        self._retime()
+
+    def set_capillary_number(self, P_star):
+        """Change P* mid-run (inf dries the grains); the pairs keep their contacts, tangential
+        forces and ages, bridges form or break from the next step, and the time step follows
+        the new capillary stiffness."""
+        self._change(P_star=P_star)
+        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
+                               scene.liquid_physics(self.p), scene.RADIUS, O.interactions)
+        O.dt = scene.step_size(_engine(wrapper.InteractionLoop).physDispatcher.functors[0], self.p.kappa,
+                               self.p.poisson, self.p.dt_factor)
+        self._retime()
+
+    def _change(self, **values):
+        """New parameters (validated before anything changes), noted in ``changes``."""
+        self.p = dataclasses.replace(self.p, **values)
+        for name, value in values.items():
+            self.changes.append(dict(iter=O.iter, strain=self.servo.strain, name=name, value=value))
+            print(f"shear: {name} = {value:g} from strain {self.servo.strain:.3f}", file=self.log, flush=True)
+
+    def _retime(self):
+        """Runner periods (set in strain) for the current shear rate and time step."""
+        for r in self._runners(self.p, self.servo.shearRate):
             _named(r.label).iterPeriod = r.iterPeriod
 
     def run(self, progress_every=10.0):
@@ -259,7 +283,7 @@ class ShearRun:
         ts = pd.read_csv(os.path.join(self.out, "timeseries.csv"))
         start = self.p.averaging_start
         out = dict(params=self.p.as_dict(), steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(),
-                   strain=self.servo.strain, stopped=self._stop, grains=self.N)
+                   strain=self.servo.strain, stopped=self._stop, grains=self.N, changes=self.changes)
         if (ts["strain"] >= start).sum() >= 2:
             s = steady.steady_state_summary(ts, start)
             cost = steady.error_against_cost(ts, start)

@@ -112,18 +112,36 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(const shared_ptr<Material>& m1
 	const Real  mA = b1->state->mass, mB = b2->state->mass;
 	p->reducedMass = !b1->isDynamic() ? mB : (!b2->isDynamic() ? mA : mA * mB / (mA + mB));
 
-	p->hysteresis = hysteresis;
-	p->forceModel = modelIndex;
-	p->wet        = isWet();
-	if (p->wet) {
-		const Real a = pendular::effectiveDiameter(r1, r2);
-		p->volume    = pairVolume(a);
-		p->D0        = ruptureFactor * math::cbrt(p->volume);
-		p->F0        = pendular::tensileStrength(surfaceTension, a);
-		const auto c = pendular::bridgeModels()[modelIndex].prepare({ r1, r2, surfaceTension, p->volume });
-		p->bridgeCoefs = Vector3r(c.c0, c.c1, c.c2);
-		p->bridgeCoef3 = c.c3;
+	setLiquid(*p, r1, r2);
+}
+
+void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::setLiquid(CapillaryHertzPhys& p, Real r1, Real r2) const
+{
+	p.hysteresis = hysteresis;
+	p.forceModel = modelIndex;
+	p.wet        = isWet();
+	if (!p.wet) {
+		p.bridge          = false;
+		p.fCap            = 0;
+		p.bridgeStart     = NaN;
+		p.bridgeStartIter = -1;
+		return;
 	}
+	const Real a = pendular::effectiveDiameter(r1, r2);
+	p.volume     = pairVolume(a);
+	p.D0         = ruptureFactor * math::cbrt(p.volume);
+	p.F0         = pendular::tensileStrength(surfaceTension, a);
+	const auto c = pendular::bridgeModels()[modelIndex].prepare({ r1, r2, surfaceTension, p.volume });
+	p.bridgeCoefs = Vector3r(c.c0, c.c1, c.c2);
+	p.bridgeCoef3 = c.c3;
+}
+
+void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid(const shared_ptr<Interaction>& I) const
+{
+	auto* p    = I ? dynamic_cast<CapillaryHertzPhys*>(I->phys.get()) : nullptr;
+	auto* geom = I ? dynamic_cast<ScGeom*>(I->geom.get()) : nullptr;
+	if (!p || !geom) throw std::invalid_argument("updateLiquid needs an interaction with ScGeom and CapillaryHertzPhys");
+	setLiquid(*p, geom->radius1, geom->radius2);
 }
 
 /******************** Law2_ScGeom_CapillaryHertzPhys_Pendular *******/

@@ -10,8 +10,9 @@ import numpy as np
 import pandas as pd
 
 from .blocking import blocking
+from .profiles import is_homogeneous
+from .stress import mu_star, normal_stress_differences
 
-HOMOGENEOUS_DELTA = 0.1  # MODEL.md: flow counted homogeneous when Delta <= 0.1
 PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
 
 
@@ -23,8 +24,8 @@ class Estimate(NamedTuple):
 def derived_series(ts):
     """Per-record dimensionless series: mu_star = |s12|/s22, N1/s22, N2/s22, Phi, z_c, z_d, and
     each stress part of s22 and s12 as a fraction of the total."""
-    out = pd.DataFrame({"mu_star": ts["s12"].abs() / ts["s22"], "N1": (ts["s11"] - ts["s22"]) / ts["s22"],
-                        "N2": (ts["s22"] - ts["s33"]) / ts["s22"], "Phi": ts["Phi"],
+    n1, n2 = normal_stress_differences(ts["s11"], ts["s22"], ts["s33"])
+    out = pd.DataFrame({"mu_star": mu_star(ts["s12"], ts["s22"]), "N1": n1 / ts["s22"], "N2": n2 / ts["s22"], "Phi": ts["Phi"],
                         "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
     for part in PARTS:
         if f"{part}_22" in ts:
@@ -43,6 +44,24 @@ def average(x, min_blocks=8):
     return Estimate(r.mean, r.error)
 
 
+def steady_start(strain, series, batch=5, max_fraction=0.5):
+    """Strain from which ``series`` is stationary, by MSER-5 (White, Simulation 69, 323, 1997).
+
+    Records are grouped in batches of ``batch``; the truncation ``d`` (in batches) kept is
+    the one minimising ``var(x[d:]) / (n - d)``, the squared naive error of the mean of
+    what is left: dropping a transient lowers it, dropping stationary data raises it.
+    ``d`` is searched over the first ``max_fraction`` of the series.
+    """
+    x = np.asarray(series, dtype=float)
+    n = len(x) // batch
+    if n < 4:
+        raise ValueError(f"steady_start needs at least {4 * batch} records, got {len(x)}")
+    means = x[: n * batch].reshape(n, batch).mean(axis=1)
+    candidates = np.arange(int(max_fraction * n) + 1)
+    score = [means[d:].var() / (n - d) for d in candidates]
+    return float(np.asarray(strain)[int(np.argmin(score)) * batch])
+
+
 def steady_state_summary(ts, start):
     """Every derived series averaged over ``strain >= start``, with its error bar.
 
@@ -54,7 +73,7 @@ def steady_state_summary(ts, start):
         raise ValueError(f"fewer than 2 records after strain {start} (last strain {ts['strain'].max():.3g})")
     values = {name: average(col) for name, col in derived_series(w).items()}
     return dict(window=(float(w["strain"].iloc[0]), float(w["strain"].iloc[-1]), len(w)),
-                values=values, homogeneous=bool(values["Delta"].mean <= HOMOGENEOUS_DELTA))
+                values=values, homogeneous=is_homogeneous(values["Delta"].mean))
 
 
 def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):

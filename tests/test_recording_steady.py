@@ -7,21 +7,6 @@ from analysis import steady
 from yade_scripts import recording
 
 
-def test_linear_profile_has_no_deviation():
-    # v1 = gdot x2 exactly: the fluctuation is uniform (here a shift), Delta = 0.
-    assert recording.deviation_from_linear(np.full(100, 0.3), 2.0) == pytest.approx(0, abs=1e-15)
-
-
-@pytest.mark.parametrize("H", [0.2, 0.5, 0.8])
-def test_band_of_thickness_H(H):
-    # All the shear in a band of thickness H L2: v1 rises by gdot L2 across the band, flat outside.
-    L2, gdot, n = 1.0, 1.0, 20000
-    x = (np.arange(n) + 0.5) / n - 0.5
-    v = np.clip(x / H, -0.5, 0.5) * gdot * L2
-    delta = recording.deviation_from_linear(v - gdot * x, gdot * L2)
-    assert delta == pytest.approx((1 - H) ** 2, rel=1e-3)
-
-
 def test_compression_positive_sign():
     class M:  # YADE Matrix3 stand-in: m[i, j]
         def __getitem__(self, ij):
@@ -75,3 +60,16 @@ def test_error_against_cost_shrinks_like_one_over_sqrt_time():
     assert list(cost["wall"]) == sorted(cost["wall"])
     slope = np.polyfit(np.log(cost["wall"]), np.log(cost["mu_star_error"]), 1)[0]
     assert slope == pytest.approx(-0.5, abs=0.15)
+
+
+@pytest.mark.parametrize("decay", [0.3, 1.0])
+def test_steady_start_cuts_the_transient(decay):
+    # mu*(gamma) = 0.5 + 0.4 exp(-gamma/decay) + noise 0.02: the transient is below the noise
+    # after gamma ~ decay ln(0.4/0.02) = 3 decay; MSER should cut near there, and keep the rest.
+    rng = np.random.default_rng(5)
+    strain = np.arange(0, 20, 0.01)
+    x = 0.5 + 0.4 * np.exp(-strain / decay) + rng.normal(0, 0.02, len(strain))
+    start = steady.steady_start(strain, x)
+    assert 1.5 * decay < start < 6 * decay + 0.5
+    assert abs(x[strain >= start].mean() - 0.5) < 0.003
+    assert steady.steady_start(strain, 0.5 + rng.normal(0, 0.02, len(strain))) < 2.0  # stationary: keep almost all

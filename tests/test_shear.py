@@ -131,8 +131,11 @@ def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
 def test_snapshots_and_endings_only_when_asked(cache, tmp_path):
     run = _run(cache, tmp_path, N=64, P_star=1.0, strain=0.3, snapshot_every=0.1, endings=True, checkpoint_every=0)
     run.run()
-    snaps = sorted(os.listdir(tmp_path / "snapshots"))
+    snaps = sorted(f for f in os.listdir(tmp_path / "snapshots") if f != "index.csv")
     assert len(snaps) == 6 and {s.split("-")[0] for s in snaps} == {"grains", "pairs"}
+    index = pd.read_csv(tmp_path / "snapshots" / "index.csv")
+    assert sorted(f"pairs-{i}.csv" for i in index["iter"]) == snaps[3:]
+    assert (index["shear_rate"] == run.servo.shearRate).all() and (index["h11"] > 0).all()
     pairs = pd.read_csv(tmp_path / "snapshots" / snaps[-1])
     # Equal grains of diameter 1: the branch vector's length is 1 + gap, up to one step of
     # relative motion (gaps come from the step's force computation, positions from its end).

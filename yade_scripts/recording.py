@@ -6,7 +6,6 @@ Files are appended row by row and flushed, so an interrupted run leaves readable
 files; ``truncate_from`` drops the rows a resumed run will write again.
 """
 import csv
-import math
 import os
 
 import numpy as np
@@ -30,20 +29,6 @@ def stress_columns(prefix, s):
     """``{prefix}11 ... {prefix}23``; off-diagonal parts symmetrised (the kinetic and
     contact tensors of a pair sum are symmetric only on average)."""
     return {f"{prefix}{name}": 0.5 * (s[i, j] + s[j, i]) for name, i, j in COMPONENTS}
-
-
-def deviation_from_linear(profile, shear_rate):
-    """Delta of Eq. 8 from the mean fluctuation velocity per slice (uniform slices of x2/L2).
-
-    With ``v'(x2) = v1(x2) - gdot x2``, ``Delta = 12/(L2^3 gdot^2) int (v' - <v'>)^2 dx2``
-    is ``12 <(v' - <v'>)^2> / (gdot L2)^2``; the caller passes ``shear_rate * L2``.
-    Empty slices are skipped.
-    """
-    v = np.asarray(profile, dtype=float)
-    v = v[np.isfinite(v)]
-    if len(v) == 0 or shear_rate == 0:
-        return math.nan
-    return float(12.0 * np.mean((v - v.mean()) ** 2) / shear_rate**2)
 
 
 class CsvLog:

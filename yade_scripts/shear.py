@@ -27,7 +27,7 @@ import time
 import numpy as np
 from yade import wrapper
 
-from analysis import steady
+from analysis import profiles, steady
 from . import packing, pendular, recording, scene, units
 from .params import ShearParams
 
@@ -41,6 +41,7 @@ ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter"
 GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
 PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "gap", "f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z",
                 "is_contact", "bridge", "contact_start", "bridge_start"]
+SNAPSHOT_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
 
 
 def _cpu():
@@ -127,8 +128,9 @@ class ShearRun:
             recording.truncate_from(os.path.join(out_dir, f), col, meta["iter"])
         snaps = os.path.join(out_dir, "snapshots")
         if os.path.isdir(snaps):
+            recording.truncate_from(os.path.join(snaps, "index.csv"), "iter", meta["iter"])
             for f in os.listdir(snaps):
-                if int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
+                if "-" in f and int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
                     os.remove(os.path.join(snaps, f))
         params = ShearParams.from_mapping(meta["params"])
         if strain is not None:
@@ -156,7 +158,7 @@ class ShearRun:
             row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))
         profile = self.servo.velocityProfile(recording.PROFILE_SLICES)
         row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
-                   Delta=recording.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
+                   Delta=profiles.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
                    err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)
         self.series.write(row)
         if self.endings is not None:
@@ -188,6 +190,11 @@ class ShearRun:
         pairs = recording.CsvLog(os.path.join(d, f"pairs-{O.iter}.csv"), PAIR_COLUMNS)
         pairs.write_many(self._pair_row(i) for i in O.interactions if i.isReal)
         pairs.close()
+        index = recording.CsvLog(os.path.join(d, "index.csv"), SNAPSHOT_COLUMNS)
+        h = O.cell.hSize
+        index.write(dict(iter=O.iter, time=O.time, strain=self.servo.strain, shear_rate=self.servo.shearRate,
+                         **{f"h{i}{j}": h[i, j] for i in range(3) for j in range(3)}))
+        index.close()
 
     @staticmethod
     def _pair_row(i):

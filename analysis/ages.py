@@ -1,0 +1,84 @@
+"""Ages and lifetimes of contacts and bridges, in strain units (``tau * gdot``).
+
+Completed lifetimes come from the endings log (``endings.csv``: ``kind``, ``start``,
+``end``); pairs still alive when the run stopped are right-censored observations (their
+lifetime is at least their age then) and are kept as such, not dropped: dropping them
+biases long lifetimes away.
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+TAIL_FROM = {"contact": 0.5, "bridge": 1.0}  # MODEL.md: tails fitted beyond tau gdot = 0.5, 1
+
+
+class Lifetimes(NamedTuple):
+    durations: np.ndarray  # tau * gdot
+    observed: np.ndarray   # True: the pair ended; False: still alive (censored)
+
+
+def lifetimes(endings, kind, shear_rate, alive_starts=(), now=None, since=-np.inf):
+    """Lifetimes of one ``kind`` ("contact" or "bridge") that began at time >= ``since``:
+    completed ones from ``endings``, censored ones from the start times of the pairs alive
+    at time ``now`` (``alive_starts``, e.g. a last snapshot's ``bridge_start``)."""
+    e = endings[(endings["kind"] == kind) & (endings["start"] >= since)]
+    done = ((e["end"] - e["start"]) * shear_rate).to_numpy(dtype=float)
+    alive = np.asarray(alive_starts, dtype=float)
+    alive = alive[np.isfinite(alive) & (alive >= since)]
+    if len(alive) and now is None:
+        raise ValueError("censored lifetimes need the time 'now' at which the pairs were alive")
+    running = (now - alive) * shear_rate if len(alive) else np.zeros(0)
+    return Lifetimes(np.concatenate([done, running]),
+                     np.concatenate([np.ones(len(done), bool), np.zeros(len(running), bool)]))
+
+
+class Survival(NamedTuple):
+    times: np.ndarray     # distinct completed lifetimes
+    survival: np.ndarray  # Kaplan-Meier P(lifetime > t), just after each time
+
+
+def kaplan_meier(life):
+    """Kaplan-Meier estimate of the survival function of right-censored lifetimes."""
+    t, done = np.sort(np.asarray(life.durations)), np.asarray(life.durations)[np.asarray(life.observed)]
+    times, deaths = np.unique(done, return_counts=True)
+    at_risk = len(t) - np.searchsorted(t, times, side="left")
+    return Survival(times, np.cumprod(1 - deaths / at_risk))
+
+
+def mean_lifetime(life):
+    """Restricted mean lifetime: the area under the Kaplan-Meier curve up to the longest
+    observation (equal to the plain mean when nothing is censored)."""
+    s = kaplan_meier(life)
+    if len(s.times) == 0:
+        return np.nan
+    edges = np.concatenate([[0.0], s.times, [np.max(life.durations)]])
+    heights = np.concatenate([[1.0], s.survival])
+    return float(np.sum(np.diff(edges) * heights))
+
+
+class ExponentialTail(NamedTuple):
+    tau0: float        # decay strain of P(tau) ~ exp(-tau/tau0)
+    error: float       # tau0 / sqrt(events)
+    threshold: float
+    events: int        # completed lifetimes beyond the threshold
+    censored: int      # censored ones beyond it
+
+
+def exponential_tail(life, threshold):
+    """Maximum-likelihood decay of the tail ``P(tau > t) ~ exp(-t/tau0)`` beyond ``threshold``
+    with censoring: ``tau0 = sum (tau_i - threshold) / (number of completed)`` over every
+    lifetime beyond the threshold (the memoryless exponential needs no other correction)."""
+    t, obs = np.asarray(life.durations), np.asarray(life.observed)
+    beyond = t > threshold
+    events = int(np.sum(obs & beyond))
+    if events == 0:
+        return ExponentialTail(np.nan, np.nan, threshold, 0, int(np.sum(beyond)))
+    tau0 = float(np.sum(t[beyond] - threshold) / events)
+    return ExponentialTail(tau0, tau0 / np.sqrt(events), threshold, events, int(np.sum(beyond & ~obs)))
+
+
+def ages(starts, now, shear_rate):
+    """Ages ``(now - start) * gdot`` of the pairs alive at ``now`` (NaN starts dropped): the
+    instantaneous age distribution of contacts (tau_c) or bridges (tau_i)."""
+    s = np.asarray(starts, dtype=float)
+    return (now - s[np.isfinite(s)]) * shear_rate

@@ -1,0 +1,27 @@
+"""The liquid content: saturation (Eq. 5) and the pendular-range check."""
+from typing import NamedTuple
+
+import numpy as np
+
+PENDULAR_RANGE = (1e-4, 8e-3)  # V/a^3: below, no bridge forms on rough grains; above, bridges merge
+
+
+def saturation(z, phi, volume_ratio):
+    """Eq. 5: ``S = (3 z / pi) (Phi / (1 - Phi)) V/a^3``, the share of the pore volume the
+    bridges fill (``z`` bridges per grain, each of volume V)."""
+    return 3 * z / np.pi * phi / (1 - phi) * volume_ratio
+
+
+class PendularCheck(NamedTuple):
+    pendular: bool
+    note: str
+
+
+def pendular_check(volume_ratio):
+    """Whether V/a^3 lies in the pendular range 1e-4 ... 8e-3 of MODEL.md, and why not."""
+    low, high = PENDULAR_RANGE
+    if volume_ratio < low:
+        return PendularCheck(False, f"V/a^3 = {volume_ratio:g} < {low:g}: too little liquid to form bridges on rough grains")
+    if volume_ratio > high:
+        return PendularCheck(False, f"V/a^3 = {volume_ratio:g} > {high:g}: bridges on one grain would merge (funicular)")
+    return PendularCheck(True, f"V/a^3 = {volume_ratio:g} is within the pendular range {low:g} ... {high:g}")

@@ -1,0 +1,122 @@
+"""Structure of the contact and bridge network: coordination numbers, z(h), rattlers,
+fabric tensors (Eq. 20) and force distributions.
+
+Pair tables are ``pairs-*.csv`` snapshots (see ``analysis.stress``); grain positions an
+``(N, 3)`` array and the periodic cell its 3x3 matrix ``hsize`` (columns = cell vectors).
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Coordination(NamedTuple):
+    z_c: float   # contacts per grain
+    z_d: float   # distant bridges (0 < h <= D0) per grain
+    z: float     # z_c + z_d
+
+
+def coordination(pairs, n_grains):
+    """``z_c = 2 N_c / N`` (pairs in contact) and ``z_d = 2 N_d / N`` (bridges across a gap)."""
+    contact = pairs["is_contact"].to_numpy() == 1
+    distant = (~contact) & (pairs["bridge"].to_numpy() == 1)
+    z_c, z_d = 2 * contact.sum() / n_grains, 2 * distant.sum() / n_grains
+    return Coordination(float(z_c), float(z_d), float(z_c + z_d))
+
+
+def neighbour_gaps(positions, hsize, diameter, cutoff, chunk=512):
+    """Surface gaps ``h = |r_ij| - a`` of every pair of grains with ``h <= cutoff``, by the
+    minimum image in the (possibly sheared) periodic cell. Needs ``a + cutoff`` below half
+    the cell's smallest width, which holds for cells of a few hundred grains and more."""
+    pos = np.asarray(positions, dtype=float)
+    h = np.asarray(hsize, dtype=float)
+    frac = np.linalg.solve(h, pos.T).T
+    frac -= np.floor(frac)
+    reach = diameter + cutoff
+    widths = np.abs(np.linalg.det(h)) / np.linalg.norm(np.cross(h[:, [1, 2, 0]].T, h[:, [2, 0, 1]].T), axis=1)
+    if 2 * reach > widths.min():
+        raise ValueError(f"a + cutoff = {reach:g} exceeds half the cell's smallest width {widths.min():g}")
+    gaps = []
+    for start in range(0, len(frac), chunk):
+        block = frac[start:start + chunk]
+        d = frac[None, :, :] - block[:, None, :]
+        d -= np.round(d)
+        r = np.linalg.norm(d @ h.T, axis=2)
+        i, j = np.nonzero(r <= reach)
+        keep = j > i + start
+        gaps.append(r[i[keep], j[keep]] - diameter)
+    return np.concatenate(gaps) if gaps else np.zeros(0)
+
+
+def neighbours_within(gaps, n_grains, h):
+    """``z(h)``: mean number of neighbours per grain at gap <= h (each h of an array)."""
+    g = np.sort(np.asarray(gaps, dtype=float))
+    return 2 * np.searchsorted(g, np.asarray(h, dtype=float), side="right") / n_grains
+
+
+def distant_bridge_ratio(z_d, z_at_rupture, z_c):
+    """``z_d / (z(D0) - z_c)``: the share of the neighbours within reach of a bridge (but
+    not touching) that hold one; below 1 because bridges only form at contact."""
+    return z_d / (z_at_rupture - z_c)
+
+
+def rattler_fraction(pairs, n_grains):
+    """Share of grains carrying no force: in no pair with a non-zero force."""
+    f = pairs[["f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z"]].to_numpy()
+    loaded = np.any(f != 0, axis=1)
+    carriers = np.union1d(pairs["id1"].to_numpy()[loaded], pairs["id2"].to_numpy()[loaded])
+    return 1 - len(carriers) / n_grains
+
+
+class Fabric(NamedTuple):
+    tensor: np.ndarray  # <n_a n_b>, trace 1
+    count: int
+
+    @property
+    def f12(self):
+        return float(self.tensor[0, 1])
+
+
+def fabric(normals):
+    """``F_ab = <n_a n_b>`` (Eq. 20) of unit vectors (normalised here); 1/3 of the identity
+    when isotropic. Its (1,2) component measures the orientation by the shear."""
+    n = np.asarray(normals, dtype=float)
+    if len(n) == 0:
+        return Fabric(np.full((3, 3), np.nan), 0)
+    n = n / np.linalg.norm(n, axis=1)[:, None]
+    return Fabric(np.einsum("pi,pj->ij", n, n) / len(n), len(n))
+
+
+def pair_fabrics(pairs):
+    """Fabric of contacts and of distant bridges: ``{"contact": Fabric, "distant": Fabric}``."""
+    b = pairs[["bx", "by", "bz"]].to_numpy(dtype=float)
+    contact = pairs["is_contact"].to_numpy() == 1
+    distant = (~contact) & (pairs["bridge"].to_numpy() == 1)
+    return {"contact": fabric(b[contact]), "distant": fabric(b[distant])}
+
+
+class Distribution(NamedTuple):
+    centres: np.ndarray
+    density: np.ndarray   # probability density of the normalised values
+    error: np.ndarray     # Poisson error of each bin's density
+    scale: float          # what the values were divided by
+    count: int
+
+
+def force_distribution(forces, scale=None, bins=40, value_range=None):
+    """Probability density of ``forces / scale`` (``scale`` defaults to their mean, as in
+    ``F_N / <F_N>``; pass F0 for ``F_N / F0``), with Poisson error bars."""
+    f = np.asarray(forces, dtype=float)
+    scale = float(f.mean()) if scale is None else float(scale)
+    x = f / scale
+    counts, edges = np.histogram(x, bins=bins, range=value_range)
+    widths = np.diff(edges)
+    norm = max(len(x), 1) * widths
+    return Distribution(0.5 * (edges[1:] + edges[:-1]), counts / norm, np.sqrt(counts) / norm, scale, len(x))
+
+
+def normal_forces(pairs):
+    """Normal forces by population: ``all``, ``contact``, ``distant`` (total normal force,
+    positive repulsive) and ``elastic`` (Hertz force of contacts)."""
+    f_n = (pairs["f_elastic"] + pairs["f_viscous"] + pairs["f_cap"]).to_numpy()
+    contact = pairs["is_contact"].to_numpy() == 1
+    return dict(all=f_n, contact=f_n[contact], distant=f_n[~contact], elastic=pairs["f_elastic"].to_numpy()[contact])

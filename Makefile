@@ -3,13 +3,18 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-pair bench-law bench-shear servo-check setup clean
+.PHONY: test demo demo-pair report bench-law bench-shear servo-check setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
 	$(YADE_ENV) python3 -m yade_scripts.demo_shear
+
+# The analysis report of a run or batch folder: make report RUN=results/demo
+RUN ?= results/demo
+report:
+	$(YADE_ENV) python3 -m analysis report $(RUN)
 
 demo-pair:
 	$(YADE_ENV) python3 -m yade_scripts.demo_pair

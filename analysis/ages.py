@@ -20,8 +20,11 @@ class Lifetimes(NamedTuple):
 def lifetimes(endings, kind, shear_rate, alive_starts=(), now=None, since=-np.inf):
     """Lifetimes of one ``kind`` ("contact" or "bridge") that began at time >= ``since``:
     completed ones from ``endings``, censored ones from the start times of the pairs alive
-    at time ``now`` (``alive_starts``, e.g. a last snapshot's ``bridge_start``)."""
+    at time ``now`` (``alive_starts``, e.g. a last snapshot's ``bridge_start``). With ``now``
+    given, endings after it are left out: those pairs are among the living then."""
     e = endings[(endings["kind"] == kind) & (endings["start"] >= since)]
+    if now is not None:
+        e = e[e["end"] <= now]
     done = ((e["end"] - e["start"]) * shear_rate).to_numpy(dtype=float)
     alive = np.asarray(alive_starts, dtype=float)
     alive = alive[np.isfinite(alive) & (alive >= since)]

@@ -1,12 +1,23 @@
-"""Figures of one run (matplotlib; the data come from the analysis functions)."""
+"""Figures (matplotlib, Agg): each function draws results the analysis functions computed,
+saves one PNG at ``path`` and returns it. No computation of measurements here."""
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from .steady import derived_series  # noqa: E402
+
+DPI = 120
+
+
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
 
 
 def save_run_figures(ts, start, cost, out):
@@ -20,9 +31,7 @@ def save_run_figures(ts, start, cost, out):
         ax.axvspan(start, ts["strain"].max(), color="0.9")
         ax.set_ylabel(label)
     axes[-1].set_xlabel(r"shear strain $\gamma$")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "timeseries.png"), dpi=120)
-    plt.close(fig)
+    _save(fig, os.path.join(out, "timeseries.png"))
     if len(cost):
         fig, ax = plt.subplots(figsize=(5, 4))
         for name, label in (("mu_star", r"$\mu^*$"), ("Phi", r"$\Phi$")):
@@ -30,6 +39,120 @@ def save_run_figures(ts, start, cost, out):
         ax.set_xlabel("wall-clock time (s)")
         ax.set_ylabel("relative error bar (blocking)")
         ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "cost.png"), dpi=120)
-        plt.close(fig)
+        _save(fig, os.path.join(out, "cost.png"))
+
+
+def blocking_curves(curves, path):
+    """Standard-error estimate against blocking level, one line per name; ``curves`` maps a
+    label to a ``BlockingResult``. The plateau is the error bar."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for label, r in curves.items():
+        ax.errorbar(np.arange(len(r.curve)), r.curve / abs(r.mean), yerr=r.curve_error / abs(r.mean), fmt="o-",
+                    ms=3, label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel("blocking level (block of 2^k records)")
+    ax.set_ylabel("relative standard error of the mean")
+    ax.legend()
+    return _save(fig, path)
+
+
+def profiles(x_over_l2, velocity, solid_fraction, path):
+    """Velocity ``v^s/(gdot L2)`` and solid fraction against ``x2/L2``, with the linear profile."""
+    fig, (a, b) = plt.subplots(1, 2, sharey=True, figsize=(7, 4))
+    a.plot(velocity, x_over_l2, ".-", ms=3)
+    a.plot(x_over_l2 - 0.5, x_over_l2, "k--", lw=0.8, label="homogeneous shear")
+    a.set_xlabel(r"$v_1^s / (\dot\gamma L_2)$")
+    a.set_ylabel(r"$x_2 / L_2$")
+    a.legend()
+    b.plot(solid_fraction, x_over_l2, ".-", ms=3)
+    b.set_xlabel(r"$\Phi^s$")
+    return _save(fig, path)
+
+
+def distributions(dists, xlabel, path, log=True):
+    """Probability densities with error bars; ``dists`` maps a label to a ``Distribution``."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for label, d in dists.items():
+        keep = d.density > 0
+        ax.errorbar(d.centres[keep], d.density[keep], yerr=d.error[keep], fmt="o", ms=3, label=f"{label} ({d.count})")
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("probability density")
+    ax.legend()
+    return _save(fig, path)
+
+
+def survival(curves, path):
+    """Kaplan-Meier survival against ``tau gdot`` with the fitted exponential tails;
+    ``curves`` maps a label to ``(Survival, ExponentialTail)``."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for label, (s, tail) in curves.items():
+        line, = ax.step(s.times, s.survival, where="post", label=label)
+        if np.isfinite(tail.tau0) and len(s.times):
+            at = np.searchsorted(s.times, tail.threshold)
+            s0 = s.survival[max(at - 1, 0)]
+            t = np.linspace(tail.threshold, s.times.max(), 50)
+            ax.plot(t, s0 * np.exp(-(t - tail.threshold) / tail.tau0), "--", color=line.get_color(),
+                    label=rf"tail: $\tau_0\dot\gamma$ = {tail.tau0:.3g} $\pm$ {tail.error:.2g}")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"lifetime $\tau\dot\gamma$")
+    ax.set_ylabel("fraction still alive")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def curve(x, y, xlabel, ylabel, path, yerr=None, logx=False, logy=False, marks=()):
+    """One measured curve (e.g. z(h), <S>_m(tau_cl gdot)), with vertical lines at ``marks``
+    (label, x) pairs."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.errorbar(x, y, yerr=yerr, fmt="o-", ms=3)
+    for label, at in marks:
+        ax.axvline(at, color="0.5", ls=":", label=label)
+    if marks:
+        ax.legend()
+    ax.set_xscale("log" if logx else "linear")
+    ax.set_yscale("log" if logy else "linear")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    return _save(fig, path)
+
+
+def against_inertial_number(groups, ylabel, path, fitted=None):
+    """Values with error bars against I, one series per group (e.g. per P*): ``groups`` maps
+    a label to ``(I, values, errors)``; ``fitted`` maps the same labels to ``(I, curve)``."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for label, (x, y, e) in groups.items():
+        pts = ax.errorbar(x, y, yerr=e, fmt="o", ms=4, capsize=2, label=label)
+        if fitted and label in fitted:
+            ax.plot(*fitted[label], "-", lw=0.8, color=pts[0].get_color())
+    ax.set_xscale("log")
+    ax.set_xlabel(r"inertial number $I$")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def yield_locus(s22, s12, err, fit, path):
+    """Critical states ``|sigma_12|`` against ``sigma_22`` (units of F0/a^2) with the
+    Mohr-Coulomb line of a ``MohrCoulomb`` fit."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    ax.errorbar(s22, s12, yerr=err, fmt="o", capsize=2, label="critical states")
+    x = np.linspace(0, max(s22) * 1.05, 50)
+    ax.plot(x, fit.cohesion + fit.friction * x, "-",
+            label=rf"$c$ = {fit.cohesion:.3g}, $\mu_1$ = {fit.friction:.3g} (p = {fit.p_value:.2g})")
+    ax.set_xlabel(r"$\sigma_{22}\, a^2/F_0$")
+    ax.set_ylabel(r"$|\sigma_{12}|\, a^2/F_0$")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def bars(values, errors, ylabel, path):
+    """Bar chart of named values with error bars (e.g. stress parts as fractions)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    names = list(values)
+    ax.bar(names, [values[n] for n in names], yerr=[errors.get(n, 0) for n in names], capsize=3)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylabel(ylabel)
+    ax.tick_params(axis="x", rotation=30)
+    return _save(fig, path)

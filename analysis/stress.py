@@ -4,7 +4,8 @@ check (Eq. 12), the effective-pressure picture (Eq. 16, 17) and the Mohr-Coulomb
 Convention: compression positive (the study's), so sigma_22 = P > 0, the capillary part
 is negative and sigma_12 < 0 in simple shear with v1 = gdot x2. Pair tables are the
 ``pairs-*.csv`` snapshots (one row per interaction): branch vector ``bx, by, bz`` from
-grain 1 to grain 2, ``gap``, normal force parts ``f_elastic, f_viscous, f_cap`` (positive
+grain 1 to grain 2, optionally the unit normal ``nx, ny, nz`` the forces act along (else
+the branch direction), ``gap``, normal force parts ``f_elastic, f_viscous, f_cap`` (positive
 repulsive), tangential force ``ft_x, ft_y, ft_z`` on grain 2, ``is_contact``, ``bridge``.
 """
 from typing import NamedTuple
@@ -25,8 +26,11 @@ def normal_stress_differences(s11, s22, s33):
     return s11 - s22, s22 - s33
 
 
-def _branch_and_normal(pairs):
+def branch_and_normal(pairs):
+    """Branch vectors and unit normals of a pair table, (n, 3) arrays each."""
     b = pairs[["bx", "by", "bz"]].to_numpy(dtype=float)
+    if {"nx", "ny", "nz"} <= set(pairs.columns):
+        return b, pairs[["nx", "ny", "nz"]].to_numpy(dtype=float)
     return b, b / np.linalg.norm(b, axis=1)[:, None]
 
 
@@ -35,7 +39,7 @@ def pair_stresses(pairs, volume):
     study does. Returns a dict of 3x3 arrays: ``total``; ``contact`` and ``distant``
     (Eq. 13: pairs in contact, and bridges across a gap); ``capillary``, ``elastic``,
     ``viscous``, ``tangential`` (Eq. 14, with the normal viscous force apart)."""
-    b, n = _branch_and_normal(pairs)
+    b, n = branch_and_normal(pairs)
     forces = dict(capillary=pairs["f_cap"].to_numpy()[:, None] * n,
                   elastic=pairs["f_elastic"].to_numpy()[:, None] * n,
                   viscous=pairs["f_viscous"].to_numpy()[:, None] * n,

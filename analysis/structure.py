@@ -8,6 +8,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .stress import branch_and_normal
+
 
 class Coordination(NamedTuple):
     z_c: float   # contacts per grain
@@ -88,10 +90,10 @@ def fabric(normals):
 
 def pair_fabrics(pairs):
     """Fabric of contacts and of distant bridges: ``{"contact": Fabric, "distant": Fabric}``."""
-    b = pairs[["bx", "by", "bz"]].to_numpy(dtype=float)
+    _, n = branch_and_normal(pairs)
     contact = pairs["is_contact"].to_numpy() == 1
     distant = (~contact) & (pairs["bridge"].to_numpy() == 1)
-    return {"contact": fabric(b[contact]), "distant": fabric(b[distant])}
+    return {"contact": fabric(n[contact]), "distant": fabric(n[distant])}
 
 
 class Distribution(NamedTuple):

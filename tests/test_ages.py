@@ -50,6 +50,7 @@ def test_lifetimes_in_strain_units_kinds_apart_and_ages():
     np.testing.assert_allclose(life.durations, [0.1, 0.05, 0.2])
     np.testing.assert_array_equal(life.observed, [True, True, False])
     assert len(ages.lifetimes(endings, "contact", 0.1, since=1.0).durations) == 1
+    assert len(ages.lifetimes(endings, "contact", 0.1, alive_starts=[2.0], now=2.2).durations) == 2  # 2.5 is later
     np.testing.assert_allclose(ages.ages([1.0, np.nan, 4.0], 5.0, 0.1), [0.4, 0.1])
     with pytest.raises(ValueError):
         ages.lifetimes(endings, "contact", 0.1, alive_starts=[3.0])

@@ -39,7 +39,7 @@ TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
               + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
 ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
 GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
-PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "gap", "f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z",
+PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "nx", "ny", "nz", "gap", "f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z",
                 "is_contact", "bridge", "contact_start", "bridge_start"]
 SNAPSHOT_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
 
@@ -177,10 +177,11 @@ class ShearRun:
                                 for i1, i2, k, s, e, si, ei in self.law.takeEndings())
 
     def snapshot(self):
-        """Grains (position, velocity) and pairs (branch, gap, force parts, start times) now.
+        """Grains (position, velocity) and pairs (branch, normal, gap, force parts, start
+        times) now.
 
-        Gaps and forces are those the step computed, positions and branch vectors those
-        at its end (they differ by one step of motion)."""
+        Normals, gaps and forces are those the step computed, positions and branch vectors
+        those at its end (they differ by one step of motion)."""
         d = os.path.join(self.out, "snapshots")
         os.makedirs(d, exist_ok=True)
         grains = recording.CsvLog(os.path.join(d, f"grains-{O.iter}.csv"), GRAIN_COLUMNS)
@@ -201,7 +202,8 @@ class ShearRun:
         g, ph = i.geom, i.phys
         b = O.bodies[i.id2].state.pos - O.bodies[i.id1].state.pos + O.cell.hSize * i.cellDist
         ft = ph.shearForce
-        return dict(id1=i.id1, id2=i.id2, bx=b[0], by=b[1], bz=b[2], gap=-g.penetrationDepth,
+        n = g.normal
+        return dict(id1=i.id1, id2=i.id2, bx=b[0], by=b[1], bz=b[2], nx=n[0], ny=n[1], nz=n[2], gap=-g.penetrationDepth,
                     f_elastic=ph.fElastic, f_viscous=ph.fViscous, f_cap=ph.fCap, ft_x=ft[0], ft_y=ft[1], ft_z=ft[2],
                     is_contact=int(ph.isContact), bridge=int(ph.bridge),
                     contact_start=ph.contactStart, bridge_start=ph.bridgeStart)

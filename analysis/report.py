@@ -1,0 +1,442 @@
+"""Markdown reports with tables and PNG figures, from a run folder or a batch folder.
+
+This module is the I/O layer: it reads what a shear run wrote (``params.json``,
+``timeseries.csv``, ``summary.json``, ``snapshots/``, ``endings.csv``), calls the
+measurement functions and writes ``report.md`` and its figures. A missing input skips
+its section with a note. Units: lengths in grain diameters a, stresses in units of the
+imposed sigma_22 = P, forces in a^2 P (so F0 = 1/P*), ages and lifetimes in strain.
+"""
+import glob
+import json
+import math
+import os
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure
+from .blocking import blocking
+
+MAX_GEOMETRY_SNAPSHOTS = 5  # z(h) costs O(N^2) per snapshot: the last few of the window suffice
+CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
+
+
+class Run(NamedTuple):
+    path: str
+    params: dict
+    ts: pd.DataFrame
+    endings: object    # DataFrame or None
+    snapshots: object  # DataFrame (snapshots/index.csv) or None
+
+
+def load_run(path):
+    """Read a run folder; ``timeseries.csv`` and ``params.json`` are required."""
+    for f in ("params.json", "timeseries.csv"):
+        if not os.path.exists(os.path.join(path, f)):
+            raise FileNotFoundError(f"{path} is not a run folder: {f} is missing")
+    with open(os.path.join(path, "params.json")) as fh:
+        params = json.load(fh)
+    ts = pd.read_csv(os.path.join(path, "timeseries.csv"))
+    endings = os.path.join(path, "endings.csv")
+    index = os.path.join(path, "snapshots", "index.csv")
+    return Run(path, params, ts, pd.read_csv(endings) if os.path.exists(endings) else None,
+               pd.read_csv(index) if os.path.exists(index) else None)
+
+
+def read_snapshot(run, row):
+    """(grains, pairs, hsize) of one row of the snapshot index."""
+    d = os.path.join(run.path, "snapshots")
+    it = int(row["iter"])
+    h = np.array([[row[f"h{i}{j}"] for j in range(3)] for i in range(3)])
+    return pd.read_csv(os.path.join(d, f"grains-{it}.csv")), pd.read_csv(os.path.join(d, f"pairs-{it}.csv")), h
+
+
+def _pm(v, e, digits=4):
+    if e is None or not np.isfinite(e):
+        return f"{v:.{digits}g}"
+    return f"{v:.{digits}g} ± {e:.2g}"
+
+
+def _table(headers, rows):
+    out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out + [""]
+
+
+def _figure(path, caption):
+    return [f"![{caption}]({os.path.basename(path)})", "", f"Figure: {caption}.", ""]
+
+
+def _rupture_distance(p):
+    return p["D0"] if p.get("D0") is not None else p["V"] ** (1 / 3)
+
+
+def _p_star(p):
+    return float(p["P_star"])
+
+
+def _start(run):
+    p = run.params
+    return p["steady_from"] if p.get("steady_from") is not None else p["strain"] / 2
+
+
+# ---- run sections ----------------------------------------------------------------------
+def _parameters(run, out, ctx):
+    p = run.params
+    names = ["N", "I", "P_star", "V", "D0", "kappa", "mu", "hysteresis", "force_model", "damping", "seed", "strain"]
+    rows = [(n, p.get(n) if n != "D0" else f"{_rupture_distance(p):.4g}") for n in names]
+    md = ["## Parameters", ""] + _table(["parameter", "value"], rows)
+    ts = run.ts
+    md += [f"Recorded: {len(ts)} rows to strain {ts['strain'].iloc[-1]:.3g}, {int(ts['iter'].iloc[-1])} steps, "
+           f"{ts['wall'].iloc[-1]:.0f} s wall-clock, {ts['cpu'].iloc[-1]:.0f} s CPU. Units: {p.get('units', '')}.", ""]
+    return md
+
+
+def _steady(run, out, ctx):
+    ts, start = run.ts, _start(run)
+    md = ["## Steady state", ""]
+    if (ts["strain"] >= start).sum() < 16:
+        return md + [f"*Skipped: fewer than 16 records after strain {start:g}.*", ""]
+    s = steady.steady_state_summary(ts, start)
+    ctx["summary"] = s
+    d = steady.derived_series(ts)
+    detected = max(steady.steady_start(ts["strain"], d[n]) for n in ("mu_star", "Phi")) if len(ts) >= 20 else math.nan
+    v = s["values"]
+    md += [f"Averaged over strain {s['window'][0]:.3g} to {s['window'][1]:.3g} ({s['window'][2]} records); "
+           f"MSER-5 on mu* and Phi puts the end of the transient at strain {detected:.3g}"
+           + (" (later than the window's start: lengthen the run or move `steady_from`)." if detected > start else "."),
+           ""]
+    names = [("mu_star", "mu* = abs(s12)/s22"), ("Phi", "Phi"), ("N1", "N1/P"), ("N2", "N2/P"), ("z_c", "z_c"),
+             ("z_d", "z_d"), ("Delta", "Delta (Eq. 8)")]
+    md += _table(["quantity", "mean ± blocking error"], [(label, _pm(v[n].mean, v[n].error)) for n, label in names])
+    md += [f"Homogeneous flow (Delta <= {profiles.HOMOGENEOUS_DELTA}): **{s['homogeneous']}**.", ""]
+    figures.save_run_figures(ts, start, steady.error_against_cost(ts, start), out)
+    md += _figure(os.path.join(out, "timeseries.png"), "mu*, Phi and the sigma_22 error against strain; "
+                  "grey: averaging window")
+    w = d[ts["strain"] >= start]
+    curves = {n: blocking(w[n].to_numpy()) for n in ("mu_star", "Phi") if len(w) >= 16}
+    md += _figure(figures.blocking_curves(curves, os.path.join(out, "blocking.png")),
+                  "Blocking analysis (Flyvbjerg-Petersen): the plateau is the error bar")
+    cost = steady.error_against_cost(ts, start)
+    md += ["### Error against run time", ""]
+    md += _table(["strain", "wall (s)", "CPU (s)", "rel. error mu*", "rel. error Phi"],
+                 [(f"{r.strain:.3g}", f"{r.wall:.0f}", f"{r.cpu:.0f}", f"{r.mu_star_error:.2g}", f"{r.Phi_error:.2g}")
+                  for r in cost.itertuples()])
+    md += _figure(os.path.join(out, "cost.png"), "Relative error bars against the wall-clock time spent")
+    return md
+
+
+def _partitions(run, out, ctx):
+    md = ["## Stress partitions (Eq. 13, 14, kinetic part)", ""]
+    if "summary" not in ctx:
+        return md + ["*Skipped: no steady-state window.*", ""]
+    v = ctx["summary"]["values"]
+    parts = [p for p in steady.PARTS if f"{p}_22" in v]
+    md += _table(["part", "share of sigma_22", "share of sigma_12"],
+                 [(p, _pm(v[f"{p}_22"].mean, v[f"{p}_22"].error, 3), _pm(v[f"{p}_12"].mean, v[f"{p}_12"].error, 3))
+                  for p in parts])
+    md += ["contact + distant + kinetic = 1 and capillary + elastic + viscous + tangential + kinetic = 1.", ""]
+    md += _figure(figures.bars({p: v[f"{p}_22"].mean for p in parts}, {p: v[f"{p}_22"].error for p in parts},
+                               r"share of $\sigma_{22}$", os.path.join(out, "partitions.png")),
+                  "Stress parts as fractions of sigma_22")
+    ps = _p_star(run.params)
+    if math.isfinite(ps):
+        beta = -v["capillary_22"].mean
+        low, high = stress.rumpf_bounds(v["Phi"].mean, v["z_c"].mean, v["z_c"].mean + v["z_d"].mean, ps)
+        md += [f"beta = -sigma_22^cap/sigma_22 = {_pm(beta, v['capillary_22'].error, 3)}; Rumpf bounds (Eq. 16): "
+               f"{low:.3g} <= beta <= {high:.3g} ({'inside' if low <= beta <= high else 'outside'}).", ""]
+    return md
+
+
+def _liquid(run, out, ctx):
+    p = run.params
+    md = ["## Liquid", ""]
+    if not math.isfinite(_p_star(p)) or "summary" not in ctx:
+        return md + ["*Skipped: dry grains or no steady state.*", ""]
+    v = ctx["summary"]["values"]
+    z = v["z_c"].mean + v["z_d"].mean  # with hysteresis every contact holds a bridge
+    sat = liquid.saturation(z, v["Phi"].mean, p["V"])
+    return md + [f"Saturation (Eq. 5): S = {sat:.3g} with z = {z:.3g} bridges per grain. "
+                 f"{liquid.pendular_check(p['V']).note}.", ""]
+
+
+def _window_snapshots(run):
+    if run.snapshots is None:
+        return None
+    idx = run.snapshots[run.snapshots["strain"] >= _start(run)]
+    return idx if len(idx) else None
+
+
+def _structure(run, out, ctx):
+    md = ["## Structure: coordination, pressure check, fabric", ""]
+    idx = _window_snapshots(run)
+    if idx is None:
+        return md + ["*Skipped: no snapshots in the averaging window (set `snapshot_every`).*", ""]
+    n, d0 = int(run.params["N"]), _rupture_distance(run.params)
+    rows, zh, fab = [], [], {"contact": [], "distant": []}
+    h_grid = np.linspace(0, 2 * d0 if math.isfinite(_p_star(run.params)) else 0.1, 41)
+    for k, (_, r) in enumerate(idx.iterrows()):
+        grains, pairs, h = read_snapshot(run, r)
+        vol = abs(np.linalg.det(h))
+        c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, 1.0)
+        rows.append(dict(z_c=c.z_c, z_d=c.z_d, rattlers=structure.rattler_fraction(pairs, n), direct=pc.direct,
+                         predicted=pc.predicted, distant_term=pc.distant))
+        for kind, f in structure.pair_fabrics(pairs).items():
+            if f.count:
+                fab[kind].append(f.tensor)
+        if k >= len(idx) - MAX_GEOMETRY_SNAPSHOTS:
+            gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
+            zh.append(structure.neighbours_within(gaps, n, h_grid))
+    t = pd.DataFrame(rows)
+    z_curve = np.mean(zh, axis=0)
+    z_d0 = float(np.interp(d0, h_grid, z_curve))
+    md += _table(["quantity", f"mean over {len(t)} snapshots"], [
+        ("z_c", f"{t.z_c.mean():.4g}"), ("z_d", f"{t.z_d.mean():.4g}"),
+        ("z(D0) (neighbours at gap <= D0)", f"{z_d0:.4g}"),
+        ("z_d / (z(D0) - z_c)", f"{structure.distant_bridge_ratio(t.z_d.mean(), z_d0, t.z_c.mean()):.3g}"
+         if z_d0 > t.z_c.mean() else "n/a"),
+        ("rattler fraction", f"{t.rattlers.mean():.3g}"),
+        ("pressure of the pairs, trace/3 (units of P)", f"{t.direct.mean():.4g}"),
+        ("Eq. 12 prediction (distant-bridge term)", f"{t.predicted.mean():.4g} ({t.distant_term.mean():.3g})"),
+    ])
+    md += _figure(figures.curve(h_grid, z_curve, r"gap $h/a$", r"$z(h)$", os.path.join(out, "z_of_h.png"),
+                                marks=[("$D_0$", d0)]), "Neighbours per grain closer than h (z(0) = z_c)")
+    rows = []
+    for kind, tensors in fab.items():
+        if tensors:
+            f = np.mean(tensors, axis=0)
+            rows.append((kind, f"{f[0, 0]:.3f}", f"{f[1, 1]:.3f}", f"{f[2, 2]:.3f}", f"{f[0, 1]:+.4f}"))
+    md += ["### Fabric (Eq. 20)", ""] + _table(["pairs", "F11", "F22", "F33", "F12"], rows)
+    return md
+
+
+def _forces(run, out, ctx):
+    md = ["## Force distributions", ""]
+    idx = _window_snapshots(run)
+    if idx is None:
+        return md + ["*Skipped: no snapshots in the averaging window.*", ""]
+    pooled = {}
+    for _, r in idx.iterrows():
+        for k, f in structure.normal_forces(read_snapshot(run, r)[1]).items():
+            pooled.setdefault(k, []).append(f)
+    pooled = {k: np.concatenate(v) for k, v in pooled.items()}
+    mean_all = pooled["all"].mean()
+    dists = {k: structure.force_distribution(pooled[k], scale=mean_all, bins=40) for k in ("contact", "distant",
+                                                                                           "elastic") if len(pooled[k])}
+    md += [f"<F_N> = {mean_all:.4g} a^2 P over {len(pooled['all'])} pair forces (positive repulsive).", ""]
+    md += _figure(figures.distributions(dists, r"$F_N/\langle F_N\rangle$", os.path.join(out, "forces_mean.png")),
+                  "Normal forces over their mean: contacts, distant bridges, elastic forces of contacts")
+    ps = _p_star(run.params)
+    if math.isfinite(ps):
+        f0 = 1 / ps
+        dists = {k: structure.force_distribution(pooled[k], scale=f0, bins=40) for k in ("contact", "distant")
+                 if len(pooled[k])}
+        md += _figure(figures.distributions(dists, r"$F_N/F_0$", os.path.join(out, "forces_f0.png")),
+                      "Normal forces over the capillary strength F0 (-1: a bridge at contact)")
+    return md
+
+
+def _profiles(run, out, ctx):
+    md = ["## Velocity and solid-fraction profiles", ""]
+    idx = _window_snapshots(run)
+    if idx is None:
+        return md + ["*Skipped: no snapshots in the averaging window.*", ""]
+    vel, phi, deltas = [], [], []
+    for _, r in idx.iterrows():
+        grains, _, h = read_snapshot(run, r)
+        l2, gdot = h[1, 1], r["shear_rate"]
+        area = np.linalg.norm(np.cross(h[:, 0], h[:, 2]))
+        u = profiles.velocity_profile(grains["y"], grains["vx"], gdot, 0.5, l2)
+        vel.append(u.values / (gdot * l2))
+        phi.append(profiles.solid_fraction_profile(grains["y"], 0.5, l2, area).values)
+        deltas.append(profiles.deviation_from_linear(u.values, gdot * l2))
+    x = u.centres / l2
+    mean_u = np.nanmean(vel, axis=0)
+    mean_u -= np.nanmean(mean_u)  # a uniform drift of the assembly is no part of the profile
+    delta = profiles.deviation_from_linear(mean_u, 1.0)
+    homogeneous = profiles.is_homogeneous(delta)
+    md += [f"Delta of the profile averaged over {len(vel)} snapshots: {delta:.3g} (single snapshots: mean "
+           f"{np.mean(deltas):.3g}); homogeneous: **{homogeneous}**"
+           + ("." if homogeneous else f"; a band holding all the shear would be "
+              f"{profiles.band_thickness(min(delta, 1.0), 1.0):.2f} L2 thick."), ""]
+    md += _figure(figures.profiles(x, mean_u + x - 0.5, np.nanmean(phi, axis=0), os.path.join(out, "profiles.png")),
+                  "Mean velocity and solid fraction in slices of 0.01 L2 (grain volumes split exactly)")
+    return md
+
+
+def _ages(run, out, ctx):
+    md = ["## Contact and bridge lifetimes", ""]
+    if run.endings is None:
+        return md + ["*Skipped: no endings log (set `endings`).*", ""]
+    ts, start = run.ts, _start(run)
+    gdot = (ts["strain"].iloc[-1] - ts["strain"].iloc[0]) / (ts["time"].iloc[-1] - ts["time"].iloc[0])
+    since = float(np.interp(start, ts["strain"], ts["time"]))
+    last = run.snapshots.iloc[-1] if run.snapshots is not None else None
+    pairs = read_snapshot(run, last)[1] if last is not None else None
+    kinds = ["contact"] + (["bridge"] if math.isfinite(_p_star(run.params)) else [])
+    rows, curves = [], {}
+    for kind in kinds:
+        if pairs is not None:
+            alive = pairs.loc[pairs["is_contact" if kind == "contact" else "bridge"] == 1, f"{kind}_start"]
+            life = ages.lifetimes(run.endings, kind, gdot, alive, float(last["time"]), since=since)
+            now_ages = ages.ages(alive, float(last["time"]), gdot)
+        else:
+            life, now_ages = ages.lifetimes(run.endings, kind, gdot, since=since), np.zeros(0)
+        if len(life.durations) == 0:
+            continue
+        tail = ages.exponential_tail(life, ages.TAIL_FROM[kind])
+        curves[kind] = (ages.kaplan_meier(life), tail)
+        rows.append((kind, int(life.observed.sum()), int((~life.observed).sum()), f"{ages.mean_lifetime(life):.3g}",
+                     _pm(tail.tau0, tail.error, 3), f"{now_ages.mean():.3g}" if len(now_ages) else "n/a"))
+    if pairs is None:
+        md += ["*No snapshot: pairs alive at the end are not counted (lifetimes biased short).*", ""]
+    md += _table(["kind", "ended", "alive (censored)", "mean lifetime (KM, strain)", "tail tau0 gdot",
+                  "mean age now (strain)"], rows)
+    if curves:
+        md += _figure(figures.survival(curves, os.path.join(out, "lifetimes.png")),
+                      "Survival of contacts and bridges born in the window (Kaplan-Meier, censored pairs kept)")
+    return md
+
+
+def _clusters(run, out, ctx):
+    md = ["## Clusters of old bridges (Eq. 19)", ""]
+    idx = _window_snapshots(run)
+    if idx is None or not math.isfinite(_p_star(run.params)):
+        return md + ["*Skipped: dry grains or no snapshots in the averaging window.*", ""]
+    n, sizes = int(run.params["N"]), []
+    for _, r in idx.iterrows():
+        pairs = read_snapshot(run, r)[1]
+        b = pairs[pairs["bridge"] == 1]
+        age = (r["time"] - b["bridge_start"].to_numpy()) * r["shear_rate"]
+        sizes.append(clusters.size_against_age(b["id1"], b["id2"], age, n, CLUSTER_THRESHOLDS).sizes)
+    s = np.array(sizes)
+    err = s.std(axis=0, ddof=1) / np.sqrt(len(s)) if len(s) > 1 else None
+    md += _figure(figures.curve(CLUSTER_THRESHOLDS[1:], s.mean(axis=0)[1:], r"$\tau_{cl}\dot\gamma$",
+                                r"$\langle S\rangle_m$", os.path.join(out, "clusters.png"),
+                                yerr=None if err is None else err[1:], logx=True, logy=True),
+                  "Mass-averaged size of clusters joined by bridges older than tau_cl")
+    md += [f"All bridges (tau_cl = 0): <S>_m = {s.mean(axis=0)[0]:.4g} of N = {n}.", ""]
+    return md
+
+
+RUN_SECTIONS = (_parameters, _steady, _partitions, _liquid, _structure, _forces, _profiles, _ages, _clusters)
+
+
+def run_report(path, out=None):
+    """Write ``report.md`` and its figures for one run folder (default: ``<run>/report``)."""
+    run = load_run(path)
+    out = out or os.path.join(path, "report")
+    os.makedirs(out, exist_ok=True)
+    md, ctx = [f"# Simple shear run `{os.path.basename(os.path.abspath(path))}`", ""], {}
+    for section in RUN_SECTIONS:
+        md += section(run, out, ctx)
+    target = os.path.join(out, "report.md")
+    with open(target, "w") as fh:
+        fh.write("\n".join(md))
+    return target
+
+
+# ---- batch -----------------------------------------------------------------------------
+def batch_table(path):
+    """One row per run folder under ``path`` (its ``summary.json``), as ``steady.summary_table``."""
+    found = sorted(glob.glob(os.path.join(path, "*", "summary.json")))
+    summaries = []
+    for f in found:
+        with open(f) as fh:
+            summaries.append(dict(json.load(fh), run=os.path.basename(os.path.dirname(f))))
+    return steady.summary_table(summaries)
+
+
+def _groups(table, name):
+    out = {}
+    for ps, g in table.groupby("P_star"):
+        g = g.sort_values("I")
+        out[f"P* = {ps:g}"] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
+    return out
+
+
+def _fit_section(table, out):
+    md, fitted, rows = ["## Constitutive fits (Eq. 10)", ""], {"mu": {}, "phi": {}}, []
+    mu0 = {}
+    for label, (i, mu, mu_e) in _groups(table, "mu_star").items():
+        _, phi, phi_e = _groups(table, "Phi")[label]
+        ok = np.isfinite(mu_e) & (mu_e > 0) & np.isfinite(phi_e) & (phi_e > 0)
+        if ok.sum() < 4:
+            rows.append((label, "fewer than 4 runs with error bars", "", ""))
+            continue
+        fm = fits.friction_law(i[ok], mu[ok], mu_e[ok])
+        fp = fits.dilatancy_law(i[ok], phi[ok], phi_e[ok])
+        grid = np.geomspace(i[ok].min(), i[ok].max(), 50)
+        fitted["mu"][label], fitted["phi"][label] = (grid, fits.friction_curve(fm, grid)), (grid, fits.dilatancy_curve(fp, grid))
+        mu0[label] = fm
+        rows.append((label, ", ".join(_pm(v, e, 3) for v, e in zip(fm.values, fm.errors)),
+                     ", ".join(_pm(v, e, 3) for v, e in zip(fp.values, fp.errors)), f"{fm.p_value:.2g} / {fp.p_value:.2g}"))
+    md += _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
+    return md, fitted, mu0
+
+
+def batch_report(path, out=None):
+    """Write ``report.md`` for a batch folder (one run per sub-folder): the table of runs,
+    mu*(I), Phi(I) per P* with the fits of Eq. 10, N1, N2, coordination, stress parts,
+    the yield locus with its Mohr-Coulomb fit and the effective-pressure test of Eq. 17."""
+    table = batch_table(path)
+    if table.empty:
+        raise FileNotFoundError(f"no */summary.json under {path}")
+    out = out or os.path.join(path, "report")
+    os.makedirs(out, exist_ok=True)
+    table = table[table["mu_star"].notna()]
+    table.to_csv(os.path.join(out, "runs.csv"), index=False)
+    cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
+    md = [f"# Batch `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs", ""]
+    md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r) for r in table[cols].itertuples(index=False)])
+    fit_md, fitted, mu0 = _fit_section(table, out)
+    md += fit_md
+    for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),
+                             ("N2", r"$N_2/P$", None), ("z_c", r"$z_c$", None), ("z_d", r"$z_d$", None),
+                             ("capillary_22", r"$\sigma_{22}^{cap}/\sigma_{22}$", None),
+                             ("kinetic_22", r"$\sigma_{22}^{kin}/\sigma_{22}$", None)):
+        if name in table and table[name].notna().any():
+            f = figures.against_inertial_number(_groups(table, name), ylabel=label,
+                                                path=os.path.join(out, f"{name}_vs_I.png"),
+                                                fitted=fitted.get(key) if key else None)
+            md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
+    md += _critical_states(table, out, mu0)
+    target = os.path.join(out, "report.md")
+    with open(target, "w") as fh:
+        fh.write("\n".join(md))
+    return target
+
+
+def _critical_states(table, out, mu0):
+    md = ["## Yield locus and effective pressure", ""]
+    wet = table[np.isfinite(table["P_star"].astype(float))]
+    crit = wet.loc[wet.groupby("P_star")["I"].idxmin()] if len(wet) else wet
+    if len(crit) < 3:
+        return md + ["*Skipped: critical states (the smallest I) of fewer than 3 finite P* values.*", ""]
+    ps = crit["P_star"].to_numpy(dtype=float)
+    s22, s12, e12 = ps, crit["mu_star"].to_numpy() * ps, crit["mu_star_error"].to_numpy() * ps  # units of F0/a^2
+    mc = stress.mohr_coulomb_fit(s22, s12, e12)
+    md += [f"Mohr-Coulomb (Eq. 1) through the states at the smallest I of each P*: c = {_pm(mc.cohesion, mc.cohesion_error, 3)} "
+           f"F0/a^2, mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; chi2 = {mc.chi2:.3g} for {mc.dof} degrees of "
+           f"freedom, p = {mc.p_value:.2g}: the line is {'acceptable' if mc.acceptable else 'rejected'}.", ""]
+    md += _figure(figures.yield_locus(s22, s12, e12, mc, os.path.join(out, "yield_locus.png")),
+                  "Critical states in units of F0/a^2 and the Mohr-Coulomb line")
+    dry = [k for k in mu0 if k == "P* = inf"]
+    if dry and "capillary_22" in crit:
+        rows = []
+        for r in crit.itertuples():
+            label = f"P* = {r.P_star:g}"
+            pred = stress.effective_pressure_friction(-r.capillary_22, mu0[dry[0]].values[0])
+            rows.append((label, f"{-r.capillary_22:.3g}", f"{pred:.3g}",
+                         _pm(mu0[label].values[0], mu0[label].errors[0], 3) if label in mu0 else "no fit"))
+        md += ["Effective pressure (Eq. 17): mu_0*(P*) against (1 + beta) mu_0*(inf):", ""]
+        md += _table(["series", "beta", "(1 + beta) mu_0(inf)", "fitted mu_0(P*)"], rows)
+    return md
+
+
+def report(path, out=None):
+    """A run folder (has ``timeseries.csv``) or a batch folder (sub-folders with summaries)."""
+    if os.path.exists(os.path.join(path, "timeseries.csv")):
+        return run_report(path, out)
+    return batch_report(path, out)

@@ -3,13 +3,20 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-pair report bench-law bench-shear servo-check setup clean
+.PHONY: test demo demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
 	$(YADE_ENV) python3 -m yade_scripts.demo_shear
+
+# 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
+# batch report with the fits of Eq. 10 and the yield locus (~10 min on two cores).
+demo-batch:
+	WETGRAN_BATCH_OUT=results/demo-batch $(YADE_ENV) yade-batch --log 'results/demo-batch/@.log' \
+		yade_scripts/demo_batch.table yade_scripts/batch_job.py
+	$(YADE_ENV) python3 -m analysis report results/demo-batch
 
 # The analysis report of a run or batch folder: make report RUN=results/demo
 RUN ?= results/demo
@@ -18,6 +25,10 @@ report:
 
 demo-pair:
 	$(YADE_ENV) python3 -m yade_scripts.demo_pair
+
+# Seconds per snapshot of each measurement at N = 8000 (synthetic snapshots).
+bench-analysis:
+	$(YADE_ENV) python3 -m analysis.bench
 
 # Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2 thread counts.
 bench-law:

@@ -168,13 +168,33 @@ def _window_snapshots(run):
     return idx if len(idx) else None
 
 
-def _structure(run, out, ctx):
-    md = ["## Structure: coordination, pressure check, fabric", ""]
+def _snapshot_section(title, run):
+    """The section's heading and the snapshots of the averaging window (None: a skip note)."""
     idx = _window_snapshots(run)
+    md = [f"## {title}", ""]
     if idx is None:
-        return md + ["*Skipped: no snapshots in the averaging window (set `snapshot_every`).*", ""]
+        md += ["*Skipped: no snapshots in the averaging window (set `snapshot_every`).*", ""]
+    return md, idx
+
+
+def mean_fabrics(run, idx):
+    """Fabric tensors of contacts and of distant bridges averaged over the snapshots ``idx``,
+    with the standard error of F12 between snapshots: ``{kind: (tensor, f12_error)}``."""
+    tensors = {"contact": [], "distant": []}
+    for _, r in idx.iterrows():
+        for kind, f in structure.pair_fabrics(read_snapshot(run, r)[1]).items():
+            if f.count:
+                tensors[kind].append(f.tensor)
+    return {k: (np.mean(t, axis=0), np.std([x[0, 1] for x in t], ddof=1) / np.sqrt(len(t)) if len(t) > 1 else np.nan)
+            for k, t in tensors.items() if t}
+
+
+def _structure(run, out, ctx):
+    md, idx = _snapshot_section("Structure: coordination, pressure check, fabric", run)
+    if idx is None:
+        return md
     n, d0 = int(run.params["N"]), _rupture_distance(run.params)
-    rows, zh, fab = [], [], {"contact": [], "distant": []}
+    rows, zh = [], []
     h_grid = np.linspace(0, 2 * d0 if math.isfinite(_p_star(run.params)) else 0.1, 41)
     for k, (_, r) in enumerate(idx.iterrows()):
         grains, pairs, h = read_snapshot(run, r)
@@ -182,9 +202,6 @@ def _structure(run, out, ctx):
         c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, 1.0)
         rows.append(dict(z_c=c.z_c, z_d=c.z_d, rattlers=structure.rattler_fraction(pairs, n), direct=pc.direct,
                          predicted=pc.predicted, distant_term=pc.distant))
-        for kind, f in structure.pair_fabrics(pairs).items():
-            if f.count:
-                fab[kind].append(f.tensor)
         if k >= len(idx) - MAX_GEOMETRY_SNAPSHOTS:
             gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
             zh.append(structure.neighbours_within(gaps, n, h_grid))
@@ -202,20 +219,16 @@ def _structure(run, out, ctx):
     ])
     md += _figure(figures.curve(h_grid, z_curve, r"gap $h/a$", r"$z(h)$", os.path.join(out, "z_of_h.png"),
                                 marks=[("$D_0$", d0)]), "Neighbours per grain closer than h (z(0) = z_c)")
-    rows = []
-    for kind, tensors in fab.items():
-        if tensors:
-            f = np.mean(tensors, axis=0)
-            rows.append((kind, f"{f[0, 0]:.3f}", f"{f[1, 1]:.3f}", f"{f[2, 2]:.3f}", f"{f[0, 1]:+.4f}"))
+    rows = [(kind, f"{f[0, 0]:.3f}", f"{f[1, 1]:.3f}", f"{f[2, 2]:.3f}", _pm(f[0, 1], e, 3))
+            for kind, (f, e) in mean_fabrics(run, idx).items()]
     md += ["### Fabric (Eq. 20)", ""] + _table(["pairs", "F11", "F22", "F33", "F12"], rows)
     return md
 
 
 def _forces(run, out, ctx):
-    md = ["## Force distributions", ""]
-    idx = _window_snapshots(run)
+    md, idx = _snapshot_section("Force distributions", run)
     if idx is None:
-        return md + ["*Skipped: no snapshots in the averaging window.*", ""]
+        return md
     pooled = {}
     for _, r in idx.iterrows():
         for k, f in structure.normal_forces(read_snapshot(run, r)[1]).items():
@@ -238,10 +251,9 @@ def _forces(run, out, ctx):
 
 
 def _profiles(run, out, ctx):
-    md = ["## Velocity and solid-fraction profiles", ""]
-    idx = _window_snapshots(run)
+    md, idx = _snapshot_section("Velocity and solid-fraction profiles", run)
     if idx is None:
-        return md + ["*Skipped: no snapshots in the averaging window.*", ""]
+        return md
     vel, phi, deltas = [], [], []
     for _, r in idx.iterrows():
         grains, _, h = read_snapshot(run, r)
@@ -300,10 +312,11 @@ def _ages(run, out, ctx):
 
 
 def _clusters(run, out, ctx):
-    md = ["## Clusters of old bridges (Eq. 19)", ""]
-    idx = _window_snapshots(run)
-    if idx is None or not math.isfinite(_p_star(run.params)):
-        return md + ["*Skipped: dry grains or no snapshots in the averaging window.*", ""]
+    md, idx = _snapshot_section("Clusters of old bridges (Eq. 19)", run)
+    if idx is None:
+        return md
+    if not math.isfinite(_p_star(run.params)):
+        return md + ["*Skipped: dry grains.*", ""]
     n, sizes = int(run.params["N"]), []
     for _, r in idx.iterrows():
         pairs = read_snapshot(run, r)[1]
@@ -351,8 +364,9 @@ def batch_table(path):
 def _groups(table, name):
     out = {}
     for ps, g in table.groupby("P_star"):
-        g = g.sort_values("I")
-        out[f"P* = {ps:g}"] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
+        g = g[g[name].notna()].sort_values("I")
+        if len(g):
+            out[f"P* = {ps:g}"] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
     return out
 
 
@@ -385,7 +399,7 @@ def batch_report(path, out=None):
         raise FileNotFoundError(f"no */summary.json under {path}")
     out = out or os.path.join(path, "report")
     os.makedirs(out, exist_ok=True)
-    table = table[table["mu_star"].notna()]
+    table = _with_fabrics(table[table["mu_star"].notna()].sort_values(["P_star", "I"]).reset_index(drop=True), path)
     table.to_csv(os.path.join(out, "runs.csv"), index=False)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
     md = [f"# Batch `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs", ""]
@@ -395,7 +409,9 @@ def batch_report(path, out=None):
     for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),
                              ("N2", r"$N_2/P$", None), ("z_c", r"$z_c$", None), ("z_d", r"$z_d$", None),
                              ("capillary_22", r"$\sigma_{22}^{cap}/\sigma_{22}$", None),
-                             ("kinetic_22", r"$\sigma_{22}^{kin}/\sigma_{22}$", None)):
+                             ("kinetic_22", r"$\sigma_{22}^{kin}/\sigma_{22}$", None),
+                             ("F12_contact", r"$F_{12}$ of contacts", None),
+                             ("F12_distant", r"$F_{12}$ of distant bridges", None)):
         if name in table and table[name].notna().any():
             f = figures.against_inertial_number(_groups(table, name), ylabel=label,
                                                 path=os.path.join(out, f"{name}_vs_I.png"),
@@ -406,6 +422,23 @@ def batch_report(path, out=None):
     with open(target, "w") as fh:
         fh.write("\n".join(md))
     return target
+
+
+def _with_fabrics(table, path):
+    """F12 of contacts and distant bridges (and errors) for the runs that took snapshots."""
+    for kind in ("contact", "distant"):
+        table[f"F12_{kind}"] = table[f"F12_{kind}_error"] = np.nan
+    for k, name in table["run"].items():
+        folder = os.path.join(path, name)
+        if not os.path.exists(os.path.join(folder, "timeseries.csv")):
+            continue
+        run = load_run(folder)
+        idx = _window_snapshots(run)
+        if idx is None:
+            continue
+        for kind, (f, e) in mean_fabrics(run, idx).items():
+            table.loc[k, f"F12_{kind}"], table.loc[k, f"F12_{kind}_error"] = f[0, 1], e
+    return table
 
 
 def _critical_states(table, out, mu0):

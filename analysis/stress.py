@@ -13,6 +13,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy import stats
 
+from .structure import branch_and_normal, solid_fraction
+
 PAIR_PARTS = ("capillary", "elastic", "viscous", "tangential")
 
 
@@ -24,14 +26,6 @@ def mu_star(s12, s22):
 def normal_stress_differences(s11, s22, s33):
     """``(N1, N2) = (sigma_11 - sigma_22, sigma_22 - sigma_33)`` (Eq. 11)."""
     return s11 - s22, s22 - s33
-
-
-def branch_and_normal(pairs):
-    """Branch vectors and unit normals of a pair table, (n, 3) arrays each."""
-    b = pairs[["bx", "by", "bz"]].to_numpy(dtype=float)
-    if {"nx", "ny", "nz"} <= set(pairs.columns):
-        return b, pairs[["nx", "ny", "nz"]].to_numpy(dtype=float)
-    return b, b / np.linalg.norm(b, axis=1)[:, None]
 
 
 def pair_stresses(pairs, volume):
@@ -53,6 +47,14 @@ def pair_stresses(pairs, volume):
     return out
 
 
+def kinetic_stress(positions, velocities, mass, velocity_gradient, volume):
+    """The kinetic term of Eq. 7, ``(1/Omega) sum_i m v'_i (x) v'_i``, with the velocity
+    fluctuation ``v' = v - L x`` about the mean flow of the cell (``L`` its velocity
+    gradient, ``x`` the grain's position in the same frame). Compression positive."""
+    v = np.asarray(velocities, dtype=float) - np.asarray(positions, dtype=float) @ np.asarray(velocity_gradient).T
+    return mass * np.einsum("pi,pj->ij", v, v) / volume
+
+
 def fractions(parts, total, component=(1, 1)):
     """Each part's share of the total in one component: ``{name: part[c] / total[c]}``."""
     return {name: float(p[component] / total[component]) for name, p in parts.items()}
@@ -70,7 +72,7 @@ def pressure_check(pairs, n_grains, volume, diameter):
     pressure of the same pairs. The two agree up to the overlaps of contacts (Eq. 12 takes
     their branch length as ``a``): a relative difference ~ h/a ~ 1/kappa."""
     f_n = (pairs["f_elastic"] + pairs["f_viscous"] + pairs["f_cap"]).to_numpy()
-    phi = n_grains * np.pi * diameter**3 / (6 * volume)
+    phi = solid_fraction(n_grains, volume, diameter)
     z = 2 * len(pairs) / n_grains
     distant = pairs["is_contact"].to_numpy() == 0
     z_d = 2 * distant.sum() / n_grains

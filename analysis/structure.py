@@ -8,7 +8,18 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .stress import branch_and_normal
+
+def solid_fraction(n_grains, volume, diameter):
+    """``Phi = N pi a^3 / (6 Omega)``."""
+    return n_grains * np.pi * diameter**3 / (6 * volume)
+
+
+def branch_and_normal(pairs):
+    """Branch vectors and unit normals of a pair table, (n, 3) arrays each."""
+    b = pairs[["bx", "by", "bz"]].to_numpy(dtype=float)
+    if {"nx", "ny", "nz"} <= set(pairs.columns):
+        return b, pairs[["nx", "ny", "nz"]].to_numpy(dtype=float)
+    return b, b / np.linalg.norm(b, axis=1)[:, None]
 
 
 class Coordination(NamedTuple):

@@ -44,6 +44,15 @@ def test_snapshot_measurements_agree_with_the_recorded_series(wet_run):
             assert sym == pytest.approx(last[f"{part}_{c}"], abs=1e-9 * scale), (part, c)
     z = structure.coordination(pairs, len(grains))
     assert (z.z_c, z.z_d) == (pytest.approx(last["z_c"]), pytest.approx(last["z_d"]))
+    assert structure.solid_fraction(len(grains), abs(np.linalg.det(h)), 1.0) == pytest.approx(last["Phi"], rel=1e-12)
+    from yade_scripts import units
+    gdot = run.snapshots.iloc[-1]["shear_rate"]
+    L = np.zeros((3, 3))
+    L[0, 1], L[1, 1] = gdot, last["D22"]
+    kin = stress.kinetic_stress(grains[["x", "y", "z"]], grains[["vx", "vy", "vz"]], units.MASS, L,
+                                abs(np.linalg.det(h)))
+    for c, (i, j) in {"11": (0, 0), "22": (1, 1), "12": (0, 1)}.items():
+        assert kin[i, j] == pytest.approx(last[f"kinetic_{c}"], rel=1e-9)  # the same L = (gdot, D22) as the engine
 
 
 def test_report_of_a_run_has_every_section_and_its_figures(wet_run, tmp_path):

@@ -190,3 +190,27 @@ def test_a_run_goes_on_after_its_summary(cache, tmp_path):
     ts = pd.read_csv(tmp_path / "timeseries.csv")
     assert len(ts) > rows and ts["strain"].iloc[-1] == pytest.approx(0.1, abs=0.011)
     assert ts["iter"].is_monotonic_increasing
+
+
+def test_the_shell_helper_in_the_yade_launcher(cache, tmp_path):
+    # What a user types in the yade shell, run by the launcher itself (-n: no GUI, -x: exit after).
+    script = tmp_path / "shell.py"
+    script.write_text(f"""
+from yade import plot
+from yade_scripts import shear
+run = shear.scene_for_shell({str(tmp_path / 'out')!r}, N=64, P_star=1.0, strain=0.05, record_every=0.005)
+O.run(1500, True)
+rows = len(plot.data["strain"])
+run.set_inertial_number(0.05)
+run.set_capillary_number(2.0)
+O.run(1500, True)
+changes = [c["name"] for c in run.finish()["changes"]]
+print("SHELL", rows, len(plot.data["strain"]), changes)
+""")
+    yade = os.path.join(os.environ["YADE_PREFIX"], "bin", "yade-double")
+    done = subprocess.run([yade, "-n", "-x", str(script)], env=dict(os.environ, WETGRAN_PACKINGS=cache),
+                          capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    line = next((ln for ln in done.stdout.splitlines() if ln.startswith("SHELL")), None)
+    assert line is not None, done.stdout[-2000:] + done.stderr[-2000:]
+    _, before, after, changes = line.split(" ", 3)
+    assert 5 <= int(before) < int(after) and changes == "['I', 'P_star']"

@@ -79,3 +79,11 @@ def test_mohr_coulomb_recovers_a_line_and_rejects_a_curve():
     assert not stress.mohr_coulomb_fit(s22, curve, err).acceptable
     with pytest.raises(ValueError):
         stress.mohr_coulomb_fit(s22[:2], line[:2], err[:2])
+
+
+def test_kinetic_stress_counts_only_the_fluctuations():
+    L = np.array([[0, 0.5, 0], [0, 0, 0], [0, 0, 0]])
+    x = np.array([[0.0, 1.0, 0.0], [3.0, -2.0, 1.0]])
+    v = x @ L.T + np.array([[0.1, 0.0, 0.0], [-0.1, 0.2, 0.0]])  # affine flow plus known fluctuations
+    k = stress.kinetic_stress(x, v, mass=2.0, velocity_gradient=L, volume=4.0)
+    np.testing.assert_allclose(k, 2.0 / 4.0 * np.array([[0.02, -0.02, 0], [-0.02, 0.04, 0], [0, 0, 0]]), atol=1e-15)

@@ -20,6 +20,7 @@ import json
 import math
 import os
 import resource
+import shutil
 import signal
 import sys
 import time
@@ -27,7 +28,7 @@ import time
 import numpy as np
 from yade import wrapper
 
-from analysis import profiles, steady
+from analysis import profiles, steady, structure
 from . import packing, pendular, recording, scene, units
 from .params import ShearParams
 
@@ -102,8 +103,10 @@ class ShearRun:
         for f in ("timeseries.csv", "endings.csv"):
             if os.path.exists(os.path.join(out_dir, f)):
                 os.remove(os.path.join(out_dir, f))
+        shutil.rmtree(os.path.join(out_dir, "snapshots"), ignore_errors=True)
         with open(os.path.join(out_dir, "params.json"), "w") as fh:
-            json.dump(dict(params.as_dict(), packing_fraction=solid_fraction(params.N, O.cell.volume), dt=O.dt,
+            phi = structure.solid_fraction(params.N, O.cell.volume, units.DIAMETER)
+            json.dump(dict(params.as_dict(), packing_fraction=phi, dt=O.dt,
                            servo_gain=servo.gain, units=_units_note()), fh, indent=1, default=str)
         return cls(params, out_dir, log, live_plot)
 
@@ -152,7 +155,7 @@ class ShearRun:
         size, vol = O.cell.size, parts["volume"]
         total = recording.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
         row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
-                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=solid_fraction(self.N, vol))
+                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=structure.solid_fraction(self.N, vol, units.DIAMETER))
         row.update(recording.stress_columns("s", total))
         for part in recording.STRESS_PARTS:
             row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))
@@ -304,11 +307,6 @@ class ShearRun:
         with open(os.path.join(self.out, "summary.json"), "w") as fh:
             json.dump(out, fh, indent=1, default=str)
         return out
-
-
-def solid_fraction(n, volume):
-    """Phi = N pi a^3 / (6 Omega)."""
-    return n * math.pi / 6 * units.DIAMETER**3 / volume
 
 
 def _named(label):

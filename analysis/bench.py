@@ -47,7 +47,7 @@ def main():
         ("fabric of contacts and bridges", lambda: structure.pair_fabrics(pairs), 20),
         ("solid-fraction profile, 100 slices", lambda: profiles.solid_fraction_profile(pos[:, 1], 0.5, h[1, 1],
                                                                                         h[0, 0] * h[2, 2]), 5),
-        ("neighbour gaps <= 0.2 a, z(h) (O(N^2))", lambda: structure.neighbour_gaps(pos, h, 1.0, 0.2), 1),
+        ("neighbour gaps <= 0.2 a for z(h) (k-d tree)", lambda: structure.neighbour_gaps(pos, h, 1.0, 0.2), 1),
     ]
     print(f"{'measurement':45s} {'s / snapshot':>12s}   (N = {N_GRAINS}, {len(pairs)} pairs)")
     for name, fn, repeat in cases:

@@ -18,7 +18,6 @@ import pandas as pd
 from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure
 from .blocking import blocking
 
-MAX_GEOMETRY_SNAPSHOTS = 5  # z(h) costs O(N^2) per snapshot: the last few of the window suffice
 CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
 
 
@@ -196,15 +195,14 @@ def _structure(run, out, ctx):
     n, d0 = int(run.params["N"]), _rupture_distance(run.params)
     rows, zh = [], []
     h_grid = np.linspace(0, 2 * d0 if math.isfinite(_p_star(run.params)) else 0.1, 41)
-    for k, (_, r) in enumerate(idx.iterrows()):
+    for _, r in idx.iterrows():
         grains, pairs, h = read_snapshot(run, r)
         vol = abs(np.linalg.det(h))
         c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, 1.0)
         rows.append(dict(z_c=c.z_c, z_d=c.z_d, rattlers=structure.rattler_fraction(pairs, n), direct=pc.direct,
                          predicted=pc.predicted, distant_term=pc.distant))
-        if k >= len(idx) - MAX_GEOMETRY_SNAPSHOTS:
-            gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
-            zh.append(structure.neighbours_within(gaps, n, h_grid))
+        gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
+        zh.append(structure.neighbours_within(gaps, n, h_grid))
     t = pd.DataFrame(rows)
     z_curve = np.mean(zh, axis=0)
     z_d0 = float(np.interp(d0, h_grid, z_curve))

@@ -7,6 +7,7 @@ Pair tables are ``pairs-*.csv`` snapshots (see ``analysis.stress``); grain posit
 from typing import NamedTuple
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 def solid_fraction(n_grains, volume, diameter):
@@ -36,28 +37,36 @@ def coordination(pairs, n_grains):
     return Coordination(float(z_c), float(z_d), float(z_c + z_d))
 
 
-def neighbour_gaps(positions, hsize, diameter, cutoff, chunk=512):
+def neighbour_gaps(positions, hsize, diameter, cutoff):
     """Surface gaps ``h = |r_ij| - a`` of every pair of grains with ``h <= cutoff``, by the
     minimum image in the (possibly sheared) periodic cell. Needs ``a + cutoff`` below half
-    the cell's smallest width, which holds for cells of a few hundred grains and more."""
+    the cell's smallest width, which holds for cells of a few hundred grains and more.
+
+    Grains within reach of a face get ghost copies across it; a k-d tree then finds the
+    pairs, and a pair across the boundary is kept once (from its lower-numbered grain)."""
     pos = np.asarray(positions, dtype=float)
     h = np.asarray(hsize, dtype=float)
+    n = len(pos)
     frac = np.linalg.solve(h, pos.T).T
     frac -= np.floor(frac)
     reach = diameter + cutoff
     widths = np.abs(np.linalg.det(h)) / np.linalg.norm(np.cross(h[:, [1, 2, 0]].T, h[:, [2, 0, 1]].T), axis=1)
     if 2 * reach > widths.min():
         raise ValueError(f"a + cutoff = {reach:g} exceeds half the cell's smallest width {widths.min():g}")
-    gaps = []
-    for start in range(0, len(frac), chunk):
-        block = frac[start:start + chunk]
-        d = frac[None, :, :] - block[:, None, :]
-        d -= np.round(d)
-        r = np.linalg.norm(d @ h.T, axis=2)
-        i, j = np.nonzero(r <= reach)
-        keep = j > i + start
-        gaps.append(r[i[keep], j[keep]] - diameter)
-    return np.concatenate(gaps) if gaps else np.zeros(0)
+    margin = reach / widths
+    owners, points = [np.arange(n)], [frac]
+    for shift in np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1])).reshape(3, -1).T:
+        if not shift.any():
+            continue
+        moved = frac + shift
+        near = np.all((moved > -margin) & (moved < 1 + margin), axis=1)
+        owners.append(np.nonzero(near)[0])
+        points.append(moved[near])
+    owner, cart = np.concatenate(owners), np.concatenate(points) @ h.T
+    pairs = cKDTree(cart).query_pairs(reach, output_type="ndarray")
+    p, q = pairs.min(axis=1), pairs.max(axis=1)
+    keep = (p < n) & ((q < n) | (owner[q] > p))
+    return np.linalg.norm(cart[q[keep]] - cart[p[keep]], axis=1) - diameter
 
 
 def neighbours_within(gaps, n_grains, h):

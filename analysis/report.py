@@ -192,9 +192,10 @@ def _structure(run, out, ctx):
     md, idx = _snapshot_section("Structure: coordination, pressure check, fabric", run)
     if idx is None:
         return md
-    n, d0 = int(run.params["N"]), _rupture_distance(run.params)
+    n, wet = int(run.params["N"]), math.isfinite(_p_star(run.params))
+    d0 = _rupture_distance(run.params) if wet else None
     rows, zh = [], []
-    h_grid = np.linspace(0, 2 * d0 if math.isfinite(_p_star(run.params)) else 0.1, 41)
+    h_grid = np.linspace(0, 2 * d0 if wet else 0.1, 41)
     for _, r in idx.iterrows():
         grains, pairs, h = read_snapshot(run, r)
         vol = abs(np.linalg.det(h))
@@ -205,18 +206,18 @@ def _structure(run, out, ctx):
         zh.append(structure.neighbours_within(gaps, n, h_grid))
     t = pd.DataFrame(rows)
     z_curve = np.mean(zh, axis=0)
-    z_d0 = float(np.interp(d0, h_grid, z_curve))
-    md += _table(["quantity", f"mean over {len(t)} snapshots"], [
-        ("z_c", f"{t.z_c.mean():.4g}"), ("z_d", f"{t.z_d.mean():.4g}"),
-        ("z(D0) (neighbours at gap <= D0)", f"{z_d0:.4g}"),
-        ("z_d / (z(D0) - z_c)", f"{structure.distant_bridge_ratio(t.z_d.mean(), z_d0, t.z_c.mean()):.3g}"
-         if z_d0 > t.z_c.mean() else "n/a"),
-        ("rattler fraction", f"{t.rattlers.mean():.3g}"),
-        ("pressure of the pairs, trace/3 (units of P)", f"{t.direct.mean():.4g}"),
-        ("Eq. 12 prediction (distant-bridge term)", f"{t.predicted.mean():.4g} ({t.distant_term.mean():.3g})"),
-    ])
+    rows = [("z_c", f"{t.z_c.mean():.4g}"), ("z_d", f"{t.z_d.mean():.4g}")]
+    if wet:
+        z_d0 = float(np.interp(d0, h_grid, z_curve))
+        ratio = structure.distant_bridge_ratio(t.z_d.mean(), z_d0, t.z_c.mean()) if z_d0 > t.z_c.mean() else np.nan
+        rows += [("z(D0) (neighbours at gap <= D0)", f"{z_d0:.4g}"), ("z_d / (z(D0) - z_c)", f"{ratio:.3g}")]
+    rows += [("rattler fraction", f"{t.rattlers.mean():.3g}"),
+             ("pressure of the pairs, trace/3 (units of P)", f"{t.direct.mean():.4g}"),
+             ("Eq. 12 prediction (distant-bridge term)", f"{t.predicted.mean():.4g} ({t.distant_term.mean():.3g})")]
+    md += _table(["quantity", f"mean over {len(t)} snapshots"], rows)
     md += _figure(figures.curve(h_grid, z_curve, r"gap $h/a$", r"$z(h)$", os.path.join(out, "z_of_h.png"),
-                                marks=[("$D_0$", d0)]), "Neighbours per grain closer than h (z(0) = z_c)")
+                                marks=[("$D_0$", d0)] if wet else ()),
+                  "Neighbours per grain closer than h (z(0) = z_c)")
     rows = [(kind, f"{f[0, 0]:.3f}", f"{f[1, 1]:.3f}", f"{f[2, 2]:.3f}", _pm(f[0, 1], e, 3))
             for kind, (f, e) in mean_fabrics(run, idx).items()]
     md += ["### Fabric (Eq. 20)", ""] + _table(["pairs", "F11", "F22", "F33", "F12"], rows)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check setup clean
+.PHONY: test demo demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -41,6 +41,14 @@ bench-shear:
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
 servo-check:
 	$(YADE_ENV) python3 -m yade_scripts.servo_check
+
+# The feedback at steady state where servo-check only sees the start: I = 0.01 (dry, P* = 1,
+# 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
+# results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
+servo-steady:
+	WETGRAN_BATCH_OUT=results/servo-steady $(YADE_ENV) yade-batch --log 'results/servo-steady/@.log' \
+		yade_scripts/servo_steady.table yade_scripts/batch_job.py
+	$(YADE_ENV) python3 -m yade_scripts.collect results/servo-steady
 
 setup:
 	$(YADE_ENV) --setup

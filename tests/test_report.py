@@ -103,3 +103,9 @@ def test_batch_report_fits_the_laws_and_the_yield_locus(tmp_path):
         assert abs(fitted - mu0) < 4 * err, row
     assert "Mohr-Coulomb" in text and (tmp_path / "report" / "yield_locus.png").exists()
     assert (tmp_path / "report" / "mu_star_vs_I.png").exists() and "Effective pressure" in text
+
+
+def test_analysis_imports_without_yade():
+    code = "import sys, analysis.report, analysis.bench; print(sorted(m for m in sys.modules if m.startswith('yade')))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"

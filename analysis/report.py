@@ -107,17 +107,18 @@ def _steady(run, out, ctx):
            + (" (later than the window's start: lengthen the run or move `steady_from`)." if detected > start else "."),
            ""]
     names = [("mu_star", "mu* = abs(s12)/s22"), ("Phi", "Phi"), ("N1", "N1/P"), ("N2", "N2/P"), ("z_c", "z_c"),
-             ("z_d", "z_d"), ("Delta", "Delta (Eq. 8)")]
-    md += _table(["quantity", "mean ± blocking error"], [(label, _pm(v[n].mean, v[n].error)) for n, label in names])
+             ("z_d", "z_d"), ("Delta", "Delta (Eq. 8)"), ("err22", "sigma_22/P - 1 (the feedback's error)")]
+    md += _table(["quantity", "mean ± blocking error"],
+                 [(label, _pm(v[n].mean, v[n].error)) for n, label in names if n in v])
     md += [f"Homogeneous flow (Delta <= {profiles.HOMOGENEOUS_DELTA}): **{s['homogeneous']}**.", ""]
-    figures.save_run_figures(ts, start, steady.error_against_cost(ts, start), out)
+    cost = steady.error_against_cost(ts, start)
+    figures.save_run_figures(ts, start, cost, out)
     md += _figure(os.path.join(out, "timeseries.png"), "mu*, Phi and the sigma_22 error against strain; "
                   "grey: averaging window")
     w = d[ts["strain"] >= start]
     curves = {n: blocking(w[n].to_numpy()) for n in ("mu_star", "Phi") if len(w) >= 16}
     md += _figure(figures.blocking_curves(curves, os.path.join(out, "blocking.png")),
                   "Blocking analysis (Flyvbjerg-Petersen): the plateau is the error bar")
-    cost = steady.error_against_cost(ts, start)
     md += ["### Error against run time", ""]
     md += _table(["strain", "wall (s)", "CPU (s)", "rel. error mu*", "rel. error Phi"],
                  [(f"{r.strain:.3g}", f"{r.wall:.0f}", f"{r.cpu:.0f}", f"{r.mu_star_error:.2g}", f"{r.Phi_error:.2g}")
@@ -441,28 +442,35 @@ def _with_fabrics(table, path):
 
 
 def _critical_states(table, out, mu0):
+    """Yield locus in units of F0/a^2 (sigma_22 = P*, |sigma_12| = mu* P*): the I -> 0 limits
+    mu_0(P*) of the fits when 3 finite P* have one, else the runs at the smallest I."""
     md = ["## Yield locus and effective pressure", ""]
     wet = table[np.isfinite(table["P_star"].astype(float))]
     crit = wet.loc[wet.groupby("P_star")["I"].idxmin()] if len(wet) else wet
-    if len(crit) < 3:
-        return md + ["*Skipped: critical states (the smallest I) of fewer than 3 finite P* values.*", ""]
-    ps = crit["P_star"].to_numpy(dtype=float)
-    s22, s12, e12 = ps, crit["mu_star"].to_numpy() * ps, crit["mu_star_error"].to_numpy() * ps  # units of F0/a^2
-    mc = stress.mohr_coulomb_fit(s22, s12, e12)
-    md += [f"Mohr-Coulomb (Eq. 1) through the states at the smallest I of each P*: c = {_pm(mc.cohesion, mc.cohesion_error, 3)} "
-           f"F0/a^2, mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; chi2 = {mc.chi2:.3g} for {mc.dof} degrees of "
+    limits = {float(k.split("= ")[1]): f for k, f in mu0.items() if k != "P* = inf"}
+    if len(limits) >= 3:
+        ps = np.array(sorted(limits))
+        mu, err = np.array([limits[p].values[0] for p in ps]), np.array([limits[p].errors[0] for p in ps])
+        source = "the I -> 0 limits mu_0(P*) of the Eq. 10 fits"
+    elif len(crit) >= 3:
+        ps, mu, err = crit["P_star"].to_numpy(dtype=float), crit["mu_star"].to_numpy(), crit["mu_star_error"].to_numpy()
+        source = "the runs at the smallest I of each P* (fewer than 3 P* with fits)"
+    else:
+        return md + ["*Skipped: fewer than 3 finite P* values.*", ""]
+    mc = stress.mohr_coulomb_fit(ps, mu * ps, err * ps)
+    md += [f"Mohr-Coulomb (Eq. 1) through {source}: c = {_pm(mc.cohesion, mc.cohesion_error, 3)} F0/a^2, "
+           f"mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; chi2 = {mc.chi2:.3g} for {mc.dof} degrees of "
            f"freedom, p = {mc.p_value:.2g}: the line is {'acceptable' if mc.acceptable else 'rejected'}.", ""]
-    md += _figure(figures.yield_locus(s22, s12, e12, mc, os.path.join(out, "yield_locus.png")),
+    md += _figure(figures.yield_locus(ps, mu * ps, err * ps, mc, os.path.join(out, "yield_locus.png")),
                   "Critical states in units of F0/a^2 and the Mohr-Coulomb line")
-    dry = [k for k in mu0 if k == "P* = inf"]
-    if dry and "capillary_22" in crit:
+    if "P* = inf" in mu0 and "capillary_22" in crit:
         rows = []
         for r in crit.itertuples():
             label = f"P* = {r.P_star:g}"
-            pred = stress.effective_pressure_friction(-r.capillary_22, mu0[dry[0]].values[0])
+            pred = stress.effective_pressure_friction(-r.capillary_22, mu0["P* = inf"].values[0])
             rows.append((label, f"{-r.capillary_22:.3g}", f"{pred:.3g}",
                          _pm(mu0[label].values[0], mu0[label].errors[0], 3) if label in mu0 else "no fit"))
-        md += ["Effective pressure (Eq. 17): mu_0*(P*) against (1 + beta) mu_0*(inf):", ""]
+        md += ["Effective pressure (Eq. 17): mu_0*(P*) against (1 + beta) mu_0*(inf), beta at the smallest I:", ""]
         md += _table(["series", "beta", "(1 + beta) mu_0(inf)", "fitted mu_0(P*)"], rows)
     return md
 

@@ -56,15 +56,16 @@ def blocking_curves(curves, path):
     return _save(fig, path)
 
 
-def profiles(x_over_l2, velocity, solid_fraction, path):
-    """Velocity ``v^s/(gdot L2)`` and solid fraction against ``x2/L2``, with the linear profile."""
+def profiles(x_over_l2, velocity, solid_fraction, path, velocity_error=None, solid_fraction_error=None):
+    """Velocity ``v^s/(gdot L2)`` and solid fraction against ``x2/L2``, with the linear profile
+    (error bars: e.g. the standard error over snapshots)."""
     fig, (a, b) = plt.subplots(1, 2, sharey=True, figsize=(7, 4))
-    a.plot(velocity, x_over_l2, ".-", ms=3)
+    a.errorbar(velocity, x_over_l2, xerr=velocity_error, fmt=".-", ms=3, elinewidth=0.6)
     a.plot(x_over_l2 - 0.5, x_over_l2, "k--", lw=0.8, label="homogeneous shear")
     a.set_xlabel(r"$v_1^s / (\dot\gamma L_2)$")
     a.set_ylabel(r"$x_2 / L_2$")
     a.legend()
-    b.plot(solid_fraction, x_over_l2, ".-", ms=3)
+    b.errorbar(solid_fraction, x_over_l2, xerr=solid_fraction_error, fmt=".-", ms=3, elinewidth=0.6)
     b.set_xlabel(r"$\Phi^s$")
     return _save(fig, path)
 

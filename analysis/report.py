@@ -161,6 +161,11 @@ def _liquid(run, out, ctx):
                  f"{liquid.pendular_check(p['V']).note}.", ""]
 
 
+def _standard_error(samples):
+    """Standard error of the mean over the first axis (None with fewer than 2 samples)."""
+    return np.nanstd(samples, axis=0, ddof=1) / np.sqrt(len(samples)) if len(samples) > 1 else None
+
+
 def _window_snapshots(run):
     if run.snapshots is None:
         return None
@@ -185,8 +190,12 @@ def mean_fabrics(run, idx):
         for kind, f in structure.pair_fabrics(read_snapshot(run, r)[1]).items():
             if f.count:
                 tensors[kind].append(f.tensor)
-    return {k: (np.mean(t, axis=0), np.std([x[0, 1] for x in t], ddof=1) / np.sqrt(len(t)) if len(t) > 1 else np.nan)
-            for k, t in tensors.items() if t}
+    out = {}
+    for k, t in tensors.items():
+        if t:
+            err = _standard_error([x[0, 1] for x in t])
+            out[k] = (np.mean(t, axis=0), np.nan if err is None else float(err))
+    return out
 
 
 def _structure(run, out, ctx):
@@ -272,7 +281,8 @@ def _profiles(run, out, ctx):
            f"{np.mean(deltas):.3g}); homogeneous: **{homogeneous}**"
            + ("." if homogeneous else f"; a band holding all the shear would be "
               f"{profiles.band_thickness(min(delta, 1.0), 1.0):.2f} L2 thick."), ""]
-    md += _figure(figures.profiles(x, mean_u + x - 0.5, np.nanmean(phi, axis=0), os.path.join(out, "profiles.png")),
+    md += _figure(figures.profiles(x, mean_u + x - 0.5, np.nanmean(phi, axis=0), os.path.join(out, "profiles.png"),
+                                   _standard_error(vel), _standard_error(phi)),
                   "Mean velocity and solid fraction in slices of 0.01 L2 (grain volumes split exactly)")
     return md
 
@@ -324,7 +334,7 @@ def _clusters(run, out, ctx):
         age = (r["time"] - b["bridge_start"].to_numpy()) * r["shear_rate"]
         sizes.append(clusters.size_against_age(b["id1"], b["id2"], age, n, CLUSTER_THRESHOLDS).sizes)
     s = np.array(sizes)
-    err = s.std(axis=0, ddof=1) / np.sqrt(len(s)) if len(s) > 1 else None
+    err = _standard_error(s)
     md += _figure(figures.curve(CLUSTER_THRESHOLDS[1:], s.mean(axis=0)[1:], r"$\tau_{cl}\dot\gamma$",
                                 r"$\langle S\rangle_m$", os.path.join(out, "clusters.png"),
                                 yerr=None if err is None else err[1:], logx=True, logy=True),

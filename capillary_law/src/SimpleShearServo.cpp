@@ -123,6 +123,7 @@ void SimpleShearServo::checkParameters() const
 			throw std::invalid_argument(s.str());
 		}
 	if (!(relaxation <= 1)) throw std::invalid_argument("SimpleShearServo.relaxation must be in (0, 1]");
+	if (!(loopGain > 0 && loopGain <= 4)) throw std::invalid_argument("SimpleShearServo.loopGain must be in (0, 4]");
 	if (!(math::isfinite(shearRate) && math::isfinite(compressionRate) && compressionRate >= 0))
 		throw std::invalid_argument("SimpleShearServo: shearRate must be finite and compressionRate finite and >= 0");
 	if (!scene->isPeriodic) throw std::invalid_argument("SimpleShearServo needs a periodic scene (O.periodic=True)");
@@ -179,7 +180,7 @@ void SimpleShearServo::action()
 	const Real p    = isotropic ? -stress.trace() / 3 : -stress(1, 1);
 	const Real e    = (p - pressure) / pressure;
 	// Caps that keep both loops stable (see the class documentation).
-	const Real G    = math::min(gain, pressure / (stiffness * scene->dt * interval + 1e-300));
+	const Real G    = math::min(gain, loopGain * pressure / (stiffness * scene->dt * interval + 1e-300));
 	const Real beta = math::min(relaxation, 0.5 / (1 + G * viscosity / pressure));
 	Real       rate = G * e;
 	if (isotropic && p < pressure) rate -= compressionRate * (1 - p / pressure);

@@ -178,6 +178,8 @@ def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     touching = [i for i in O.interactions if i.isReal and i.phys.isContact]
     assert touching and all(i.phys.bridge and i.phys.bridgeStart == O.time - O.dt for i in touching)
     assert [c["name"] for c in run.finish()["changes"]] == ["P_star"] * 4
+    from analysis import report
+    assert "Parameters changed mid-run" in open(report.run_report(str(tmp_path))).read()
 
 
 def test_a_run_goes_on_after_its_summary(cache, tmp_path):

@@ -234,10 +234,10 @@ class ShearRun:
         forces and ages, bridges form or break from the next step, and the time step follows
         the new capillary stiffness."""
         self._change(P_star=P_star)
-        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
-                               scene.liquid_physics(self.p), scene.RADIUS, O.interactions)
-        O.dt = scene.step_size(_engine(wrapper.InteractionLoop).physDispatcher.functors[0], self.p.kappa,
-                               self.p.poisson, self.p.dt_factor)
+        loop = _engine(wrapper.InteractionLoop)
+        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), loop, scene.liquid_physics(self.p),
+                               scene.RADIUS, O.interactions)
+        O.dt = scene.step_size(loop.physDispatcher.functors[0], self.p.kappa, self.p.poisson, self.p.dt_factor)
         self._retime()
 
     def _change(self, **values):

@@ -189,12 +189,13 @@ def _snapshot_section(title, run):
     return md, idx
 
 
-def mean_fabrics(run, idx):
-    """Fabric tensors of contacts and of distant bridges averaged over the snapshots ``idx``,
-    with the standard error of F12 between snapshots: ``{kind: (tensor, f12_error)}``."""
+def mean_fabrics(snapshot_fabrics):
+    """Fabric tensors of contacts and of distant bridges (``structure.pair_fabrics`` of each
+    snapshot) averaged over snapshots, with the standard error of F12 between them:
+    ``{kind: (tensor, f12_error)}``."""
     tensors = {"contact": [], "distant": []}
-    for _, r in idx.iterrows():
-        for kind, f in structure.pair_fabrics(read_snapshot(run, r)[1]).items():
+    for fabrics in snapshot_fabrics:
+        for kind, f in fabrics.items():
             if f.count:
                 tensors[kind].append(f.tensor)
     out = {}
@@ -211,7 +212,7 @@ def _structure(run, out, ctx):
         return md
     n, wet = int(run.params["N"]), math.isfinite(_p_star(run.params))
     d0 = _rupture_distance(run.params) if wet else None
-    rows, zh = [], []
+    rows, zh, fabrics = [], [], []
     h_grid = np.linspace(0, 2 * d0 if wet else 0.1, 41)
     for _, r in idx.iterrows():
         grains, pairs, h = read_snapshot(run, r)
@@ -219,6 +220,7 @@ def _structure(run, out, ctx):
         c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, 1.0)
         rows.append(dict(z_c=c.z_c, z_d=c.z_d, rattlers=structure.rattler_fraction(pairs, n), direct=pc.direct,
                          predicted=pc.predicted, distant_term=pc.distant))
+        fabrics.append(structure.pair_fabrics(pairs))
         gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
         zh.append(structure.neighbours_within(gaps, n, h_grid))
     t = pd.DataFrame(rows)
@@ -236,7 +238,7 @@ def _structure(run, out, ctx):
                                 marks=[("$D_0$", d0)] if wet else ()),
                   "Neighbours per grain closer than h (z(0) = z_c)")
     rows = [(kind, f"{f[0, 0]:.3f}", f"{f[1, 1]:.3f}", f"{f[2, 2]:.3f}", _pm(f[0, 1], e, 3))
-            for kind, (f, e) in mean_fabrics(run, idx).items()]
+            for kind, (f, e) in mean_fabrics(fabrics).items()]
     md += ["### Fabric (Eq. 20)", ""] + _table(["pairs", "F11", "F22", "F33", "F12"], rows)
     return md
 
@@ -399,10 +401,12 @@ def _fit_section(table, out):
         fm = fits.friction_law(i[ok], mu[ok], mu_e[ok])
         fp = fits.dilatancy_law(i[ok], phi[ok], phi_e[ok])
         grid = np.geomspace(i[ok].min(), i[ok].max(), 50)
-        fitted["mu"][label], fitted["phi"][label] = (grid, fits.friction_curve(fm, grid)), (grid, fits.dilatancy_curve(fp, grid))
+        fitted["mu"][label] = (grid, fits.friction_curve(fm, grid))
+        fitted["phi"][label] = (grid, fits.dilatancy_curve(fp, grid))
         mu0[label] = fm
         rows.append((label, ", ".join(_pm(v, e, 3) for v, e in zip(fm.values, fm.errors)),
-                     ", ".join(_pm(v, e, 3) for v, e in zip(fp.values, fp.errors)), f"{fm.p_value:.2g} / {fp.p_value:.2g}"))
+                     ", ".join(_pm(v, e, 3) for v, e in zip(fp.values, fp.errors)),
+                     f"{fm.p_value:.2g} / {fp.p_value:.2g}"))
     md += _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
     return md, fitted, mu0
 
@@ -420,7 +424,8 @@ def batch_report(path, out=None):
     table.to_csv(os.path.join(out, "runs.csv"), index=False)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
     md = [f"# Batch `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs", ""]
-    md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r) for r in table[cols].itertuples(index=False)])
+    md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r)
+                        for r in table[cols].itertuples(index=False)])
     fit_md, fitted, mu0 = _fit_section(table, out)
     md += fit_md
     for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),
@@ -453,7 +458,8 @@ def _with_fabrics(table, path):
         idx = _window_snapshots(run)
         if idx is None:
             continue
-        for kind, (f, e) in mean_fabrics(run, idx).items():
+        snapshots = (structure.pair_fabrics(read_snapshot(run, r)[1]) for _, r in idx.iterrows())
+        for kind, (f, e) in mean_fabrics(snapshots).items():
             table.loc[k, f"F12_{kind}"], table.loc[k, f"F12_{kind}_error"] = f[0, 1], e
     return table
 

@@ -26,8 +26,8 @@ def derived_series(ts):
     the servo's relative sigma_22 error ``err22`` (when recorded), and each stress part of s22
     and s12 as a fraction of the total."""
     n1, n2 = normal_stress_differences(ts["s11"], ts["s22"], ts["s33"])
-    out = pd.DataFrame({"mu_star": mu_star(ts["s12"], ts["s22"]), "N1": n1 / ts["s22"], "N2": n2 / ts["s22"], "Phi": ts["Phi"],
-                        "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
+    out = pd.DataFrame({"mu_star": mu_star(ts["s12"], ts["s22"]), "N1": n1 / ts["s22"], "N2": n2 / ts["s22"],
+                        "Phi": ts["Phi"], "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
     if "err22" in ts:
         out["err22"] = ts["err22"]
     for part in PARTS:

@@ -40,8 +40,8 @@ TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
               + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
 ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
 GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
-PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "nx", "ny", "nz", "gap", "f_elastic", "f_viscous", "f_cap", "ft_x", "ft_y", "ft_z",
-                "is_contact", "bridge", "contact_start", "bridge_start"]
+PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "nx", "ny", "nz", "gap", "f_elastic", "f_viscous", "f_cap",
+                "ft_x", "ft_y", "ft_z", "is_contact", "bridge", "contact_start", "bridge_start"]
 SNAPSHOT_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
 
 
@@ -155,7 +155,8 @@ class ShearRun:
         size, vol = O.cell.size, parts["volume"]
         total = recording.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
         row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
-                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2], Phi=structure.solid_fraction(self.N, vol, units.DIAMETER))
+                   L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2],
+                   Phi=structure.solid_fraction(self.N, vol, units.DIAMETER))
         row.update(recording.stress_columns("s", total))
         for part in recording.STRESS_PARTS:
             row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))

@@ -67,24 +67,19 @@ def _figure(path, caption):
     return [f"![{caption}]({os.path.basename(path)})", "", f"Figure: {caption}.", ""]
 
 
-def _rupture_distance(p):
-    return p["D0"] if p.get("D0") is not None else p["V"] ** (1 / 3)
-
-
 def _p_star(p):
     return float(p["P_star"])
 
 
 def _start(run):
-    p = run.params
-    return p["steady_from"] if p.get("steady_from") is not None else p["strain"] / 2
+    return run.params["averaging_start"]  # written by the shear run, from ShearParams
 
 
 # ---- run sections ----------------------------------------------------------------------
 def _parameters(run, out, ctx):
     p = run.params
     names = ["N", "I", "P_star", "V", "D0", "kappa", "mu", "hysteresis", "force_model", "damping", "seed", "strain"]
-    rows = [(n, p.get(n) if n != "D0" else f"{_rupture_distance(p):.4g}") for n in names]
+    rows = [(n, p.get(n) if n != "D0" else f"{p['rupture_distance']:.4g}") for n in names]
     md = ["## Parameters", ""] + _table(["parameter", "value"], rows)
     ts = run.ts
     md += [f"Recorded: {len(ts)} rows to strain {ts['strain'].iloc[-1]:.3g}, {int(ts['iter'].iloc[-1])} steps, "
@@ -211,7 +206,7 @@ def _structure(run, out, ctx):
     if idx is None:
         return md
     n, wet = int(run.params["N"]), math.isfinite(_p_star(run.params))
-    d0 = _rupture_distance(run.params) if wet else None
+    d0 = run.params["rupture_distance"] if wet else None
     rows, zh, fabrics = [], [], []
     h_grid = np.linspace(0, 2 * d0 if wet else 0.1, 41)
     for _, r in idx.iterrows():

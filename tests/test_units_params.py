@@ -54,5 +54,7 @@ def test_table_values_are_coerced_and_unknown_names_refused():
 def test_rupture_factor_and_window():
     assert ShearParams(V=1e-3).rupture_factor == 1.0
     assert ShearParams(V=1e-3, D0=0.01).rupture_factor == pytest.approx(0.1)
+    assert ShearParams(V=1e-3).rupture_distance == pytest.approx(0.1, rel=1e-12)  # MODEL.md: D0 = V^(1/3)
+    assert ShearParams(V=1e-3, D0=0.01).rupture_distance == 0.01
     assert ShearParams(strain=10).averaging_start == 5
     assert ShearParams(strain=10, steady_from=3).averaging_start == 3

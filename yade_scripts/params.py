@@ -83,6 +83,11 @@ class ShearParams:
         return self.D0 / self.V ** (1.0 / 3.0) if self.V > 0 else 0.0
 
     @property
+    def rupture_distance(self):
+        """D0 in units of a: ``D0``, or the study's default V^(1/3)."""
+        return self.V ** (1.0 / 3.0) if self.D0 is None else self.D0
+
+    @property
     def averaging_start(self):
         return self.strain / 2 if self.steady_from is None else self.steady_from
 

@@ -106,8 +106,9 @@ class ShearRun:
         shutil.rmtree(os.path.join(out_dir, "snapshots"), ignore_errors=True)
         with open(os.path.join(out_dir, "params.json"), "w") as fh:
             phi = structure.solid_fraction(params.N, O.cell.volume, units.DIAMETER)
-            json.dump(dict(params.as_dict(), packing_fraction=phi, dt=O.dt,
-                           servo_gain=servo.gain, units=_units_note()), fh, indent=1, default=str)
+            json.dump(dict(params.as_dict(), packing_fraction=phi, dt=O.dt, servo_gain=servo.gain,
+                           averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
+                           units=_units_note()), fh, indent=1, default=str)
         return cls(params, out_dir, log, live_plot)
 
     @staticmethod

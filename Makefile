@@ -14,6 +14,7 @@ demo:
 # 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
 # batch report with the fits of Eq. 10 and the yield locus (~10 min on two cores).
 demo-batch:
+	mkdir -p results/demo-batch  # yade-batch does not create the folder of its logs
 	WETGRAN_BATCH_OUT=results/demo-batch $(YADE_ENV) yade-batch --log 'results/demo-batch/@.log' \
 		yade_scripts/demo_batch.table yade_scripts/batch_job.py
 	$(YADE_ENV) python3 -m analysis report results/demo-batch
@@ -46,6 +47,7 @@ servo-check:
 # 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
 # results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
 servo-steady:
+	mkdir -p results/servo-steady
 	WETGRAN_BATCH_OUT=results/servo-steady $(YADE_ENV) yade-batch --log 'results/servo-steady/@.log' \
 		yade_scripts/servo_steady.table yade_scripts/batch_job.py
 	$(YADE_ENV) python3 -m yade_scripts.collect results/servo-steady

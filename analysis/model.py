@@ -9,28 +9,34 @@ import numpy as np
 
 
 def effective_diameter(r1, r2):
-    """Diameter ``a`` of Eq. 4 for unequal spheres: ``4 R1 R2 / (R1 + R2)``.
+    """Diameter ``a`` of Eq. 4 for unequal spheres: ``4 R*``, ``R* = R1 R2 / (R1 + R2)``.
 
-    The Derjaguin approximation gives ``F0 = 2 pi Gamma R_eff`` with the harmonic-mean
-    radius ``R_eff = 2 R1 R2/(R1+R2)``; for equal spheres this is the diameter.
+    ``R*`` is the Derjaguin radius of the pair (``a/4`` for equal spheres), which
+    MODEL.md uses in place of ``a/4`` in ``F0`` and in the gap term.
     """
     return 4.0 * r1 * r2 / (r1 + r2)
 
 
 def tensile_strength(gamma, a):
-    """``F0 = pi Gamma a``, the capillary force at contact (perfect wetting)."""
+    """``F0 = pi Gamma a`` (``= 4 pi Gamma R*``), the capillary force at contact (perfect wetting)."""
     return np.pi * gamma * a
 
 
-def maugis_force(h, a, volume, gamma, rupture, form="diameter"):
-    """Capillary force of Eq. 4 (Maugis), negative = attractive.
+# Factor lambda of the gap term lambda V/(pi a h^2) of each form of the Maugis law.
+MAUGIS_GAP_FACTOR = {"radius": 4.0, "printed": 2.0}
+
+
+def maugis_force(h, a, volume, gamma, rupture, form="radius"):
+    """Capillary force of the Maugis law (MODEL.md, Eq. 4), negative = attractive.
 
     ``F = -F0`` for ``h <= 0``; ``-F0 (1 - 1/sqrt(1 + lambda V/(pi a h^2)))`` for
-    ``0 < h <= D0``; 0 beyond. ``lambda = 2`` for the form printed in Khamseh et al.
-    (2015) (``form='diameter'``), ``4`` for the sphere-sphere form of Pitois et al.
-    (2000) written with the radius (``form='radius'``).
+    ``0 < h <= D0``; 0 beyond. ``form='radius'`` (the default law, ``maugis``):
+    ``lambda = 4``, i.e. ``2V/(pi R h^2)`` with ``R = a/2``, the sphere-sphere form of
+    Maugis and of Pitois et al. (J. Colloid Interface Sci. 231, 26, 2000);
+    ``form='printed'`` (``maugis_printed``): ``lambda = 2``, the gap term as printed in
+    Khamseh et al. (2015) with the diameter. For unequal spheres ``a = 4 R*``.
     """
-    lam = {"diameter": 2.0, "radius": 4.0}[form]
+    lam = MAUGIS_GAP_FACTOR[form]
     h = np.asarray(h, dtype=float)
     F0 = tensile_strength(gamma, a)
     with np.errstate(divide="ignore"):

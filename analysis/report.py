@@ -15,6 +15,8 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from yade_scripts.params import upgrade_record
+
 from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure
 from .blocking import blocking
 
@@ -35,7 +37,7 @@ def load_run(path):
         if not os.path.exists(os.path.join(path, f)):
             raise FileNotFoundError(f"{path} is not a run folder: {f} is missing")
     with open(os.path.join(path, "params.json")) as fh:
-        params = json.load(fh)
+        params = upgrade_record(json.load(fh))  # force_model: today's name of the law it ran
     ts = pd.read_csv(os.path.join(path, "timeseries.csv"))
     endings = os.path.join(path, "endings.csv")
     index = os.path.join(path, "snapshots", "index.csv")
@@ -371,7 +373,9 @@ def batch_table(path):
     summaries = []
     for f in found:
         with open(f) as fh:
-            summaries.append(dict(json.load(fh), run=os.path.basename(os.path.dirname(f))))
+            s = json.load(fh)
+        s["params"] = upgrade_record(s.get("params", {}))
+        summaries.append(dict(s, run=os.path.basename(os.path.dirname(f))))
     return steady.summary_table(summaries)
 
 

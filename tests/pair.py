@@ -16,9 +16,9 @@ YOUNG, POISSON = 1e5, 0.3
 
 
 def pair_scene(ip2, gap, periodic=False, friction=0.3, dt=1e-4, centre=(5.0, 5.0, 5.0), direction=(1, 0, 0),
-               offset=(0, 0, 0), hsize=None, vel_grad=None, free=False, density=1.0):
-    """Two spheres at surface gap ``gap`` along ``direction``; sphere 2 is shifted by ``offset``
-    (e.g. a cell period). Returns the two bodies and the Law2 functor."""
+               offset=(0, 0, 0), hsize=None, vel_grad=None, free=False, density=1.0, radii=(RADIUS, RADIUS)):
+    """Two spheres of ``radii`` at surface gap ``gap`` along ``direction``; sphere 2 is shifted
+    by ``offset`` (e.g. a cell period). Returns the two bodies and the Law2 functor."""
     O.reset()
     if periodic:
         O.periodic = True
@@ -29,13 +29,13 @@ def pair_scene(ip2, gap, periodic=False, friction=0.3, dt=1e-4, centre=(5.0, 5.0
     O.materials.append(mat)
     c = Vector3(*centre)
     n = Vector3(*direction).normalized()
-    b1 = utils.sphere(c, RADIUS, material=mat)
-    b2 = utils.sphere(c + n * (2 * RADIUS + gap) + Vector3(*offset), RADIUS, material=mat)
+    b1 = utils.sphere(c, radii[0], material=mat)
+    b2 = utils.sphere(c + n * (sum(radii) + gap) + Vector3(*offset), radii[1], material=mat)
     for b in (b1, b2):
         if not free:
             b.state.blockedDOFs = "xyzXYZ"
     O.bodies.append([b1, b2])
-    engines, law = contact_engines(ip2, RADIUS, O.materials)
+    engines, law = contact_engines(ip2, min(radii), O.materials)
     O.engines = [wrapper.ForceResetter()] + engines + [wrapper.NewtonIntegrator(damping=0)]
     O.dt = dt
     return b1, b2, law

@@ -98,7 +98,42 @@ def test_no_hysteresis_attracts_from_D0():
     assert f == pytest.approx(float(model.maugis_force(h, 1.0, V, GAMMA, D0)), rel=1e-9)
 
 
-@pytest.mark.parametrize("name,form", [("maugis_radius", "radius"), ("soulie", None)])
+def test_default_law_is_the_sphere_sphere_radius_form(hysteretic):
+    # MODEL.md: 2V/(pi R h^2) with R = a/2 under the root, written out here by hand.
+    assert capillary_physics().forceModel == "maugis"
+    out = np.array([(r[1], r[2]) for r in hysteretic if r[0] == "out" and r[1] is not None and 0 < r[1] <= D0])
+    h, f = out.T
+    radius_form = -math.pi * GAMMA * (1 - 1 / np.sqrt(1 + 2 * V / (math.pi * RADIUS * h**2)))
+    printed_form = -math.pi * GAMMA * (1 - 1 / np.sqrt(1 + 2 * V / (math.pi * 1.0 * h**2)))
+    assert np.max(np.abs(f / radius_form - 1)) < 1e-9
+    assert np.max(np.abs(f / printed_form - 1)) > 0.1  # the two forms differ: the check can tell
+
+
+def test_old_name_maugis_radius_is_the_default_law():
+    ip2 = capillary_physics(surface_tension=GAMMA, volume_ratio=V, force_model="maugis_radius")
+    assert ip2.forceModel == "maugis"
+
+
+def test_unequal_spheres_use_the_derjaguin_radius():
+    # R* = R1 R2/(R1+R2): F0 = 4 pi Gamma R*, gap term V/(pi R* h^2) (MODEL.md), absolute V.
+    r1, r2, vol = 0.3, 0.6, 1e-3
+    r_star = r1 * r2 / (r1 + r2)
+    _, b2, _ = pair_scene(capillary_physics(surface_tension=GAMMA, volume=vol), gap=-0.001, radii=(r1, r2))
+    O.step()
+    assert phys().F0 == pytest.approx(4 * math.pi * GAMMA * r_star, rel=1e-14)
+    assert phys().fCap == pytest.approx(-phys().F0, rel=1e-14)
+    b2.state.vel = Vector3(SPEED, 0, 0)
+    rows = []
+    while phys() is not None:
+        if gap() > 0:
+            rows.append((gap(), phys().fCap))
+        O.step()
+    h, f = np.array(rows).T
+    ref = -4 * math.pi * GAMMA * r_star * (1 - 1 / np.sqrt(1 + vol / (math.pi * r_star * h**2)))
+    assert len(h) > 500 and np.max(np.abs(f / ref - 1)) < 1e-9
+
+
+@pytest.mark.parametrize("name,form", [("maugis_printed", "printed"), ("soulie", None)])
 def test_force_model_variants(name, form):
     ip2 = capillary_physics(surface_tension=GAMMA, volume_ratio=V, force_model=name)
     _, b2, _ = pair_scene(ip2, gap=-0.001)

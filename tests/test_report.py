@@ -106,6 +106,15 @@ def test_batch_report_fits_the_laws_and_the_yield_locus(tmp_path):
 
 
 def test_analysis_imports_without_yade():
-    code = "import sys, analysis.report, analysis.bench; print(sorted(m for m in sys.modules if m.startswith('yade')))"
+    # YADE made unimportable: the analysis package (and the YADE-free parameter module it
+    # shares with the driver) must load and pull in no yade module.
+    code = ("import sys\n"
+            "class NoYade:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'yade' or name.startswith('yade.'):\n"
+            "            raise ImportError('YADE is blocked in this test')\n"
+            "sys.meta_path.insert(0, NoYade())\n"
+            "import analysis.report, analysis.bench\n"
+            "print(sorted(m for m in sys.modules if m == 'yade' or m.startswith('yade.')))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]"

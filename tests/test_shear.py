@@ -1,4 +1,5 @@
 """The shear driver on small assemblies: stress bookkeeping, feedback, scene contents, resume, batch."""
+import json
 import math
 import os
 import subprocess
@@ -99,6 +100,34 @@ def test_resume_continues_the_series(cache, tmp_path):
     pd.testing.assert_frame_equal(after.iloc[: len(kept)], kept)
     assert after["strain"].iloc[-1] == pytest.approx(0.4, abs=0.011)
     assert (np.diff(after["wall"]) > 0).all()
+
+
+def test_an_old_folder_resumes_and_reports_with_the_law_it_ran(cache, tmp_path):
+    # A folder of law version 1 ran the printed form under the name "maugis": resuming it
+    # or reporting on it must keep the printed form, not switch to today's "maugis".
+    run = _run(cache, tmp_path, N=64, P_star=1.0, force_model="maugis_printed", strain=0.1, checkpoint_every=0)
+    run.run()
+    ip2 = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop)).physDispatcher.functors[0]
+    ip2.forceModel = "maugis"  # what the old checkpoint holds: the old name, pairs with printed coefficients
+    run.checkpoint()
+    for name, key in (("checkpoint.json", "params"), ("params.json", None), ("summary.json", "params")):
+        d = json.loads((tmp_path / name).read_text())
+        record = d[key] if key else d
+        del record["law_version"]
+        record["force_model"] = "maugis"
+        (tmp_path / name).write_text(json.dumps(d))
+    with pytest.warns(UserWarning, match="'maugis_printed'"):
+        run = shear.ShearRun.resume(str(tmp_path), strain=0.15, log=open(os.devnull, "w"))
+    ip2 = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop)).physDispatcher.functors[0]
+    assert run.p.force_model == ip2.forceModel == "maugis_printed"
+    wet = [i.phys for i in O.interactions if i.isReal and i.phys.wet]
+    printed_s2 = 1e-3 / (2 * math.pi * 0.25)  # V/(2 pi R* h^2) times h^2, R* = a/4
+    assert wet and all(p.bridgeCoefs[1] == pytest.approx(printed_s2, rel=1e-14) for p in wet)
+    summary = run.run()
+    assert summary["params"]["force_model"] == "maugis_printed" and summary["params"]["law_version"] == 2
+    from analysis import report
+    with pytest.warns(UserWarning, match="law version 1"):
+        assert report.load_run(str(tmp_path)).params["force_model"] == "maugis_printed"
 
 
 @pytest.mark.parametrize("I", [0.562, 1e-4])

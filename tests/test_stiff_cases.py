@@ -19,11 +19,11 @@ F0 = 1.0 / PSTAR
 GAMMA = F0 / math.pi
 DENSITY = 6 / math.pi  # m = 1
 D0 = V ** (1 / 3)
-S = math.sqrt(2 * V / math.pi)  # Maugis length, printed form
+S = math.sqrt(4 * V / math.pi)  # Maugis length of the default (radius) form: s^2 = 4V/(pi a)
 
 
 def capillary_potential(h):
-    """U(h) with F = -dU/dh and U(D0) = 0, for the Maugis law of Eq. 4."""
+    """U(h) with F = -dU/dh and U(D0) = 0, for the default Maugis law."""
     u0 = -F0 * (D0 - math.sqrt(D0**2 + S**2) + S)
     if h <= 0:
         return u0 + F0 * h

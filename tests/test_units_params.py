@@ -4,7 +4,7 @@ import math
 import pytest
 
 from yade_scripts import units
-from yade_scripts.params import ShearParams
+from yade_scripts.params import LAW_VERSION, ShearParams, upgrade_record
 
 
 def test_glass_beads_stiffness_numbers():
@@ -58,3 +58,23 @@ def test_rupture_factor_and_window():
     assert ShearParams(V=1e-3, D0=0.01).rupture_distance == 0.01
     assert ShearParams(strain=10).averaging_start == 5
     assert ShearParams(strain=10, steady_from=3).averaging_start == 3
+
+
+def test_the_default_law_and_its_version_are_recorded():
+    p = ShearParams()
+    assert p.force_model == "maugis" and p.to_record()["law_version"] == LAW_VERSION == 2
+    assert ShearParams.from_record(p.to_record()) == p
+    with pytest.warns(DeprecationWarning, match="maugis_radius"):
+        assert ShearParams(force_model="maugis_radius").force_model == "maugis"
+
+
+def test_old_records_keep_the_law_they_ran():
+    # Law version 1 (no law_version): "maugis" was the printed form, "maugis_radius" today's maugis.
+    with pytest.warns(UserWarning, match="'maugis_printed'"):
+        assert ShearParams.from_record(dict(P_star=1.0, force_model="maugis")).force_model == "maugis_printed"
+    assert upgrade_record(dict(P_star=1.0, force_model="maugis_radius"))["force_model"] == "maugis"
+    assert upgrade_record(dict(P_star=1.0, force_model="soulie", law_version=1))["force_model"] == "soulie"
+    assert upgrade_record(dict(P_star=1.0, force_model="maugis", law_version=2))["force_model"] == "maugis"
+    assert upgrade_record({"N": 10}) == {"N": 10, "law_version": 2}
+    with pytest.raises(ValueError, match="law version 3"):
+        upgrade_record(dict(force_model="maugis", law_version=3))

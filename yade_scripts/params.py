@@ -1,8 +1,15 @@
 """Dimensionless parameters of a shear run, checked before anything runs (no YADE needed)."""
 import dataclasses
 import math
+import warnings
 
-FORCE_MODELS = ("maugis", "maugis_radius", "soulie", "none")
+FORCE_MODELS = ("maugis", "maugis_printed", "soulie", "none")
+# Version of the meaning of the force-model names, recorded with every run's parameters.
+# 1 (folders without `law_version`): "maugis" was Eq. 4 as printed in the study and
+# "maugis_radius" the sphere-sphere form. 2: "maugis" is the sphere-sphere form (the
+# default, MODEL.md) and "maugis_printed" the printed one.
+LAW_VERSION = 2
+_TODAYS_NAMES = {1: {"maugis": "maugis_printed", "maugis_radius": "maugis"}}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,6 +44,10 @@ class ShearParams:
     servo_factor: float = 4.0
 
     def __post_init__(self):
+        if self.force_model == "maugis_radius":
+            warnings.warn("force_model 'maugis_radius' is now called 'maugis' (the default since law version 2)",
+                          DeprecationWarning, stacklevel=3)
+            object.__setattr__(self, "force_model", "maugis")
         problems = list(self._problems())
         if problems:
             raise ValueError("invalid shear parameters: " + "; ".join(problems))
@@ -102,6 +113,38 @@ class ShearParams:
 
     def as_dict(self):
         return dataclasses.asdict(self)
+
+    def to_record(self):
+        """The parameters as a run folder stores them (``params.json``, checkpoints,
+        summaries): ``as_dict`` plus the ``law_version`` that gives ``force_model`` its meaning."""
+        return dict(self.as_dict(), law_version=LAW_VERSION)
+
+    @classmethod
+    def from_record(cls, record):
+        """Inverse of ``to_record``, for records of any law version (see ``upgrade_record``)."""
+        return cls.from_mapping({k: v for k, v in upgrade_record(record).items() if k != "law_version"})
+
+
+def upgrade_record(record):
+    """A stored parameter record with ``force_model`` renamed to today's name of the law the
+    run used (a record without ``law_version`` is version 1), and ``law_version`` current.
+
+    Resuming or reporting an old folder thus keeps the law it ran; a wet run whose name
+    changes is reported with a warning. A record from a newer law version is refused.
+    """
+    version = int(record.get("law_version", 1))
+    if version > LAW_VERSION:
+        raise ValueError(f"parameters written with law version {version}; this package knows versions <= {LAW_VERSION}")
+    out = dict(record, law_version=LAW_VERSION)
+    if "force_model" not in out:
+        return out
+    old = out["force_model"]
+    for v in range(version, LAW_VERSION):
+        out["force_model"] = _TODAYS_NAMES[v].get(out["force_model"], out["force_model"])
+    if old != out["force_model"] and math.isfinite(float(out.get("P_star", math.inf))):
+        warnings.warn(f"this run was written with law version {version}: its force_model {old!r} is today's "
+                      f"{out['force_model']!r}, which is used", stacklevel=2)
+    return out
 
 
 def _coerce(field, value):

@@ -106,7 +106,7 @@ class ShearRun:
         shutil.rmtree(os.path.join(out_dir, "snapshots"), ignore_errors=True)
         with open(os.path.join(out_dir, "params.json"), "w") as fh:
             phi = structure.solid_fraction(params.N, O.cell.volume, units.DIAMETER)
-            json.dump(dict(params.as_dict(), packing_fraction=phi, dt=O.dt, servo_gain=servo.gain,
+            json.dump(dict(params.to_record(), packing_fraction=phi, dt=O.dt, servo_gain=servo.gain,
                            averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
                            units=_units_note()), fh, indent=1, default=str)
         return cls(params, out_dir, log, live_plot)
@@ -136,9 +136,13 @@ class ShearRun:
             for f in os.listdir(snaps):
                 if "-" in f and int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
                     os.remove(os.path.join(snaps, f))
-        params = ShearParams.from_mapping(meta["params"])
+        params = ShearParams.from_record(meta["params"])
         if strain is not None:
             params = dataclasses.replace(params, strain=strain)
+        # The live functor and every pair take the recorded law: a checkpoint of an older
+        # law version names its force model differently (ShearParams.from_record).
+        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
+                               scene.liquid_physics(params), scene.RADIUS, O.interactions)
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
         run.changes = meta.get("changes", [])
@@ -218,7 +222,7 @@ class ShearRun:
         path = os.path.join(self.out, "checkpoint.yade.gz")
         O.save(path + ".tmp.yade.gz", quiet=True)
         os.replace(path + ".tmp.yade.gz", path)
-        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.as_dict(),
+        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.to_record(),
                     changes=self.changes)
         with open(os.path.join(self.out, "checkpoint.json.tmp"), "w") as fh:
             json.dump(meta, fh, default=str)
@@ -296,7 +300,7 @@ class ShearRun:
             self.endings.close()
         ts = pd.read_csv(os.path.join(self.out, "timeseries.csv"))
         start = self.p.averaging_start
-        out = dict(params=self.p.as_dict(), steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(),
+        out = dict(params=self.p.to_record(), steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(),
                    strain=self.servo.strain, stopped=self._stop, grains=self.N, changes=self.changes)
         if (ts["strain"] >= start).sum() >= 2:
             s = steady.steady_state_summary(ts, start)

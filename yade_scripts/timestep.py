@@ -7,7 +7,7 @@ largest stiffness a grain meets:
   at the reference force ``F = force_ratio * P a^2``. The mean contact force is
   about ``P a^2``; ``force_ratio = 10`` covers the exponential tail of the force
   distribution, so stiffer (more loaded) contacts are rare and still resolved.
-* Capillary: the slope ``|dF_cap/dh|`` at contact (Maugis: ``F0 / sqrt(2V/(pi a))``),
+* Capillary: the slope ``|dF_cap/dh|`` at contact (Maugis, default form: ``F0 / sqrt(4V/(pi a))``),
   steepest for small volumes; a bridge just off contact is a stiff spring too.
 
 With ``factor = 0.1`` and ``kappa = 8400`` this gives ``dt ~ 9e-4 sqrt(m/(aP))``,

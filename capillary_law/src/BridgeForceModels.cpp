@@ -3,22 +3,6 @@
 namespace yade {
 namespace pendular {
 
-	namespace {
-		BridgeCoefs maugisCoefs(const PairLiquid& p, Real lambdaOverA)
-		{
-			const Real  a = effectiveDiameter(p.r1, p.r2);
-			BridgeCoefs c;
-			c.c0 = tensileStrength(p.gamma, a);
-			c.c1 = lambdaOverA * p.volume / (Mathr::PI * a);
-			return c;
-		}
-	} // namespace
-
-	BridgeCoefs MaugisDiameter::prepare(const PairLiquid& p) { return maugisCoefs(p, 2); }
-
-	// 2V/(pi R h^2) with R = a/2 is 4V/(pi a h^2).
-	BridgeCoefs MaugisRadius::prepare(const PairLiquid& p) { return maugisCoefs(p, 4); }
-
 	BridgeCoefs Soulie::prepare(const PairLiquid& p)
 	{
 		const Real  R2 = math::max(p.r1, p.r2);
@@ -37,8 +21,8 @@ namespace pendular {
 	{
 		static const std::vector<BridgeModel> models {
 			BridgeModel { "none", "dry grains: no bridge, no capillary work", nullptr, nullptr, nullptr },
-			entry<MaugisDiameter>("maugis", "Eq. 4 as printed in Khamseh et al. (2015): 2V/(pi a h^2), a the diameter"),
-			entry<MaugisRadius>("maugis_radius", "Pitois et al. (2000) sphere-sphere form with the radius: 2V/(pi R h^2) = 4V/(pi a h^2)"),
+			entry<MaugisSphere>("maugis", "Maugis sphere-sphere form (Pitois et al. 2000; the Derjaguin small-bridge limit): 2V/(pi R h^2) = 4V/(pi a h^2) = V/(pi R* h^2)"),
+			entry<MaugisPrinted>("maugis_printed", "Eq. 4 as printed in Khamseh et al. (2015): 2V/(pi a h^2), a the diameter"),
 			entry<Soulie>("soulie", "parametrised formula of Soulie et al. (2006), zero contact angle"),
 		};
 		return models;
@@ -50,6 +34,12 @@ namespace pendular {
 		for (size_t i = 0; i < m.size(); ++i)
 			if (m[i].name == name) return int(i);
 		return -1;
+	}
+
+	std::string renamedBridgeModel(const std::string& name)
+	{
+		// Law version 2: the radius form became the default "maugis".
+		return name == "maugis_radius" ? "maugis" : "";
 	}
 
 	std::string bridgeModelNames()

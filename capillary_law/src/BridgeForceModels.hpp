@@ -26,31 +26,37 @@ namespace pendular {
 		Real c0 = 0, c1 = 0, c2 = 0, c3 = 0;
 	};
 
-	// Diameter `a` of Eq. 4 generalised to unequal spheres: the harmonic-mean
-	// diameter 4 R1 R2 / (R1 + R2) of the Derjaguin approximation, which makes
-	// F0 = 2 pi Gamma R_eff exact for sphere-sphere contact and gives `a` for equal spheres.
-	inline Real effectiveDiameter(Real r1, Real r2) { return 4 * r1 * r2 / (r1 + r2); }
+	// Derjaguin radius R* = R1 R2 / (R1 + R2) of a sphere-sphere pair: a/4 for equal
+	// spheres of diameter a. Unequal spheres use it in place of a/4 in F0 and in the gap term.
+	inline Real derjaguinRadius(Real r1, Real r2) { return r1 * r2 / (r1 + r2); }
 
-	// Tensile strength at contact, F0 = pi Gamma a (perfect wetting).
+	// Diameter `a` of Eq. 4 generalised to unequal spheres: 4 R* (the harmonic-mean diameter).
+	inline Real effectiveDiameter(Real r1, Real r2) { return 4 * derjaguinRadius(r1, r2); }
+
+	// Tensile strength at contact, F0 = pi Gamma a = 4 pi Gamma R* (perfect wetting).
 	inline Real tensileStrength(Real gamma, Real aEff) { return Mathr::PI * gamma * aEff; }
 
-	// Maugis law, written as -F0 (1 - h / sqrt(h^2 + s^2)) with s^2 = lambda V / (pi a):
+	// Maugis law, written as -F0 (1 - h / sqrt(h^2 + s^2)) with s^2 the gap term times h^2:
 	// identical to Eq. 4 for h > 0, exact -F0 at h = 0, and free of 1/h^2 overflow.
 	inline Real maugisForce(Real h, Real F0, Real s2) { return -F0 * (1 - h / math::sqrt(h * h + s2)); }
 
-	// Eq. 4 as printed in the study: 2V/(pi a h^2), `a` the diameter.
-	struct MaugisDiameter {
-		static BridgeCoefs prepare(const PairLiquid& p);
-		static Real        force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
-		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
+	// Maugis law with the gap term V / (k pi R* h^2): k = 1 is the sphere-sphere form (the
+	// radius form, 2V/(pi R h^2) = 4V/(pi a h^2) for equal spheres), k = 2 the form printed
+	// in Khamseh et al. (2015), 2V/(pi a h^2). Coefficients: c0 = F0, c1 = s^2.
+	template <int k> struct Maugis {
+		static BridgeCoefs prepare(const PairLiquid& p)
+		{
+			const Real  rStar = derjaguinRadius(p.r1, p.r2);
+			BridgeCoefs c;
+			c.c0 = tensileStrength(p.gamma, effectiveDiameter(p.r1, p.r2));
+			c.c1 = p.volume / (k * Mathr::PI * rStar);
+			return c;
+		}
+		static Real force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
+		static Real contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
 	};
-
-	// Sphere-sphere form of Pitois et al. (2000) with the radius R = a/2: 2V/(pi R h^2).
-	struct MaugisRadius {
-		static BridgeCoefs prepare(const PairLiquid& p);
-		static Real        force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
-		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
-	};
+	using MaugisSphere  = Maugis<1>; // "maugis", the default
+	using MaugisPrinted = Maugis<2>; // "maugis_printed"
 
 	// Soulie et al. (2006), zero contact angle: F = -pi Gamma sqrt(R1 R2) [C + exp(A h/R2 + B)],
 	// R2 the larger radius, A = -1.1 (V/R2^3)^-0.53, B = -0.0082 ln(V/R2^3) + 0.48,
@@ -73,8 +79,10 @@ namespace pendular {
 	const std::vector<BridgeModel>& bridgeModels();
 	// Index of a model by name, -1 when unknown.
 	int bridgeModelIndex(const std::string& name);
-	// "maugis, maugis_radius, ..." for error messages and docs.
+	// "none, maugis, ..." for error messages and docs.
 	std::string bridgeModelNames();
+	// Names that were renamed: the current name for an old one, or "" when `name` is not an old name.
+	std::string renamedBridgeModel(const std::string& name);
 
 } // namespace pendular
 } // namespace yade

@@ -49,6 +49,11 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::validate()
 	requireNonNegative("ruptureFactor (D0 / V^(1/3))", ruptureFactor);
 	requireNonNegative("dampingRatio", dampingRatio);
 	if (volume > 0 && volumeRatio > 0) throw std::invalid_argument("set either volume or volumeRatio, not both");
+	const std::string renamed = pendular::renamedBridgeModel(forceModel);
+	if (!renamed.empty()) {
+		LOG_WARN("forceModel '" << forceModel << "' is now called '" << renamed << "' (law version 2: the radius form is the default); using '" << renamed << "'");
+		forceModel = renamed;
+	}
 	const int idx = pendular::bridgeModelIndex(forceModel);
 	if (idx < 0) throw std::invalid_argument("forceModel '" + forceModel + "' is unknown; choose one of: " + pendular::bridgeModelNames());
 	modelIndex = idx;

@@ -35,7 +35,7 @@ Times are :yref:`Scene.time` values (NaN when the state is absent); iterations a
 		((int,forceModel,0,Attr::readonly,"Index of the bridge force model in the registry (see :yref:`Ip2_FrictMat_FrictMat_CapillaryHertzPhys.forceModel`)."))
 		((Real,volume,0,Attr::readonly,"Bridge volume V."))
 		((Real,D0,0,Attr::readonly,"Rupture distance: the bridge breaks when h > D0."))
-		((Real,F0,0,Attr::readonly,"Tensile strength pi*Gamma*a, ``a`` the effective diameter 4 R1 R2/(R1+R2)."))
+		((Real,F0,0,Attr::readonly,"Tensile strength 4 pi Gamma R* = pi Gamma a, R* = R1 R2/(R1+R2) the Derjaguin radius (a/4 for equal spheres)."))
 		((Vector3r,bridgeCoefs,Vector3r::Zero(),Attr::readonly,"Model coefficients c0, c1, c2 (see BridgeForceModels.hpp)."))
 		((Real,bridgeCoef3,0,Attr::readonly,"Model coefficient c3."))
 		((Real,contactStart,NaN,Attr::readonly,"Time at which the current contact began."))
@@ -64,9 +64,16 @@ public:
 
 Elasticity: Hertz (Eq. 2 of Khamseh et al. 2015) from the materials' ``young`` and ``poisson``; tangential stiffness from Mindlin, so that ``K_T/K_N = (2-2nu)/(2-nu)`` for one material. Friction coefficient: tan of the smaller friction angle.
 
-Liquid: one bridge of volume V per pair, formed at contact (or at h <= D0 when ``hysteresis`` is off) and broken when ``h > D0``. Either ``volume`` (absolute) or ``volumeRatio`` (V/a^3) is set, not both; ``a`` is the effective diameter ``4 R1 R2/(R1+R2)`` (equal to the diameter for equal spheres; the Derjaguin generalisation for unequal ones), used in F0 and in Eq. 4. D0 = ``ruptureFactor`` * V^(1/3), so the default 1 is the study's D0 = V^(1/3) and 0 breaks bridges at contact loss.
+Liquid: one bridge of volume V per pair, formed at contact (or at h <= D0 when ``hysteresis`` is off) and broken when ``h > D0``. Either ``volume`` (absolute) or ``volumeRatio`` (V/a^3) is set, not both; ``a`` is the effective diameter ``4 R*`` = ``4 R1 R2/(R1+R2)`` (equal to the diameter for equal spheres; the Derjaguin generalisation for unequal ones), used in V/a^3 and, through R*, in F0 and in the gap term. D0 = ``ruptureFactor`` * V^(1/3), so the default 1 is the study's D0 = V^(1/3) and 0 breaks bridges at contact loss.
 
-Force models (``forceModel``): ``maugis`` is Eq. 4 as printed in the study, with the diameter, 2V/(pi a h^2); ``maugis_radius`` the sphere-sphere form of Pitois et al. (2000) with the radius, 2V/(pi R h^2) = 4V/(pi a h^2); ``soulie`` the formula of Soulie et al. (2006) at zero contact angle; ``none`` dry grains. With ``none``, ``volume = volumeRatio = 0`` or ``surfaceTension = 0`` the pair is dry and costs nothing extra.
+Force models (``forceModel``), ``R* = R1 R2/(R1+R2)`` the Derjaguin radius (a/4 for equal spheres of diameter a), F0 = 4 pi Gamma R* = pi Gamma a:
+
+* ``maugis`` (default): the Maugis sphere-sphere law with the gap term 2V/(pi R h^2) = 4V/(pi a h^2) = V/(pi R* h^2) under the root, ``F = -F0 (1 - 1/sqrt(1 + V/(pi R* h^2)))``: the form of Maugis and of Pitois et al. (J. Colloid Interface Sci. 231, 26, 2000), the Derjaguin small-bridge limit of the toroidal approximation. It is the default because, measured with this package against the study's published values (N = 4000, I = 0.1, P* = 1), it gives mu* within 2% and Phi within 0.1% of them, where the printed form gives mu* 5% low (``shared/MODEL.md``).
+* ``maugis_printed``: Eq. 4 as printed in Khamseh et al. (2015), with the diameter: 2V/(pi a h^2) = V/(2 pi R* h^2), kept to show what the difference does.
+* ``soulie``: the formula of Soulie et al. (2006) at zero contact angle.
+* ``none``: dry grains.
+
+``maugis_radius`` (law version 1's name of today's ``maugis``) is accepted with a warning and becomes ``maugis``. With ``none``, ``volume = volumeRatio = 0`` or ``surfaceTension = 0`` the pair is dry and costs nothing extra.
 
 Detection range: with hysteresis a bridge only exists on a pair that touched, and YADE keeps real interactions whatever their bounds, so the default :yref:`Ig2_Sphere_Sphere_ScGeom` and :yref:`Bo1_Sphere_Aabb` suffice. Without hysteresis, set :yref:`Ig2_Sphere_Sphere_ScGeom.interactionDetectionFactor` and :yref:`Bo1_Sphere_Aabb.aabbEnlargeFactor` to ``detectionFactor(rMin)``.
 
@@ -76,7 +83,7 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 		((Real,volumeRatio,0,Attr::triggerPostLoad,"Bridge volume in units of a^3 (V/a^3), >= 0; exclusive with ``volume``."))
 		((Real,ruptureFactor,1,Attr::triggerPostLoad,"Rupture distance D0 in units of V^(1/3), >= 0 (default 1: D0 = V^(1/3))."))
 		((bool,hysteresis,true,,"True: bridges form only at contact (the study's standard model). False: as soon as h <= D0."))
-		((std::string,forceModel,"maugis",Attr::triggerPostLoad,"Bridge force model: maugis | maugis_radius | soulie | none."))
+		((std::string,forceModel,"maugis",Attr::triggerPostLoad,"Bridge force model: maugis (default, the sphere-sphere radius form) | maugis_printed (Eq. 4 as printed in the study) | soulie | none; see the class description."))
 		((Real,dampingRatio,1.5,Attr::triggerPostLoad,"Normal viscous damping ratio zeta, >= 0 (c_n = 2 zeta sqrt(m* K_N)). For Hertz contacts the restitution coefficient then does not depend on the impact velocity: e = 0.27, 0.12, 0.066, 0.041 for zeta = 0.5, 1, 1.5, 2; the default 1.5 gives the near-zero restitution of the study."))
 		((std::string,materialError,"",Attr::readonly,"First invalid material met while creating pairs (empty if none). Such pairs carry no force and the run stops after the step.")),
 		/*ctor*/,

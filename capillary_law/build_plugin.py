@@ -16,6 +16,8 @@ import subprocess
 import sys
 import sysconfig
 
+import safe_launchers
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCES = ["BridgeForceModels.cpp", "PendularCapillary.cpp", "SimpleShearServo.cpp"]
 HEADERS = ["BridgeForceModels.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp", "SimpleShearServo.hpp"]
@@ -109,13 +111,12 @@ def fingerprint(cmds):
 
 def shadow_prefix(build, libdir):
     """build/prefix/lib/x86_64-linux-gnu/yade-double: YADE's libDir entries + the plugin;
-    build/prefix/bin: YADE's launchers (yade-batch starts ``$YADE_PREFIX/bin/yade-double``)."""
-    bindir = os.path.join(build, "prefix", "bin")
-    os.makedirs(bindir, exist_ok=True)
-    for name in ("yade", "yade-double", "yade-batch", "yade-double-batch"):
-        src, link = os.path.join("/usr/bin", name), os.path.join(bindir, name)
-        if os.path.exists(src) and not os.path.lexists(link):
-            os.symlink(src, link)
+    build/prefix/bin: YADE's launchers patched to open no network server
+    (``safe_launchers``; yade-batch starts ``$YADE_PREFIX/bin/yade-double``)."""
+    try:
+        safe_launchers.write_launchers(os.path.join(build, "prefix", "bin"))
+    except safe_launchers.LauncherMismatch as e:
+        raise SystemExit(f"build_plugin: {e}")
     rel = os.path.relpath(libdir, "/usr")
     target = os.path.join(build, "prefix", rel)
     os.makedirs(target, exist_ok=True)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test demo batch check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -11,12 +11,23 @@ test:
 demo:
 	$(YADE_ENV) python3 -m yade_scripts.demo_shear
 
+# A parameter table through yade-batch: checked first (nothing starts on a bad line), one
+# run folder per line under OUT, then OUT/summary.csv. make batch TABLE=my.table OUT=results/mine
+TABLE ?= yade_scripts/demo_batch.table
+OUT ?= results/batch
+batch:
+	$(YADE_ENV) python3 -m yade_scripts.check_table $(TABLE)
+	mkdir -p $(OUT)  # yade-batch does not create the folder of its logs
+	WETGRAN_BATCH_OUT=$(OUT) $(YADE_ENV) yade-batch --log '$(OUT)/@.log' $(TABLE) yade_scripts/batch_job.py
+	$(YADE_ENV) python3 -m yade_scripts.collect $(OUT)
+
+check-table:
+	$(YADE_ENV) python3 -m yade_scripts.check_table $(TABLE)
+
 # 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
 # batch report with the fits of Eq. 10 and the yield locus (~10 min on two cores).
 demo-batch:
-	mkdir -p results/demo-batch  # yade-batch does not create the folder of its logs
-	WETGRAN_BATCH_OUT=results/demo-batch $(YADE_ENV) yade-batch --log 'results/demo-batch/@.log' \
-		yade_scripts/demo_batch.table yade_scripts/batch_job.py
+	$(MAKE) batch TABLE=yade_scripts/demo_batch.table OUT=results/demo-batch
 	$(YADE_ENV) python3 -m analysis report results/demo-batch
 
 # The analysis report of a run or batch folder: make report RUN=results/demo
@@ -47,10 +58,7 @@ servo-check:
 # 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
 # results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
 servo-steady:
-	mkdir -p results/servo-steady
-	WETGRAN_BATCH_OUT=results/servo-steady $(YADE_ENV) yade-batch --log 'results/servo-steady/@.log' \
-		yade_scripts/servo_steady.table yade_scripts/batch_job.py
-	$(YADE_ENV) python3 -m yade_scripts.collect results/servo-steady
+	$(MAKE) batch TABLE=yade_scripts/servo_steady.table OUT=results/servo-steady
 
 setup:
 	$(YADE_ENV) --setup

@@ -368,14 +368,21 @@ def run_report(path, out=None):
 
 # ---- batch -----------------------------------------------------------------------------
 def batch_table(path):
-    """One row per run folder under ``path`` (its ``summary.json``), as ``steady.summary_table``."""
-    found = sorted(glob.glob(os.path.join(path, "*", "summary.json")))
+    """One row per run folder under ``path``, as ``steady.summary_table``: from its
+    ``summary.json``, or, for a folder with ``params.json`` and no summary (a run that
+    crashed or is still going), a row of its parameters with status ``no summary``."""
     summaries = []
-    for f in found:
-        with open(f) as fh:
-            s = json.load(fh)
+    folders = {os.path.dirname(f) for name in ("summary.json", "params.json") for f in glob.glob(os.path.join(path, "*", name))}
+    for folder in sorted(folders):
+        f = os.path.join(folder, "summary.json")
+        if os.path.exists(f):
+            with open(f) as fh:
+                s = json.load(fh)
+        else:
+            with open(os.path.join(folder, "params.json")) as fh:
+                s = dict(params=json.load(fh), status="no summary")
         s["params"] = upgrade_record(s.get("params", {}))
-        summaries.append(dict(s, run=os.path.basename(os.path.dirname(f))))
+        summaries.append(dict(s, run=os.path.basename(folder)))
     return steady.summary_table(summaries)
 
 
@@ -419,12 +426,19 @@ def batch_report(path, out=None):
         raise FileNotFoundError(f"no */summary.json under {path}")
     out = out or os.path.join(path, "report")
     os.makedirs(out, exist_ok=True)
-    table = _with_fabrics(table[table["mu_star"].notna()].sort_values(["P_star", "I"]).reset_index(drop=True), path)
+    unusable = table[table["mu_star"].isna()] if "mu_star" in table else table
+    table = table[table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
+    table = _with_fabrics(table.sort_values(["P_star", "I"]).reset_index(drop=True), path)
     table.to_csv(os.path.join(out, "runs.csv"), index=False)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
     md = [f"# Batch `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs", ""]
     md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r)
                         for r in table[cols].itertuples(index=False)])
+    if len(unusable):
+        md += [f"**{len(unusable)} run(s) without steady-state values** (left out of the fits):", ""]
+        md += _table(["run", "I", "P_star", "status", "why"],
+                     [(r["run"], r["I"], r["P_star"], r.get("status"), r.get("failure") or r.get("problem") or "")
+                      for _, r in unusable.iterrows()])
     fit_md, fitted, mu0 = _fit_section(table, out)
     md += fit_md
     for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),

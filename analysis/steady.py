@@ -101,13 +101,16 @@ def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
 
 
 def summary_table(summaries):
-    """One row per run summary (dicts as written by a shear run): its parameters, cost and
-    every steady-state value with its error bar (``<name>`` and ``<name>_error``)."""
+    """One row per run summary (dicts as written by a shear run): its parameters, status
+    (``complete``, ``stopped``, ``failed``, ...; summaries from before statuses were
+    recorded count as complete), why it failed or has no values, cost, and every
+    steady-state value with its error bar (``<name>`` and ``<name>_error``)."""
     rows = []
     for s in summaries:
         row = {"run": s.get("run")}
         row.update(s.get("params", {}))
-        row.update(steps=s.get("steps"), wall=s.get("wall"), cpu=s.get("cpu"), homogeneous=s.get("homogeneous"))
+        row.update(status=s.get("status") or ("stopped" if s.get("stopped") else "complete"), failure=s.get("failure"), problem=s.get("problem"),
+                   steps=s.get("steps"), wall=s.get("wall"), cpu=s.get("cpu"), homogeneous=s.get("homogeneous"))
         for name, v in s.get("values", {}).items():
             row[name], row[f"{name}_error"] = v["mean"], v["error"]
         rows.append(row)

@@ -72,7 +72,8 @@ def test_old_records_keep_the_law_they_ran():
     # Law version 1 (no law_version): "maugis" was the printed form, "maugis_radius" today's maugis.
     with pytest.warns(UserWarning, match="'maugis_printed'"):
         assert ShearParams.from_record(dict(P_star=1.0, force_model="maugis")).force_model == "maugis_printed"
-    assert upgrade_record(dict(P_star=1.0, force_model="maugis_radius"))["force_model"] == "maugis"
+    with pytest.warns(UserWarning, match="'maugis_radius' is today's 'maugis'"):
+        assert upgrade_record(dict(P_star=1.0, force_model="maugis_radius"))["force_model"] == "maugis"
     assert upgrade_record(dict(P_star=1.0, force_model="soulie", law_version=1))["force_model"] == "soulie"
     assert upgrade_record(dict(P_star=1.0, force_model="maugis", law_version=2))["force_model"] == "maugis"
     assert upgrade_record({"N": 10}) == {"N": 10, "law_version": 2}

@@ -5,6 +5,7 @@ A packing depends on N, seed, kappa, nu and the cell aspect L2/L1 only; it is sa
 every run with the same values. Friction and liquid are switched on afterwards, when a
 shear scene is built from it (new interactions start from the compressed overlaps).
 """
+import fcntl
 import math
 import os
 import sys
@@ -30,17 +31,24 @@ def packing_path(cache, N, seed, kappa, poisson, aspect):
 def load_or_prepare(cache, N, seed, kappa, poisson, aspect=1.0, dt_factor=0.1, log=sys.stderr):
     """The packing as a dict (positions, hsize, fraction, pressure), computed once per key."""
     path = packing_path(cache, N, seed, kappa, poisson, aspect)
-    if os.path.exists(path):
-        with np.load(path) as f:
-            return {k: f[k] for k in f.files}
-    t0 = time.time()
-    out = compress(N, seed, kappa, poisson, aspect, dt_factor)
-    os.makedirs(cache, exist_ok=True)
-    tmp = path + f".{os.getpid()}.tmp.npz"
-    np.savez(tmp, **out)
-    os.replace(tmp, path)  # concurrent batch jobs: the last complete file wins
-    print(f"packing: N={N} seed={seed} Phi={float(out['fraction']):.4f} in {time.time() - t0:.0f} s -> {path}", file=log)
-    return out
+    if not os.path.exists(path):
+        os.makedirs(cache, exist_ok=True)
+        with open(path + ".lock", "w") as lock:  # concurrent jobs: one prepares, the others wait for it
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                print(f"packing: waiting for another process preparing {path}", file=log, flush=True)
+                fcntl.flock(lock, fcntl.LOCK_EX)
+            if not os.path.exists(path):
+                t0 = time.time()
+                out = compress(N, seed, kappa, poisson, aspect, dt_factor)
+                tmp = path + f".{os.getpid()}.tmp.npz"
+                np.savez(tmp, **out)
+                os.replace(tmp, path)  # atomic: never a torn file
+                print(f"packing: N={N} seed={seed} Phi={float(out['fraction']):.4f} in {time.time() - t0:.0f} s -> {path}",
+                      file=log)
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
 
 
 def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):

@@ -9,6 +9,7 @@ FORCE_MODELS = ("maugis", "maugis_printed", "soulie", "none")
 # "maugis_radius" the sphere-sphere form. 2: "maugis" is the sphere-sphere form (the
 # default, MODEL.md) and "maugis_printed" the printed one.
 LAW_VERSION = 2
+_INVALID = "invalid shear parameters: "
 _TODAYS_NAMES = {1: {"maugis": "maugis_printed", "maugis_radius": "maugis"}}
 
 
@@ -50,33 +51,33 @@ class ShearParams:
             object.__setattr__(self, "force_model", "maugis")
         problems = list(self._problems())
         if problems:
-            raise ValueError("invalid shear parameters: " + "; ".join(problems))
+            raise ValueError(_INVALID + "; ".join(problems))
 
     def _problems(self):
-        def bad(name, ok):
-            return None if ok else f"{name} = {getattr(self, name)!r}"
+        def bad(name, ok, rule):
+            return None if ok else f"{name} = {getattr(self, name)!r} (needs {rule})"
 
         finite = {k: isinstance(v, (int, float)) and math.isfinite(v)
                   for k, v in dataclasses.asdict(self).items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
         checks = [
-            bad("N", isinstance(self.N, int) and self.N >= 8),
-            bad("kappa", finite["kappa"] and self.kappa > 0),
-            bad("mu", finite["mu"] and self.mu >= 0),
-            bad("poisson", finite["poisson"] and -1 < self.poisson <= 0.5),
-            bad("I", finite["I"] and 0 < self.I <= 1),
-            bad("P_star", self.P_star > 0 and not math.isnan(self.P_star)),
-            bad("V", finite["V"] and self.V >= 0),
-            bad("D0", self.D0 is None or (math.isfinite(self.D0) and self.D0 >= 0)),
-            bad("force_model", self.force_model in FORCE_MODELS),
-            bad("damping", finite["damping"] and self.damping >= 0),
-            bad("strain", finite["strain"] and self.strain > 0),
-            bad("record_every", finite["record_every"] and 0 < self.record_every <= self.strain),
-            bad("snapshot_every", finite["snapshot_every"] and self.snapshot_every >= 0),
-            bad("dt_factor", finite["dt_factor"] and 0 < self.dt_factor <= 0.3),
-            bad("aspect", finite["aspect"] and 0.25 <= self.aspect <= 8),
-            bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain),
-            bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0),
-            bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1),
+            bad("N", isinstance(self.N, int) and self.N >= 8, "an integer >= 8"),
+            bad("kappa", finite["kappa"] and self.kappa > 0, "> 0"),
+            bad("mu", finite["mu"] and self.mu >= 0, ">= 0"),
+            bad("poisson", finite["poisson"] and -1 < self.poisson <= 0.5, "-1 < poisson <= 0.5"),
+            bad("I", finite["I"] and 0 < self.I <= 1, "0 < I <= 1"),
+            bad("P_star", self.P_star > 0 and not math.isnan(self.P_star), "> 0, inf for dry grains"),
+            bad("V", finite["V"] and self.V >= 0, ">= 0"),
+            bad("D0", self.D0 is None or (math.isfinite(self.D0) and self.D0 >= 0), ">= 0, or None for V^(1/3)"),
+            bad("force_model", self.force_model in FORCE_MODELS, "one of " + ", ".join(FORCE_MODELS)),
+            bad("damping", finite["damping"] and self.damping >= 0, ">= 0"),
+            bad("strain", finite["strain"] and self.strain > 0, "> 0"),
+            bad("record_every", finite["record_every"] and 0 < self.record_every <= self.strain, "0 < record_every <= strain"),
+            bad("snapshot_every", finite["snapshot_every"] and self.snapshot_every >= 0, ">= 0"),
+            bad("dt_factor", finite["dt_factor"] and 0 < self.dt_factor <= 0.3, "0 < dt_factor <= 0.3"),
+            bad("aspect", finite["aspect"] and 0.25 <= self.aspect <= 8, "0.25 <= aspect <= 8"),
+            bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain, "0 <= steady_from < strain"),
+            bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0, ">= 0"),
+            bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1, ">= 1"),
         ]
         yield from (c for c in checks if c)
         if math.isfinite(self.P_star) and (self.V == 0 or self.force_model == "none"):
@@ -104,12 +105,25 @@ class ShearParams:
 
     @classmethod
     def from_mapping(cls, values):
-        """From a dict (a parameter-table row); unknown names raise TypeError."""
+        """From a dict (a parameter-table row): unknown names raise TypeError, values that do
+        not fit a field's type ValueError naming every such field."""
         names = {f.name: f for f in dataclasses.fields(cls)}
         unknown = sorted(set(values) - set(names))
         if unknown:
             raise TypeError(f"unknown shear parameter(s) {unknown}; expected some of {sorted(names)}")
-        return cls(**{k: _coerce(names[k], v) for k, v in values.items()})
+        typed, wrong = {}, []
+        for k, v in values.items():
+            try:
+                typed[k] = _coerce(names[k], v)
+            except (TypeError, ValueError, KeyError):
+                wrong.append(f"{k} = {v!r} is not {_TYPE_NAMES[names[k].type]}")
+        try:
+            params = cls(**typed)
+        except ValueError as e:  # out of range: reported together with the wrong types
+            wrong.append(str(e).removeprefix(_INVALID))
+        if wrong:
+            raise ValueError(_INVALID + "; ".join(wrong))
+        return params
 
     def as_dict(self):
         return dataclasses.asdict(self)
@@ -147,12 +161,28 @@ def upgrade_record(record):
     return out
 
 
+_TYPE_NAMES = {int: "an integer", float: "a number", bool: "True or False", str: "a string"}
+
+
 def _coerce(field, value):
-    """Table cells arrive as numbers or strings; give each field its declared type."""
-    if value is None or field.type is str:
+    """Table cells arrive as numbers or strings; give each field its declared type, refusing
+    what would only fit by truncation or guessing (3.5 for an integer, 2 for a flag)."""
+    if value is None:
+        return None
+    if field.type is str:
+        if not isinstance(value, str):
+            raise TypeError(value)
         return value
     if field.type is bool:
-        return value if isinstance(value, bool) else str(value).lower() in ("1", "true", "yes")
+        if isinstance(value, bool):
+            return value
+        flags = {"1": True, "true": True, "yes": True, "0": False, "false": False, "no": False}
+        return flags[str(value).strip().lower()]
+    if isinstance(value, bool):
+        raise TypeError(value)
+    number = float(value)
     if field.type is int:
-        return int(value)
-    return float(value)
+        if number != int(number):
+            raise ValueError(value)
+        return int(number)
+    return number

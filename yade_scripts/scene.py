@@ -60,7 +60,9 @@ def step_size(ip2, kappa, poisson, dt_factor):
 
 
 def engines(ip2, servo, record_endings=False, verlet_dist=-0.5, extra=()):
-    """[ForceResetter, collider, InteractionLoop, servo, NewtonIntegrator, *extra] and the Law2."""
+    """[ForceResetter, collider, InteractionLoop, servo, NewtonIntegrator, FiniteStateGuard, *extra]
+    and the Law2. The guard stops the run in the step its state stops being finite (before
+    the collider would abort YADE on it)."""
     contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings, verlet_dist=verlet_dist)
     newton = wrapper.NewtonIntegrator(damping=0, label="newton")
-    return [wrapper.ForceResetter()] + contact + [servo, newton] + list(extra), law
+    return [wrapper.ForceResetter()] + contact + [servo, newton, wrapper.FiniteStateGuard(label="guard")] + list(extra), law

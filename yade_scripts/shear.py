@@ -43,6 +43,22 @@ GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
 PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "nx", "ny", "nz", "gap", "f_elastic", "f_viscous", "f_cap",
                 "ft_x", "ft_y", "ft_z", "is_contact", "bridge", "contact_start", "bridge_start"]
 SNAPSHOT_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
+# Solid fractions no flow of this package reaches (dense flows: 0.4-0.64): outside, the cell
+# has exploded or collapsed.
+PHI_RANGE = (0.05, 0.80)
+CHECKPOINT_TAG = "wetgran_checkpoint"  # O.tags entry: the checkpoint's metadata, saved with its scene
+
+
+def divergence(row):
+    """What diverged in a time-series row (a dict), or None: non-finite values, or a solid
+    fraction outside PHI_RANGE."""
+    bad = [k for k, v in row.items() if k != "Delta" and not math.isfinite(v)]  # Delta: NaN for empty slices
+    if bad:
+        return "non-finite " + ", ".join(bad[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+    if not PHI_RANGE[0] < row["Phi"] < PHI_RANGE[1]:
+        return (f"solid fraction Phi = {row['Phi']:.4g} outside {PHI_RANGE}: the cell has "
+                + ("exploded" if row["Phi"] <= PHI_RANGE[0] else "collapsed") + f" (L2 = {row['L2']:.4g})")
+    return None
 
 
 def _cpu():
@@ -65,11 +81,13 @@ class ShearRun:
     def __init__(self, params, out_dir, log=sys.stderr, live_plot=False):
         self.p, self.out, self.log, self.live_plot = params, out_dir, log, live_plot
         self.servo = _engine(wrapper.SimpleShearServo)
+        self.guard = _guard()
         self.law = _law()
         self.N = len(O.bodies)
         self.wall_before = self.cpu_before = 0.0  # time spent before this process (resumed runs)
         self._t0, self._c0 = time.time(), _cpu()
-        self._stop = None
+        self._stop = None     # why the run stopped cleanly (a signal), checkpointed
+        self.failure = None   # what diverged: no checkpoint of that state, summary marked failed
         self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
         os.makedirs(out_dir, exist_ok=True)
         self.series = recording.CsvLog(os.path.join(out_dir, "timeseries.csv"), TS_COLUMNS)
@@ -125,9 +143,10 @@ class ShearRun:
     def resume(cls, out_dir, strain=None, log=sys.stderr):
         """Load ``checkpoint.yade.gz`` and drop the rows recorded after it; ``strain``
         extends the run's target."""
-        with open(os.path.join(out_dir, "checkpoint.json")) as fh:
-            meta = json.load(fh)
-        O.load(os.path.join(out_dir, "checkpoint.yade.gz"), quiet=True)
+        meta = _load_checkpoint(out_dir, log)  # nothing in the folder changes before both files have loaded
+        params = ShearParams.from_record(meta["params"])
+        if strain is not None:
+            params = dataclasses.replace(params, strain=strain)
         for f, col in (("timeseries.csv", "iter"), ("endings.csv", "end_iter")):
             recording.truncate_from(os.path.join(out_dir, f), col, meta["iter"])
         snaps = os.path.join(out_dir, "snapshots")
@@ -136,9 +155,6 @@ class ShearRun:
             for f in os.listdir(snaps):
                 if "-" in f and int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
                     os.remove(os.path.join(snaps, f))
-        params = ShearParams.from_record(meta["params"])
-        if strain is not None:
-            params = dataclasses.replace(params, strain=strain)
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
@@ -175,9 +191,11 @@ class ShearRun:
         if self.live_plot:
             from yade import plot
             plot.addData(strain=row["strain"], mu_star=abs(row["s12"]) / row["s22"], Phi=row["Phi"], err22=row["err22"])
-        if not all(math.isfinite(v) for k, v in row.items() if k != "Delta"):
+        problem = self.guard.message if self.guard.diverged else divergence(row)
+        if problem and self.failure is None:
             O.pause()
-            self._stop = "non-finite values in the record (see timeseries.csv)"
+            self.failure = f"diverged at strain {row['strain']:.4g} (iteration {O.iter}, time {O.time:.6g}): {problem}"
+            print(f"shear: {self.failure}; the run stops (last row of timeseries.csv)", file=self.log, flush=True)
 
     def _write_endings(self):
         gdot = self.servo.shearRate
@@ -219,13 +237,20 @@ class ShearRun:
 
     # ---- driving --------------------------------------------------------------------
     def checkpoint(self):
+        """``checkpoint.yade.gz`` (the scene, with its metadata in ``O.tags``) and
+        ``checkpoint.json`` (the same metadata), each replaced atomically. Endings still in
+        the law's buffer are written first: the saved scene no longer holds them."""
+        if self.endings is not None:
+            self._write_endings()
+        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.to_record(),
+                    changes=self.changes)
+        text = json.dumps(meta, default=str)
+        O.tags[CHECKPOINT_TAG] = text
         path = os.path.join(self.out, "checkpoint.yade.gz")
         O.save(path + ".tmp.yade.gz", quiet=True)
         os.replace(path + ".tmp.yade.gz", path)
-        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.to_record(),
-                    changes=self.changes)
         with open(os.path.join(self.out, "checkpoint.json.tmp"), "w") as fh:
-            json.dump(meta, fh, default=str)
+            fh.write(text)
         os.replace(os.path.join(self.out, "checkpoint.json.tmp"), os.path.join(self.out, "checkpoint.json"))
 
     def set_inertial_number(self, I):
@@ -266,8 +291,10 @@ class ShearRun:
         last_print, last_iter, t_last = time.time(), O.iter, time.time()
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
-            while self.servo.strain < self.p.strain - 0.5 * gdot * O.dt and self._stop is None:
+            while self.servo.strain < self.p.strain - 0.5 * gdot * O.dt and self._stop is None and self.failure is None:
                 O.run(min(chunk, max(1, int(math.ceil((self.p.strain - self.servo.strain) / (gdot * O.dt))))), True)
+                if self.guard.diverged and self.failure is None:
+                    self.record()  # between two records: the diverged state's row, and the failure
                 if self.servo.strain >= next_ckpt:
                     self.checkpoint()
                     next_ckpt += self.p.checkpoint_every
@@ -281,7 +308,7 @@ class ShearRun:
         finally:
             for s, h in old.items():
                 signal.signal(s, h)
-        if self._stop:
+        if self._stop and self.failure is None:
             self.checkpoint()
             print(f"shear: stopped at strain {self.servo.strain:.3f} ({self._stop}); resume with ShearRun.resume",
                   file=self.log)
@@ -291,7 +318,12 @@ class ShearRun:
         self._stop = signal.Signals(signum).name
 
     def finish(self):
-        """Summary (steady-state averages with error bars, error against cost) and figures."""
+        """Summary (steady-state averages with error bars, error against cost) and figures.
+
+        ``status`` is ``complete`` (the target strain reached), ``partial`` (finished before
+        it, e.g. in the shell), ``stopped`` (a signal; resume it) or ``failed`` (diverged:
+        ``failure`` says what and when); ``problem`` says why there are no ``values``,
+        ``notes`` what limits them. Both are printed too."""
         import pandas as pd
         from analysis import figures
         self.series.close()
@@ -300,9 +332,13 @@ class ShearRun:
             self.endings.close()
         ts = pd.read_csv(os.path.join(self.out, "timeseries.csv"))
         start = self.p.averaging_start
-        out = dict(params=self.p.to_record(), steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(),
-                   strain=self.servo.strain, stopped=self._stop, grains=self.N, changes=self.changes)
-        if (ts["strain"] >= start).sum() >= 2:
+        reached = self.servo.strain >= self.p.strain - self.servo.shearRate * O.dt
+        status = "failed" if self.failure else "stopped" if self._stop else "complete" if reached else "partial"
+        problem, notes = self._window_problems(ts, start)
+        out = dict(params=self.p.to_record(), status=status, failure=self.failure, problem=problem, notes=notes,
+                   steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(), strain=self.servo.strain,
+                   stopped=self._stop, grains=self.N, changes=self.changes)
+        if problem is None:
             s = steady.steady_state_summary(ts, start)
             cost = steady.error_against_cost(ts, start)
             cost.to_csv(os.path.join(self.out, "cost.csv"), index=False)
@@ -310,9 +346,71 @@ class ShearRun:
                        values={k: dict(mean=v.mean, error=v.error) for k, v in s["values"].items()},
                        cost=cost.to_dict(orient="records"))
             figures.save_run_figures(ts, start, cost, self.out)
+        for line in ([problem] if problem else []) + notes:
+            print(f"shear: summary: {line}", file=self.log, flush=True)
         with open(os.path.join(self.out, "summary.json"), "w") as fh:
             json.dump(out, fh, indent=1, default=str)
         return out
+
+    def _window_problems(self, ts, start):
+        """(why the summary has no values, or None; notes on what limits them)."""
+        n = int((ts["strain"] >= start).sum())
+        rule = "steady_from" if self.p.steady_from is not None else f"half the target strain {self.p.strain:g}"
+        problem = None
+        if self.failure:
+            problem = f"no steady-state values: the run failed, {self.failure}"
+        elif n < 2:
+            reached = float(ts["strain"].iloc[-1]) if len(ts) else 0.0
+            problem = (f"no steady-state values: {n} record(s) after the averaging start at strain {start:g} ({rule}); "
+                       f"the run reached strain {reached:.4g}: run on, or set steady_from")
+        notes = [] if problem or n >= 16 else [f"only {n} records in the averaging window: no error bars "
+                                                f"(blocking needs >= 16)"]
+        inside = [c for c in self.changes if c["strain"] > start]
+        if inside:
+            notes.append("parameters changed inside the averaging window ("
+                         + ", ".join(f"{c['name']} at strain {c['strain']:.4g}" for c in inside)
+                         + "): its averages mix the states before and after")
+        return problem, notes
+
+
+def _load_checkpoint(out_dir, log):
+    """Load the folder's checkpoint into Omega and return its metadata. A missing, truncated
+    or corrupted ``checkpoint.json`` or ``checkpoint.yade.gz`` raises ValueError naming the
+    file. When the scene holds newer metadata than ``checkpoint.json`` (a run killed between
+    writing the two), the scene's is used."""
+    meta_path, scene_path = (os.path.join(out_dir, f) for f in ("checkpoint.json", "checkpoint.yade.gz"))
+    try:
+        with open(meta_path) as fh:
+            meta = json.load(fh)
+        missing = [k for k in ("iter", "params", "wall", "cpu") if k not in meta]
+        if missing:
+            raise KeyError(f"no {missing}")
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ValueError(f"cannot resume from {meta_path}: {type(e).__name__}: {e}") from None
+    try:
+        O.load(scene_path, quiet=True)
+    except Exception as e:  # YADE raises RuntimeError and boost archive errors
+        raise ValueError(f"cannot resume from {scene_path}: {type(e).__name__}: {e}") from None
+    saved = json.loads(O.tags[CHECKPOINT_TAG]) if CHECKPOINT_TAG in O.tags.keys() else None
+    if saved is not None and saved["iter"] != meta["iter"]:
+        print(f"shear: {meta_path} is for iteration {meta['iter']}, the scene for {saved['iter']}: "
+              f"using the scene's metadata", file=log)
+        meta = saved
+    if O.iter != meta["iter"]:
+        raise ValueError(f"cannot resume: {scene_path} holds iteration {O.iter}, {meta_path} iteration {meta['iter']}")
+    return meta
+
+
+def _guard():
+    """The scene's FiniteStateGuard; scenes saved before it existed get one after Newton."""
+    found = [e for e in O.engines if isinstance(e, wrapper.FiniteStateGuard)]
+    if found:
+        return found[0]
+    engines = list(O.engines)
+    at = next(k for k, e in enumerate(engines) if isinstance(e, wrapper.NewtonIntegrator)) + 1
+    guard = wrapper.FiniteStateGuard(label="guard")
+    O.engines = engines[:at] + [guard] + engines[at:]
+    return guard
 
 
 def _named(label):

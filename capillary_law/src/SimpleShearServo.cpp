@@ -250,8 +250,9 @@ boost::python::list SimpleShearServo::velocityProfile(int nSlices) const
 	for (const auto& b : *scene->bodies) {
 		if (!b || b->isClumpMember()) continue;
 		Real s = (inv * b->state->pos)[1];
+		if (!math::isfinite(s)) continue; // a diverged grain (FiniteStateGuard reports it) has no slice
 		s -= math::floor(s);
-		const int k = math::min(nSlices - 1, int(s * nSlices));
+		const int k = math::max(0, math::min(nSlices - 1, int(s * nSlices)));
 		mv[k] += b->state->mass * scene->cell->bodyFluctuationVel(b->state->pos, b->state->vel, L)[0];
 		m[k] += b->state->mass;
 	}

@@ -2,6 +2,7 @@
 opted in (issue: yade-batch and the yade launcher exposed a code-executing console on all
 interfaces). Every connection made here goes to 127.0.0.1."""
 import os
+import shutil
 import socket
 import stat
 import subprocess
@@ -17,6 +18,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 import safe_launchers  # noqa: E402
 
 BIN = os.path.join(os.environ.get("YADE_PREFIX", ""), "bin")
+# Launchers by name, as a user types them inside capillary_law/yade-env (its PATH decides).
 WAITER = """
 import os, time
 open({ready!r}, "w").close()
@@ -51,7 +53,7 @@ def _sockets_while_running(cmd, tmp_path, env=None, inspect=None):
 
 
 def test_yade_launcher_opens_no_socket(tmp_path):
-    found, out = _sockets_while_running([os.path.join(BIN, "yade-double"), "-n", "-x", "SCRIPT"], tmp_path)
+    found, out = _sockets_while_running(["yade-double", "-n", "-x", "SCRIPT"], tmp_path)
     assert found == [], out[-2000:]
     assert "TCP python prompt" not in out and "XMLRPC" not in out
 
@@ -67,7 +69,7 @@ def test_batch_job_listens_on_loopback_only(tmp_path):
     table = tmp_path / "one.table"
     table.write_text("description x\nfirst 1\n")
     (tmp_path / "logs").mkdir()
-    cmd = [os.path.join(BIN, "yade-batch"), "--log", str(tmp_path / "logs" / "@.log"), str(table), "SCRIPT"]
+    cmd = ["yade-batch", "--log", str(tmp_path / "logs" / "@.log"), str(table), "SCRIPT"]
     found, out = _sockets_while_running(cmd, tmp_path)
     assert found, out[-2000:]  # the status page (its jobs open nothing: see below)
     assert all(is_loopback(addr) for _, _, addr, _ in found), found
@@ -91,7 +93,7 @@ def test_opt_in_console_is_loopback_only_and_needs_its_token(tmp_path):
         done["wrong"] = _converse(console, "0" * len(token), "print(6 * 7)")
         done["right"] = _converse(console, token, "print(6 * 7)")
 
-    _sockets_while_running([os.path.join(BIN, "yade-double"), "-n", "-x", "SCRIPT"], tmp_path,
+    _sockets_while_running(["yade-double", "-n", "-x", "SCRIPT"], tmp_path,
                            env={remote_console.OPT_IN: "1"}, inspect=talk)
     assert "42" not in done["wrong"] and "42" in done["right"]
 
@@ -137,6 +139,11 @@ def test_console_ignores_connections_not_from_loopback():
     h.handle()
     h.finish()
     assert h.request.sent == [] and h.request.read == 0
+
+
+def test_the_launchers_on_the_path_are_the_patched_ones():
+    for name in ("yade", "yade-double", "yade-batch"):
+        assert os.path.realpath(shutil.which(name)).startswith(os.path.realpath(BIN) + os.sep), shutil.which(name)
 
 
 def test_launcher_patch_refuses_a_launcher_it_does_not_know():

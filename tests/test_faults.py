@@ -86,6 +86,23 @@ def test_a_checkpoint_holds_every_ending_so_far(cache, tmp_path):
     assert run.law.nEndings == 0  # written before the scene was saved: a resume cannot lose them
 
 
+def test_a_job_killed_between_the_two_checkpoint_files_resumes_from_the_scene(cache, tmp_path):
+    run = _run(cache, tmp_path, N=64, strain=0.2, record_every=0.005, checkpoint_every=0)
+    O.run(800, True)
+    run.checkpoint()
+    old_json = (tmp_path / "checkpoint.json").read_text()
+    O.run(800, True)
+    run.checkpoint()
+    (tmp_path / "checkpoint.json").write_text(old_json)  # the new scene was saved, its json not yet
+    log = io.StringIO()
+    run = shear.ShearRun.resume(str(tmp_path), log=log)
+    assert O.iter == json.loads(O.tags[shear.CHECKPOINT_TAG])["iter"] > json.loads(old_json)["iter"]
+    assert "using the scene's metadata" in log.getvalue()
+    run.run()
+    steps = np.diff(pd.read_csv(tmp_path / "timeseries.csv")["iter"])
+    assert (steps == steps[0]).all()
+
+
 def _digests(folder):
     return {f: hashlib.sha256((folder / f).read_bytes()).hexdigest() for f in sorted(os.listdir(folder))
             if (folder / f).is_file()}

@@ -35,7 +35,11 @@ def save_run_figures(ts, start, cost, out):
     if len(cost):
         fig, ax = plt.subplots(figsize=(5, 4))
         for name, label in (("mu_star", r"$\mu^*$"), ("Phi", r"$\Phi$")):
-            ax.loglog(cost["wall"], cost[f"{name}_error"], "o-", label=label)
+            line, = ax.loglog(cost["wall"], cost[f"{name}_error"], "-", label=label)
+            ok = cost[f"{name}_converged"].astype(bool)
+            ax.plot(cost["wall"][ok], cost[f"{name}_error"][ok], "o", color=line.get_color())
+            ax.plot(cost["wall"][~ok], cost[f"{name}_error"][~ok], "o", mfc="none", color=line.get_color())
+        ax.set_title("open: blocking without plateau", fontsize=8)
         ax.set_xlabel("wall-clock time (s)")
         ax.set_ylabel("relative error bar (blocking)")
         ax.legend()
@@ -47,8 +51,9 @@ def blocking_curves(curves, path):
     label to a ``BlockingResult``. The plateau is the error bar."""
     fig, ax = plt.subplots(figsize=(5, 4))
     for label, r in curves.items():
-        ax.errorbar(np.arange(len(r.curve)), r.curve / abs(r.mean), yerr=r.curve_error / abs(r.mean), fmt="o-",
-                    ms=3, label=label)
+        bars = ax.errorbar(np.arange(len(r.curve)), r.curve / abs(r.mean), yerr=r.curve_error / abs(r.mean), fmt="o-",
+                           ms=3, mfc="none", label=label + ("" if r.converged else " (no plateau)"))
+        ax.plot([r.level], [r.error / abs(r.mean)], "o", ms=6, color=bars[0].get_color())
     ax.set_yscale("log")
     ax.set_xlabel("blocking level (block of 2^k records)")
     ax.set_ylabel("relative standard error of the mean")

@@ -53,10 +53,11 @@ def read_snapshot(run, row):
     return pd.read_csv(os.path.join(d, f"grains-{it}.csv")), pd.read_csv(os.path.join(d, f"pairs-{it}.csv")), h
 
 
-def _pm(v, e, digits=4):
+def _pm(v, e, digits=4, converged=True):
+    """``v ± e``; ``(no plateau)`` marks an error bar whose blocking did not converge."""
     if e is None or not np.isfinite(e):
         return f"{v:.{digits}g}"
-    return f"{v:.{digits}g} ± {e:.2g}"
+    return f"{v:.{digits}g} ± {e:.2g}" + ("" if converged else " (no plateau)")
 
 
 def _table(headers, rows):
@@ -113,7 +114,9 @@ def _steady(run, out, ctx):
     names = [("mu_star", "mu* = abs(s12)/s22"), ("Phi", "Phi"), ("N1", "N1/P"), ("N2", "N2/P"), ("z_c", "z_c"),
              ("z_d", "z_d"), ("Delta", "Delta (Eq. 8)"), ("err22", "sigma_22/P - 1 (the feedback's error)")]
     md += _table(["quantity", "mean ± blocking error"],
-                 [(label, _pm(v[n].mean, v[n].error)) for n, label in names if n in v])
+                 [(label, _pm(v[n].mean, v[n].error, converged=v[n].converged)) for n, label in names if n in v])
+    md += ["(no plateau): the blocking of that series reached no plateau (Lee et al. 2011 criterion), so its "
+           "error bar is a lower bound; a longer window is needed.", ""]
     md += [f"Homogeneous flow (Delta <= {profiles.HOMOGENEOUS_DELTA}): **{s['homogeneous']}**.", ""]
     cost = steady.error_against_cost(ts, start)
     figures.save_run_figures(ts, start, cost, out)
@@ -122,11 +125,13 @@ def _steady(run, out, ctx):
     w = d[ts["strain"] >= start]
     curves = {n: blocking(w[n].to_numpy()) for n in ("mu_star", "Phi") if len(w) >= 16}
     md += _figure(figures.blocking_curves(curves, os.path.join(out, "blocking.png")),
-                  "Blocking analysis (Flyvbjerg-Petersen): the plateau is the error bar")
+                  "Blocking analysis (Flyvbjerg-Petersen): filled, the level the plateau criterion of "
+                  "Lee et al. (2011) picks for the error bar")
     md += ["### Error against run time", ""]
+    mark = lambda e, ok: f"{e:.2g}" + ("" if ok else " (no plateau)")  # noqa: E731
     md += _table(["strain", "wall (s)", "CPU (s)", "rel. error mu*", "rel. error Phi"],
-                 [(f"{r.strain:.3g}", f"{r.wall:.0f}", f"{r.cpu:.0f}", f"{r.mu_star_error:.2g}", f"{r.Phi_error:.2g}")
-                  for r in cost.itertuples()])
+                 [(f"{r.strain:.3g}", f"{r.wall:.0f}", f"{r.cpu:.0f}", mark(r.mu_star_error, r.mu_star_converged),
+                   mark(r.Phi_error, r.Phi_converged)) for r in cost.itertuples()])
     md += _figure(os.path.join(out, "cost.png"), "Relative error bars against the wall-clock time spent")
     return md
 

@@ -19,6 +19,7 @@ PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "ta
 class Estimate(NamedTuple):
     mean: float
     error: float
+    converged: bool  # the blocking reached its plateau (False: the error bar is a lower bound)
 
 
 def derived_series(ts):
@@ -38,13 +39,14 @@ def derived_series(ts):
 
 
 def average(x, min_blocks=8):
-    """Mean and blocking error bar of a series (NaN error when too short to block)."""
+    """Mean and blocking error bar of a series, with the plateau flag (NaN error and not
+    converged when too short to block)."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     if len(x) < 2 * min_blocks:
-        return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan)
+        return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan, False)
     r = blocking(x, min_blocks=min_blocks)
-    return Estimate(r.mean, r.error)
+    return Estimate(r.mean, r.error, r.converged)
 
 
 def steady_start(strain, series, batch=5, max_fraction=0.5):
@@ -84,7 +86,8 @@ def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
     wall-clock and CPU time the run had spent when each stretch ended.
 
     Returns a DataFrame with columns ``strain``, ``wall``, ``cpu``, ``records`` and, per
-    name, ``<name>`` and ``<name>_error`` (relative error |error/mean|).
+    name, ``<name>``, ``<name>_error`` (relative error |error/mean|) and
+    ``<name>_converged`` (the blocking of that stretch reached its plateau).
     """
     w = ts[ts["strain"] >= start]
     d = derived_series(w)
@@ -96,6 +99,7 @@ def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
         for name in names:
             e = average(d[name].iloc[:n])
             row[name], row[f"{name}_error"] = e.mean, abs(e.error / e.mean) if e.mean else np.nan
+            row[f"{name}_converged"] = e.converged
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -113,5 +117,6 @@ def summary_table(summaries):
                    steps=s.get("steps"), wall=s.get("wall"), cpu=s.get("cpu"), homogeneous=s.get("homogeneous"))
         for name, v in s.get("values", {}).items():
             row[name], row[f"{name}_error"] = v["mean"], v["error"]
+            row[f"{name}_converged"] = v.get("converged")
         rows.append(row)
     return pd.DataFrame(rows)

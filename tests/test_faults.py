@@ -175,7 +175,7 @@ def test_a_summary_that_cannot_be_computed_says_why(cache, tmp_path):
     run = shear.ShearRun.create(ShearParams(N=64, P_star=1.0), str(tmp_path), cache=cache, log=log)
     O.run(2000, True)
     run.set_inertial_number(0.05)
-    run.set_capillary_number(2.0)
+    run.set_reduced_pressure(2.0)
     O.run(500, True)
     s = run.finish()
     assert "values" not in s and s["status"] == "partial"

@@ -190,23 +190,25 @@ def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     ages = {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
     dt_wet, ip2 = O.dt, O.engines[2].physDispatcher.functors[0]
     slope = ip2.contactSlope(0.5, 0.5)  # ~ Gamma; below the Hertz stiffness that sets dt at P* >= 0.01
-    run.set_capillary_number(0.5)  # Gamma and F0 = pi Gamma a doubled
+    run.set_reduced_pressure(0.5)  # Gamma and F0 = pi Gamma a doubled
     np.testing.assert_allclose([i.phys.F0 for i in _wet_pairs()], 2 * units.PRESSURE * units.DIAMETER**2, rtol=1e-14)
     assert contacts == {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal and i.phys.isContact}
     assert ages == {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
     assert O.dt == dt_wet
-    run.set_capillary_number(0.002)  # the capillary slope now sets the step
+    run.set_reduced_pressure(0.002)  # the capillary slope now sets the step
     assert O.dt == pytest.approx(run.p.dt_factor * math.sqrt(units.MASS / (500 * slope)), rel=1e-12)
-    run.set_capillary_number(math.inf)
+    run.set_reduced_pressure(math.inf)
     assert not _wet_pairs() and not any(i.phys.bridge or i.phys.fCap for i in O.interactions if i.isReal)
     assert O.dt == dt_wet
     O.run(300, True)
     assert run.servo.stressParts()["nDistant"] == 0 and run.servo.stressParts()["capillary"].trace() == 0
-    run.set_capillary_number(1.0)  # wet again: bridges form on the pairs in contact at the next step
+    run.set_reduced_pressure(1.0)  # wet again: bridges form on the pairs in contact at the next step
     O.run(1, True)
     touching = [i for i in O.interactions if i.isReal and i.phys.isContact]
     assert touching and all(i.phys.bridge and i.phys.bridgeStart == O.time - O.dt for i in touching)
-    assert [c["name"] for c in run.finish()["changes"]] == ["P_star"] * 4
+    with pytest.warns(DeprecationWarning, match="set_reduced_pressure"):
+        run.set_capillary_number(1.0)  # the old name, one release more
+    assert [c["name"] for c in run.finish()["changes"]] == ["P_star"] * 5
     from analysis import report
     assert "Parameters changed mid-run" in open(report.run_report(str(tmp_path))).read()
 
@@ -233,7 +235,7 @@ run = shear.scene_for_shell({str(tmp_path / 'out')!r}, N=64, P_star=1.0, strain=
 O.run(1500, True)
 rows = len(plot.data["strain"])
 run.set_inertial_number(0.05)
-run.set_capillary_number(2.0)
+run.set_reduced_pressure(2.0)
 O.run(1500, True)
 changes = [c["name"] for c in run.finish()["changes"]]
 print("SHELL", rows, len(plot.data["strain"]), changes)

@@ -24,6 +24,7 @@ import shutil
 import signal
 import sys
 import time
+import warnings
 
 import numpy as np
 from yade import wrapper
@@ -261,9 +262,16 @@ class ShearRun:
         self._retime()
 
     def set_capillary_number(self, P_star):
-        """Change P* mid-run (inf dries the grains); the pairs keep their contacts, tangential
-        forces and ages, bridges form or break from the next step, and the time step follows
-        the new capillary stiffness."""
+        """Deprecated name of ``set_reduced_pressure`` (P* is the reduced pressure; a capillary
+        number compares viscous with capillary forces). Kept for one release."""
+        warnings.warn("set_capillary_number is deprecated: use set_reduced_pressure (it sets P*)",
+                      DeprecationWarning, stacklevel=2)
+        self.set_reduced_pressure(P_star)
+
+    def set_reduced_pressure(self, P_star):
+        """Change the reduced pressure P* mid-run (inf dries the grains); the pairs keep their
+        contacts, tangential forces and ages, bridges form or break from the next step, and
+        the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
         loop = _engine(wrapper.InteractionLoop)
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), loop, scene.liquid_physics(self.p),
@@ -343,7 +351,7 @@ class ShearRun:
             cost = steady.error_against_cost(ts, start)
             cost.to_csv(os.path.join(self.out, "cost.csv"), index=False)
             out.update(window=s["window"], homogeneous=s["homogeneous"],
-                       values={k: dict(mean=v.mean, error=v.error) for k, v in s["values"].items()},
+                       values={k: v._asdict() for k, v in s["values"].items()},
                        cost=cost.to_dict(orient="records"))
             figures.save_run_figures(ts, start, cost, self.out)
         for line in ([problem] if problem else []) + notes:

@@ -9,25 +9,25 @@ test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 demo:
-	$(YADE_ENV) python3 -m yade_scripts.demo_shear
+	$(YADE_ENV) python3 -m yade_scripts.cli.demo_shear
 
 # A parameter table through yade-batch: checked first (nothing starts on a bad line), one
 # run folder per line under OUT, then OUT/summary.csv. make batch TABLE=my.table OUT=results/mine
-TABLE ?= yade_scripts/demo_batch.table
+TABLE ?= yade_scripts/tables/demo_batch.table
 OUT ?= results/batch
 batch:
-	$(YADE_ENV) python3 -m yade_scripts.check_table $(TABLE)
+	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)
 	mkdir -p $(OUT)  # yade-batch does not create the folder of its logs
-	WETGRAN_BATCH_OUT=$(OUT) $(YADE_ENV) yade-batch --log '$(OUT)/@.log' $(TABLE) yade_scripts/batch_job.py
-	$(YADE_ENV) python3 -m yade_scripts.collect $(OUT)
+	WETGRAN_BATCH_OUT=$(OUT) $(YADE_ENV) yade-batch --log '$(OUT)/@.log' $(TABLE) yade_scripts/cli/batch_job.py
+	$(YADE_ENV) python3 -m yade_scripts.cli.collect $(OUT)
 
 check-table:
-	$(YADE_ENV) python3 -m yade_scripts.check_table $(TABLE)
+	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)
 
 # 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
 # batch report with the fits of Eq. 10 and the yield locus (~10 min on two cores).
 demo-batch:
-	$(MAKE) batch TABLE=yade_scripts/demo_batch.table OUT=results/demo-batch
+	$(MAKE) batch TABLE=yade_scripts/tables/demo_batch.table OUT=results/demo-batch
 	$(YADE_ENV) python3 -m analysis report results/demo-batch
 
 # The analysis report of a run or batch folder: make report RUN=results/demo
@@ -36,7 +36,7 @@ report:
 	$(YADE_ENV) python3 -m analysis report $(RUN)
 
 demo-pair:
-	$(YADE_ENV) python3 -m yade_scripts.demo_pair
+	$(YADE_ENV) python3 -m yade_scripts.cli.demo_pair
 
 # Seconds per snapshot of each measurement at N = 8000 (synthetic snapshots).
 bench-analysis:
@@ -44,21 +44,21 @@ bench-analysis:
 
 # Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2 thread counts.
 bench-law:
-	$(YADE_ENV) python3 -m yade_scripts.bench_law
+	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear:
-	$(YADE_ENV) python3 -m yade_scripts.bench_shear
+	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear
 
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
 servo-check:
-	$(YADE_ENV) python3 -m yade_scripts.servo_check
+	$(YADE_ENV) python3 -m yade_scripts.cli.servo_check
 
 # The feedback at steady state where servo-check only sees the start: I = 0.01 (dry, P* = 1,
 # 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
 # results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
 servo-steady:
-	$(MAKE) batch TABLE=yade_scripts/servo_steady.table OUT=results/servo-steady
+	$(MAKE) batch TABLE=yade_scripts/tables/servo_steady.table OUT=results/servo-steady
 
 setup:
 	$(YADE_ENV) --setup

@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from yade_scripts.params import upgrade_record
+from yade_scripts.common.params import upgrade_record
 
 from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure
 from .blocking import blocking

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis import model
+from yade_scripts.common import model
 from analysis.blocking import blocking
 
 

@@ -6,7 +6,7 @@ from yade import wrapper
 
 from tests.pair import O, pair_scene, phys
 from yade_scripts.pendular import capillary_physics, check_materials
-from yade_scripts.timestep import time_step
+from yade_scripts.common.timestep import time_step
 
 NAN = float("nan")
 

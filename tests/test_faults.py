@@ -16,7 +16,7 @@ from yade import Vector3
 
 from analysis import report
 from yade_scripts import packing, shear
-from yade_scripts.params import ShearParams
+from yade_scripts.common.params import ShearParams
 
 O = shear.O
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -41,7 +41,7 @@ def _wait_for(condition, proc, timeout=300):
 
 def test_kill_9_then_resume_loses_and_repeats_nothing(cache, tmp_path):
     out = tmp_path / "run"
-    code = (f"from yade_scripts.shear import ShearRun\nfrom yade_scripts.params import ShearParams\n"
+    code = (f"from yade_scripts.shear import ShearRun\nfrom yade_scripts.common.params import ShearParams\n"
             f"ShearRun.create(ShearParams(N=200, P_star=1.0, strain=1.5, record_every=0.01, checkpoint_every=0.2, "
             f"snapshot_every=0.1, endings=True), {str(out)!r}, cache={cache!r}).run()\n")
     proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,

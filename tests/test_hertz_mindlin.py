@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from yade import Vector3
 
-from analysis import model
+from yade_scripts.common import model
 from tests.pair import O, POISSON, YOUNG, gap, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
 

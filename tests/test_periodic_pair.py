@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from yade import Matrix3, Vector3
 
-from analysis import model
+from yade_scripts.common import model
 from tests.pair import O, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
 

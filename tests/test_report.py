@@ -17,7 +17,7 @@ from analysis import report, stress, structure
 @pytest.fixture(scope="module")
 def wet_run(tmp_path_factory):
     from yade_scripts import shear
-    from yade_scripts.params import ShearParams
+    from yade_scripts.common.params import ShearParams
     out = tmp_path_factory.mktemp("run")
     cache = str(tmp_path_factory.mktemp("packings"))
     run = shear.ShearRun.create(ShearParams(N=96, I=0.1, P_star=1.0, strain=1.0, steady_from=0.3, record_every=0.01,
@@ -45,7 +45,7 @@ def test_snapshot_measurements_agree_with_the_recorded_series(wet_run):
     z = structure.coordination(pairs, len(grains))
     assert (z.z_c, z.z_d) == (pytest.approx(last["z_c"]), pytest.approx(last["z_d"]))
     assert structure.solid_fraction(len(grains), abs(np.linalg.det(h)), 1.0) == pytest.approx(last["Phi"], rel=1e-12)
-    from yade_scripts import units
+    from yade_scripts.common import units
     gdot = run.snapshots.iloc[-1]["shear_rate"]
     L = np.zeros((3, 3))
     L[0, 1], L[1, 1] = gdot, last["D22"]

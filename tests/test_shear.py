@@ -10,8 +10,9 @@ import pandas as pd
 import pytest
 from yade import utils, wrapper
 
-from yade_scripts import shear, units
-from yade_scripts.params import ShearParams
+from yade_scripts import shear
+from yade_scripts.common import units
+from yade_scripts.common.params import ShearParams
 
 O = shear.O
 N = 256
@@ -146,11 +147,11 @@ def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
     table = tmp_path / "table.txt"
     table.write_text("N I strain record_every\n64 0.1 0.1 0.005\n64 0.05 0.05 0.005\n")
     env = dict(os.environ, WETGRAN_PACKINGS=cache, WETGRAN_BATCH_OUT=str(tmp_path / "batch"))
-    script = os.path.join(os.path.dirname(shear.__file__), "batch_job.py")
+    script = os.path.join(os.path.dirname(shear.__file__), "cli", "batch_job.py")
     for line in (2, 3):
         subprocess.run([sys.executable, script], env=dict(env, YADE_BATCH=f"{table}:{line}"), check=True,
                        capture_output=True)
-    out = subprocess.run([sys.executable, "-m", "yade_scripts.collect", str(tmp_path / "batch")], env=env,
+    out = subprocess.run([sys.executable, "-m", "yade_scripts.cli.collect", str(tmp_path / "batch")], env=env,
                          check=True, capture_output=True, text=True)
     rows = pd.read_csv(tmp_path / "batch" / "summary.csv")
     assert len(rows) == 2 and sorted(rows["I"]) == [0.05, 0.1], out.stdout

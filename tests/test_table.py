@@ -8,10 +8,10 @@ import sys
 
 import pytest
 
-from yade_scripts import table
+from yade_scripts.common import table
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TABLES = sorted(glob.glob(os.path.join(REPO, "yade_scripts", "*.table")))
+TABLES = sorted(glob.glob(os.path.join(REPO, "yade_scripts", "tables", "*.table")))
 BAD = """# a comment
 description N I bogus force_model hysteresis
 good 300 0.1 1 'maugis' True
@@ -62,14 +62,14 @@ def test_equals_repeats_the_line_above_and_star_keeps_the_default(tmp_path):
 def test_the_checker_command_and_the_batch_job_refuse_a_bad_table(tmp_path):
     path = tmp_path / "bad.table"
     path.write_text(BAD)
-    done = subprocess.run([sys.executable, "-m", "yade_scripts.check_table", str(path)], cwd=REPO,
+    done = subprocess.run([sys.executable, "-m", "yade_scripts.cli.check_table", str(path)], cwd=REPO,
                           capture_output=True, text=True)
     assert done.returncode == 1 and done.stderr.count(str(path)) == 4
-    ok = subprocess.run([sys.executable, "-m", "yade_scripts.check_table", *TABLES], cwd=REPO, capture_output=True,
+    ok = subprocess.run([sys.executable, "-m", "yade_scripts.cli.check_table", *TABLES], cwd=REPO, capture_output=True,
                         text=True)
     assert ok.returncode == 0 and "no problem" in ok.stdout
     env = dict(os.environ, YADE_BATCH=f"{path}:3", WETGRAN_BATCH_OUT=str(tmp_path / "out"))
-    job = subprocess.run([sys.executable, os.path.join(REPO, "yade_scripts", "batch_job.py")], env=env, cwd=tmp_path,
+    job = subprocess.run([sys.executable, os.path.join(REPO, "yade_scripts", "cli", "batch_job.py")], env=env, cwd=tmp_path,
                          capture_output=True, text=True)
     assert job.returncode != 0 and "no run starts" in job.stderr and "column 'bogus'" in job.stderr
     assert not (tmp_path / "out").exists()  # nothing started

@@ -14,7 +14,8 @@ import time
 import numpy as np
 from yade import Matrix3, pack, wrapper
 
-from . import recording, scene, units
+from . import recording, scene
+from .common import units
 from .pendular import capillary_physics
 
 INITIAL_FRACTION = 0.2

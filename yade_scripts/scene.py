@@ -4,9 +4,9 @@ import math
 from yade import utils, wrapper
 from yade.wrapper import Omega
 
-from . import units
+from .common import units
+from .common.timestep import time_step
 from .pendular import capillary_physics, contact_engines
-from .timestep import time_step
 
 O = Omega()
 RADIUS = units.DIAMETER / 2

@@ -8,7 +8,7 @@ One call builds a run and another drives it::
     # or, in the yade shell: O.run(); then run.finish() for the summary
 
 ``ShearRun.resume(out_dir)`` continues from the last checkpoint. Batch mode (one job
-per parameter-table line): ``yade-batch table.txt yade_scripts/batch_job.py``.
+per parameter-table line): ``yade-batch table.txt yade_scripts/cli/batch_job.py``.
 
 Files in the run folder: ``params.json``; ``timeseries.csv`` (one row per
 ``record_every`` of strain, stresses compression positive); ``endings.csv`` and
@@ -30,8 +30,9 @@ import numpy as np
 from yade import wrapper
 
 from analysis import profiles, steady, structure
-from . import packing, pendular, recording, scene, units
-from .params import ShearParams
+from . import packing, pendular, recording, scene
+from .common import units
+from .common.params import ShearParams
 
 O = scene.O
 ACTIVE = None  # the run PyRunners report to (there is one scene per process)

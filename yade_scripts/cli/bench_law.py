@@ -31,7 +31,7 @@ CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet")
 V, P_STAR, I = 1e-3, 1.0, 0.1
 
 
-def _env_int(name, default):
+def env_int(name, default):
     return int(os.environ.get(name, default))
 
 
@@ -42,7 +42,7 @@ def sheared_state(N, strain):
         with np.load(path) as f:
             return {k: f[k] for k in f.files}
     from yade_scripts import recording, shear
-    from yade_scripts.params import ShearParams
+    from yade_scripts.common.params import ShearParams
     p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
     run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
     if run.run()["stopped"]:
@@ -58,9 +58,10 @@ def sheared_state(N, strain):
 
 def build_case(case, state):
     from yade import Matrix3, Vector3, utils, wrapper
-    from yade_scripts import scene, units
-    from yade_scripts.params import ShearParams
-    from yade_scripts.timestep import hertz_prefactor
+    from yade_scripts import scene
+    from yade_scripts.common import units
+    from yade_scripts.common.params import ShearParams
+    from yade_scripts.common.timestep import hertz_prefactor
     O = scene.O
     kappa, nu, mu = 8400.0, 0.3, 0.3
     young, gamma = units.young_modulus(kappa, nu), units.surface_tension(P_STAR)
@@ -142,8 +143,8 @@ def per_thread_count(module, threads=(1, 2)):
 
 
 def main():
-    N, strain = _env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
-    warmup, steps, rounds = _env_int("BENCH_WARMUP", 200), _env_int("BENCH_STEPS", 800), _env_int("BENCH_ROUNDS", 3)
+    N, strain = env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
+    warmup, steps, rounds = env_int("BENCH_WARMUP", 200), env_int("BENCH_STEPS", 800), env_int("BENCH_ROUNDS", 3)
     os.makedirs(OUT, exist_ok=True)
     if "--child" in sys.argv:
         json.dump(time_cases(sheared_state(N, strain), warmup, steps, rounds), sys.stdout)
@@ -151,7 +152,7 @@ def main():
     t0 = time.time()
     sheared_state(N, strain)
     print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
-    report(per_thread_count("yade_scripts.bench_law"), N)
+    report(per_thread_count("yade_scripts.cli.bench_law"), N)
 
 
 def report(rows, N):

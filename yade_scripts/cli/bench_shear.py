@@ -14,7 +14,7 @@ import os
 import sys
 import time
 
-from yade_scripts import bench_law
+from yade_scripts.cli import bench_law
 
 CASES = [(wet, I) for wet in (False, True) for I in (0.1, 1e-3)]
 
@@ -22,7 +22,7 @@ CASES = [(wet, I) for wet in (False, True) for I in (0.1, 1e-3)]
 def run_case(state, wet, I, warmup, steps):
     from yade import timing
     from yade_scripts import shear
-    from yade_scripts.params import ShearParams
+    from yade_scripts.common.params import ShearParams
     p = ShearParams(N=len(state["pos"]), I=I, P_star=1.0 if wet else math.inf, strain=1e3, checkpoint_every=0)
     start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
     run = shear.ShearRun.create(p, os.path.join(bench_law.OUT, "bench-shear-run"), log=open(os.devnull, "w"),
@@ -45,13 +45,13 @@ def run_case(state, wet, I, warmup, steps):
 
 
 def main():
-    N, strain = bench_law._env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
-    warmup, steps = bench_law._env_int("BENCH_WARMUP", 200), bench_law._env_int("BENCH_STEPS", 1000)
+    N, strain = bench_law.env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
+    warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
     state = bench_law.sheared_state(N, strain)
     if "--child" in sys.argv:
         json.dump([run_case(state, wet, I, warmup, steps) for wet, I in CASES], sys.stdout)
         return
-    rows = bench_law.per_thread_count("yade_scripts.bench_shear")
+    rows = bench_law.per_thread_count("yade_scripts.cli.bench_shear")
     lines = [f"# bench-shear: N = {N}", "", "| liquid | I | threads | steps/s | real | collider runs/step | driver cost | "
              "largest time shares |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:

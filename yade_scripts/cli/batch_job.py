@@ -1,12 +1,12 @@
 """One shear run per line of a parameter table
-(``yade-batch --log 'results/batch/@.log' TABLE yade_scripts/batch_job.py``).
+(``yade-batch --log 'results/batch/@.log' TABLE yade_scripts/cli/batch_job.py``).
 
 Columns are ShearParams names (``N I P_star V ...``; strings quoted, ``inf`` allowed);
 missing columns keep their defaults. The whole table is checked first
 (``yade_scripts.table``): on any problem of any line no run starts, and the job's log
 lists them all. Each run writes to
 ``$WETGRAN_BATCH_OUT/<table>-l<line>/`` (default ``results/batch``); gather the
-summaries with ``python3 -m yade_scripts.collect results/batch``. Run outside a
+summaries with ``python3 -m yade_scripts.cli.collect results/batch``. Run outside a
 batch (no YADE_BATCH), it does one run with the defaults.
 """
 import dataclasses
@@ -16,8 +16,8 @@ import re
 from yade import utils
 from yade.wrapper import Omega
 
-from yade_scripts import table as param_table
-from yade_scripts.params import ShearParams
+from yade_scripts.common import table as param_table
+from yade_scripts.common.params import ShearParams
 from yade_scripts.shear import ShearRun
 
 

@@ -1,13 +1,13 @@
-"""``python3 -m yade_scripts.check_table TABLE [TABLE ...]``: every problem of every line of
+"""``python3 -m yade_scripts.cli.check_table TABLE [TABLE ...]``: every problem of every line of
 parameter tables, before any run starts (exit status 1 when there is one)."""
 import sys
 
-from . import table
+from yade_scripts.common import table
 
 
 def main(argv):
     if not argv:
-        raise SystemExit("usage: python3 -m yade_scripts.check_table TABLE [TABLE ...]")
+        raise SystemExit("usage: python3 -m yade_scripts.cli.check_table TABLE [TABLE ...]")
     bad = False
     for path in argv:
         found = table.problems(path)

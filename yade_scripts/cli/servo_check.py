@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from yade_scripts import shear
-from yade_scripts.params import ShearParams
+from yade_scripts.common.params import ShearParams
 
 OUT = os.path.join("results", "servo-check")
 

@@ -7,7 +7,7 @@ import sys
 import time
 
 from analysis import report
-from yade_scripts.params import ShearParams
+from yade_scripts.common.params import ShearParams
 from yade_scripts.shear import ShearRun
 
 OUT = os.path.join("results", "demo")

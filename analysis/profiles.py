@@ -9,6 +9,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from yade_scripts.common.model import deviation_from_linear  # noqa: F401 - Eq. 8, owned there
+
 HOMOGENEOUS_DELTA = 0.1  # MODEL.md: flow counted homogeneous when Delta <= 0.1
 
 
@@ -67,21 +69,6 @@ def velocity_profile(y, v1, shear_rate, radius, length, n_slices=100):
         u = (w * (v1 - shear_rate * y)[:, None]).sum(axis=0) / mass
     width = length / n_slices
     return Profile((np.arange(n_slices) + 0.5) * width, np.where(mass > 0, u, np.nan))
-
-
-def deviation_from_linear(fluctuation, shear_rate_times_length):
-    """``Delta`` of Eq. 8 from the mean fluctuation velocity of uniform slices.
-
-    With ``u(x2) = v1(x2) - gdot x2``, ``Delta = 12/(L2^3 gdot^2) int (u - <u>)^2 dx2``
-    = ``12 <(u - <u>)^2> / (gdot L2)^2``: 0 for a linear profile, ``(1 - H/L2)^2`` when a
-    band of thickness H holds all the shear. ``u`` is periodic, so a shift of the profile
-    or of the band changes nothing. Empty (NaN) slices are skipped.
-    """
-    u = np.asarray(fluctuation, dtype=float)
-    u = u[np.isfinite(u)]
-    if len(u) == 0 or shear_rate_times_length == 0:
-        return np.nan
-    return float(12.0 * np.mean((u - u.mean()) ** 2) / shear_rate_times_length**2)
 
 
 def band_thickness(delta, length):

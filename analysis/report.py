@@ -1,13 +1,12 @@
 """Markdown reports with tables and PNG figures, from a run folder or a batch folder.
 
-This module is the I/O layer: it reads what a shear run wrote (``params.json``,
-``timeseries.csv``, ``summary.json``, ``snapshots/``, ``endings.csv``), calls the
-measurement functions and writes ``report.md`` and its figures. A missing input skips
+This module is the I/O layer: it reads what a shear run wrote through
+``yade_scripts.common.runfolder`` (parameters, time series, summary, snapshots, endings),
+calls the measurement functions and writes ``report.md`` and its figures. A missing input skips
 its section with a note. Units: lengths in grain diameters a, stresses in units of the
 imposed sigma_22 = P, forces in a^2 P (so F0 = 1/P*), ages and lifetimes in strain.
 """
 import glob
-import json
 import math
 import os
 from typing import NamedTuple
@@ -15,9 +14,9 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from yade_scripts.common.params import upgrade_record
+from yade_scripts.common import runfolder
 
-from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure
+from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure, summary
 from .blocking import blocking
 
 CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
@@ -28,29 +27,23 @@ class Run(NamedTuple):
     params: dict
     ts: pd.DataFrame
     endings: object    # DataFrame or None
-    snapshots: object  # DataFrame (snapshots/index.csv) or None
+    snapshots: object  # DataFrame (the snapshot index) or None
+    folder: runfolder.RunFolder
 
 
 def load_run(path):
-    """Read a run folder; ``timeseries.csv`` and ``params.json`` are required."""
-    for f in ("params.json", "timeseries.csv"):
-        if not os.path.exists(os.path.join(path, f)):
+    """Read a run folder (any format version ``runfolder`` reads); ``timeseries.csv`` and
+    ``params.json`` are required."""
+    folder = runfolder.RunFolder(path)
+    for f in (runfolder.PARAMS, runfolder.TIMESERIES):
+        if not folder.exists(f):
             raise FileNotFoundError(f"{path} is not a run folder: {f} is missing")
-    with open(os.path.join(path, "params.json")) as fh:
-        params = upgrade_record(json.load(fh))  # force_model: today's name of the law it ran
-    ts = pd.read_csv(os.path.join(path, "timeseries.csv"))
-    endings = os.path.join(path, "endings.csv")
-    index = os.path.join(path, "snapshots", "index.csv")
-    return Run(path, params, ts, pd.read_csv(endings) if os.path.exists(endings) else None,
-               pd.read_csv(index) if os.path.exists(index) else None)
+    return Run(path, folder.params(), folder.timeseries(), folder.endings(), folder.snapshot_index(), folder)
 
 
 def read_snapshot(run, row):
     """(grains, pairs, hsize) of one row of the snapshot index."""
-    d = os.path.join(run.path, "snapshots")
-    it = int(row["iter"])
-    h = np.array([[row[f"h{i}{j}"] for j in range(3)] for i in range(3)])
-    return pd.read_csv(os.path.join(d, f"grains-{it}.csv")), pd.read_csv(os.path.join(d, f"pairs-{it}.csv")), h
+    return run.folder.snapshot(row)
 
 
 def _pm(v, e, digits=4, converged=True):
@@ -87,10 +80,7 @@ def _parameters(run, out, ctx):
     ts = run.ts
     md += [f"Recorded: {len(ts)} rows to strain {ts['strain'].iloc[-1]:.3g}, {int(ts['iter'].iloc[-1])} steps, "
            f"{ts['wall'].iloc[-1]:.0f} s wall-clock, {ts['cpu'].iloc[-1]:.0f} s CPU. Units: {p.get('units', '')}.", ""]
-    changes = []
-    if os.path.exists(os.path.join(run.path, "summary.json")):
-        with open(os.path.join(run.path, "summary.json")) as fh:
-            changes = json.load(fh).get("changes", [])
+    changes = (run.folder.summary() or {}).get("changes", [])
     if changes:
         md += ["**Parameters changed mid-run** (this report uses the values above throughout): "
                + "; ".join(f"{c['name']} = {c['value']} from strain {c['strain']:.3g}" for c in changes) + ".", ""]
@@ -102,7 +92,7 @@ def _steady(run, out, ctx):
     md = ["## Steady state", ""]
     if (ts["strain"] >= start).sum() < 16:
         return md + [f"*Skipped: fewer than 16 records after strain {start:g}.*", ""]
-    s = steady.steady_state_summary(ts, start)
+    s, cost = summary.steady_summary(ts, start, out)  # the numbers and figures of the run's summary.json
     ctx["summary"] = s
     d = steady.derived_series(ts)
     detected = max(steady.steady_start(ts["strain"], d[n]) for n in ("mu_star", "Phi")) if len(ts) >= 20 else math.nan
@@ -118,8 +108,6 @@ def _steady(run, out, ctx):
     md += ["(no plateau): the blocking of that series reached no plateau (Lee et al. 2011 criterion), so its "
            "error bar is a lower bound; a longer window is needed.", ""]
     md += [f"Homogeneous flow (Delta <= {profiles.HOMOGENEOUS_DELTA}): **{s['homogeneous']}**.", ""]
-    cost = steady.error_against_cost(ts, start)
-    figures.save_run_figures(ts, start, cost, out)
     md += _figure(os.path.join(out, "timeseries.png"), "mu*, Phi and the sigma_22 error against strain; "
                   "grey: averaging window")
     w = d[ts["strain"] >= start]
@@ -377,17 +365,12 @@ def batch_table(path):
     ``summary.json``, or, for a folder with ``params.json`` and no summary (a run that
     crashed or is still going), a row of its parameters with status ``no summary``."""
     summaries = []
-    folders = {os.path.dirname(f) for name in ("summary.json", "params.json") for f in glob.glob(os.path.join(path, "*", name))}
-    for folder in sorted(folders):
-        f = os.path.join(folder, "summary.json")
-        if os.path.exists(f):
-            with open(f) as fh:
-                s = json.load(fh)
-        else:
-            with open(os.path.join(folder, "params.json")) as fh:
-                s = dict(params=json.load(fh), status="no summary")
-        s["params"] = upgrade_record(s.get("params", {}))
-        summaries.append(dict(s, run=os.path.basename(folder)))
+    found = {os.path.dirname(f) for name in (runfolder.SUMMARY, runfolder.PARAMS)
+             for f in glob.glob(os.path.join(path, "*", name))}
+    for path_ in sorted(found):
+        folder = runfolder.RunFolder(path_)
+        s = folder.summary() or dict(params=folder.params(), status="no summary")
+        summaries.append(dict(s, run=os.path.basename(path_)))
     return steady.summary_table(summaries)
 
 
@@ -470,7 +453,7 @@ def _with_fabrics(table, path):
         table[f"F12_{kind}"] = table[f"F12_{kind}_error"] = np.nan
     for k, name in table["run"].items():
         folder = os.path.join(path, name)
-        if not os.path.exists(os.path.join(folder, "timeseries.csv")):
+        if not os.path.exists(os.path.join(folder, runfolder.TIMESERIES)):
             continue
         run = load_run(folder)
         idx = _window_snapshots(run)

@@ -1,7 +1,7 @@
 """Structure of the contact and bridge network: coordination numbers, z(h), rattlers,
 fabric tensors (Eq. 20) and force distributions.
 
-Pair tables are ``pairs-*.csv`` snapshots (see ``analysis.stress``); grain positions an
+Pair tables are snapshot frames (``runfolder.PAIR_COLUMNS``, see ``analysis.stress``); grain positions an
 ``(N, 3)`` array and the periodic cell its 3x3 matrix ``hsize`` (columns = cell vectors).
 """
 from typing import NamedTuple
@@ -9,10 +9,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-
-def solid_fraction(n_grains, volume, diameter):
-    """``Phi = N pi a^3 / (6 Omega)``."""
-    return n_grains * np.pi * diameter**3 / (6 * volume)
+from yade_scripts.common.model import solid_fraction  # noqa: F401 - owned there
 
 
 def branch_and_normal(pairs):

@@ -16,6 +16,7 @@ from yade import Vector3
 
 from analysis import report
 from yade_scripts import packing, shear
+from yade_scripts.common import runfolder
 from yade_scripts.common.params import ShearParams
 
 O = shear.O
@@ -54,9 +55,11 @@ def test_kill_9_then_resume_loses_and_repeats_nothing(cache, tmp_path):
             return False
         return ckpt["strain"] > 0.35 and pd.read_csv(out / "timeseries.csv")["strain"].max() > ckpt["strain"] + 0.05
 
-    _wait_for(past_second_checkpoint, proc)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    try:
+        _wait_for(past_second_checkpoint, proc)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
     before = pd.read_csv(out / "timeseries.csv")
     ckpt_iter = json.loads((out / "checkpoint.json").read_text())["iter"]
     assert before["iter"].max() > ckpt_iter  # rows after the checkpoint were written, then the job died
@@ -69,10 +72,10 @@ def test_kill_9_then_resume_loses_and_repeats_nothing(cache, tmp_path):
     assert ts["strain"].iloc[-1] == pytest.approx(1.5, abs=0.011)
     kept = before[before["iter"] < ckpt_iter]
     pd.testing.assert_frame_equal(ts.iloc[: len(kept)], kept)
-    index = pd.read_csv(out / "snapshots" / "index.csv")
-    assert (np.diff(index["iter"]) > 0).all() and len(index) == 15
-    files = sorted(f for f in os.listdir(out / "snapshots") if f != "index.csv")
-    assert files == sorted(f"{k}-{i}.csv" for i in index["iter"] for k in ("grains", "pairs"))
+    folder = runfolder.RunFolder(out)
+    index = folder.snapshot_index()
+    assert (np.diff(index["iter"]) > 0).all() and len(index) == 15  # one per 0.1 strain, none twice
+    assert all(len(folder.snapshot(row)[0]) == 200 for _, row in index.iterrows())
     ends = pd.read_csv(out / "endings.csv")
     assert len(ends) > 0 and not ends.duplicated(["id1", "id2", "kind", "start_iter"]).any()
     assert (ends["end_iter"] < summary["steps"]).all() and summary["status"] == "complete"

@@ -11,7 +11,7 @@ import pytest
 from yade import utils, wrapper
 
 from yade_scripts import shear
-from yade_scripts.common import units
+from yade_scripts.common import runfolder, units
 from yade_scripts.common.params import ShearParams
 
 O = shear.O
@@ -31,22 +31,22 @@ def _run(cache, out, **kw):
 def test_stress_parts_add_up(cache, tmp_path):
     run = _run(cache, tmp_path, P_star=1.0, strain=0.05)
     O.run(600, True)
-    d = {k: (shear.recording.as_array(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
-    contact = shear.recording.as_array(run.servo.contactStress())
+    d = {k: (runfolder.as_array(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
+    contact = runfolder.as_array(run.servo.contactStress())
     scale = np.abs(contact).max()
     assert d["nDistant"] > 0 and d["nContacts"] > 0  # both kinds present
     np.testing.assert_allclose(d["contact"] + d["distant"], contact, atol=1e-12 * scale)
-    np.testing.assert_allclose(shear.recording.as_array(utils.getStress()), contact, atol=1e-12 * scale)
+    np.testing.assert_allclose(runfolder.as_array(utils.getStress()), contact, atol=1e-12 * scale)
     by_force = d["capillary"] + d["elastic"] + d["viscous"] + d["tangential"]
     np.testing.assert_allclose(by_force, contact, atol=1e-10 * scale)
-    L = shear.recording.as_array(O.cell.velGrad)
+    L = runfolder.as_array(O.cell.velGrad)
     kin = np.zeros((3, 3))
     for b in O.bodies:
         v = np.array(b.state.vel) - L @ np.array(b.state.pos)
         kin -= b.state.mass * np.outer(v, v)
     np.testing.assert_allclose(d["kinetic"], kin / O.cell.volume, rtol=1e-9)
     assert d["capillary"][1, 1] > 0  # attraction is tension (YADE's sign) ...
-    assert shear.recording.compression(run.servo.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
+    assert runfolder.compression(run.servo.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
 
 
 @pytest.mark.parametrize("p_star", [math.inf, 1.0])
@@ -161,15 +161,14 @@ def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
 def test_snapshots_and_endings_only_when_asked(cache, tmp_path):
     run = _run(cache, tmp_path, N=64, P_star=1.0, strain=0.3, snapshot_every=0.1, endings=True, checkpoint_every=0)
     run.run()
-    snaps = sorted(f for f in os.listdir(tmp_path / "snapshots") if f != "index.csv")
-    assert len(snaps) == 6 and {s.split("-")[0] for s in snaps} == {"grains", "pairs"}
-    index = pd.read_csv(tmp_path / "snapshots" / "index.csv")
-    assert sorted(f"pairs-{i}.csv" for i in index["iter"]) == snaps[3:]
+    folder = runfolder.RunFolder(tmp_path)
+    index = folder.snapshot_index()
+    assert len(index) == 3 and (np.diff(index["strain"]) == pytest.approx(0.1, abs=0.002))
     assert (index["shear_rate"] == run.servo.shearRate).all() and (index["h11"] > 0).all()
-    pairs = pd.read_csv(tmp_path / "snapshots" / snaps[-1])
+    grains, pairs, _ = folder.snapshot(index.iloc[-1])
+    assert len(grains) == 64 and (pairs["id1"] < pairs["id2"]).all()
     # Equal grains of diameter 1: the branch vector's length is 1 + gap, up to one step of
     # relative motion (gaps come from the step's force computation, positions from its end).
-    grains = pd.read_csv(tmp_path / "snapshots" / snaps[len(snaps) // 2 - 1])
     vmax = np.sqrt(grains["vx"] ** 2 + grains["vy"] ** 2 + grains["vz"] ** 2).max()
     branch = np.sqrt(pairs["bx"] ** 2 + pairs["by"] ** 2 + pairs["bz"] ** 2)
     np.testing.assert_allclose(branch, 1 + pairs["gap"], atol=2 * vmax * O.dt)

@@ -14,8 +14,8 @@ import time
 import numpy as np
 from yade import Matrix3, pack, wrapper
 
-from . import recording, scene
-from .common import units
+from . import scene
+from .common import runfolder, units
 from .pendular import capillary_physics
 
 INITIAL_FRACTION = 0.2
@@ -82,7 +82,7 @@ def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):
         settled = settled + 1 if ok else 0
     bodies = [b for b in scene.O.bodies]
     pos = np.array([scene.O.cell.wrap(b.state.pos) for b in bodies])
-    hs = recording.as_array(scene.O.cell.hSize)
+    hs = runfolder.as_array(scene.O.cell.hSize)
     volume = abs(np.linalg.det(hs))
     return dict(positions=pos, hsize=hs, fraction=np.float64(N * math.pi / 6 / volume),
                 pressure=np.float64(-servo.stress.trace() / 3), seed=np.int64(seed))

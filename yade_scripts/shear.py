@@ -10,17 +10,15 @@ One call builds a run and another drives it::
 ``ShearRun.resume(out_dir)`` continues from the last checkpoint. Batch mode (one job
 per parameter-table line): ``yade-batch table.txt yade_scripts/cli/batch_job.py``.
 
-Files in the run folder: ``params.json``; ``timeseries.csv`` (one row per
-``record_every`` of strain, stresses compression positive); ``endings.csv`` and
-``snapshots/`` when asked for; ``checkpoint.yade.gz`` (+ ``checkpoint.json``);
-``summary.json``, ``cost.csv`` and PNG figures at the end.
+The run folder's files, their columns, units and sign convention are those of
+``yade_scripts.common.runfolder``, through which this module writes them; the summary at
+the end comes from the analysis package (``analysis.summary.run_summary``).
 """
 import dataclasses
 import json
 import math
 import os
 import resource
-import shutil
 import signal
 import sys
 import time
@@ -29,22 +27,12 @@ import warnings
 import numpy as np
 from yade import wrapper
 
-from analysis import profiles, steady, structure
-from . import packing, pendular, recording, scene
-from .common import units
+from . import packing, pendular, scene
+from .common import model, runfolder, units
 from .common.params import ShearParams
 
 O = scene.O
 ACTIVE = None  # the run PyRunners report to (there is one scene per process)
-TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
-              + [f"s{c}" for c, _, _ in recording.COMPONENTS]
-              + [f"{p}_{c}" for p in recording.STRESS_PARTS for c, _, _ in recording.COMPONENTS]
-              + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
-ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
-GRAIN_COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz"]
-PAIR_COLUMNS = ["id1", "id2", "bx", "by", "bz", "nx", "ny", "nz", "gap", "f_elastic", "f_viscous", "f_cap",
-                "ft_x", "ft_y", "ft_z", "is_contact", "bridge", "contact_start", "bridge_start"]
-SNAPSHOT_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
 # Solid fractions no flow of this package reaches (dense flows: 0.4-0.64): outside, the cell
 # has exploded or collapsed.
 PHI_RANGE = (0.05, 0.80)
@@ -91,9 +79,9 @@ class ShearRun:
         self._stop = None     # why the run stopped cleanly (a signal), checkpointed
         self.failure = None   # what diverged: no checkpoint of that state, summary marked failed
         self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
-        os.makedirs(out_dir, exist_ok=True)
-        self.series = recording.CsvLog(os.path.join(out_dir, "timeseries.csv"), TS_COLUMNS)
-        self.endings = recording.CsvLog(os.path.join(out_dir, "endings.csv"), ENDING_COLUMNS) if params.endings else None
+        self.folder = runfolder.RunFolder(out_dir)
+        self.series = self.folder.series_log()
+        self.endings = self.folder.endings_log() if params.endings else None
         global ACTIVE
         ACTIVE = self
 
@@ -119,16 +107,10 @@ class ShearRun:
         O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
         servo = scene.shear_servo(gdot, params.servo_factor)
         O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot))
-        os.makedirs(out_dir, exist_ok=True)
-        for f in ("timeseries.csv", "endings.csv"):
-            if os.path.exists(os.path.join(out_dir, f)):
-                os.remove(os.path.join(out_dir, f))
-        shutil.rmtree(os.path.join(out_dir, "snapshots"), ignore_errors=True)
-        with open(os.path.join(out_dir, "params.json"), "w") as fh:
-            phi = structure.solid_fraction(params.N, O.cell.volume, units.DIAMETER)
-            json.dump(dict(params.to_record(), packing_fraction=phi, dt=O.dt, servo_gain=servo.gain,
-                           averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
-                           units=_units_note()), fh, indent=1, default=str)
+        runfolder.RunFolder(out_dir).start(dict(
+            params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER), dt=O.dt,
+            servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
+            units=_units_note()))
         return cls(params, out_dir, log, live_plot)
 
     @staticmethod
@@ -149,14 +131,7 @@ class ShearRun:
         params = ShearParams.from_record(meta["params"])
         if strain is not None:
             params = dataclasses.replace(params, strain=strain)
-        for f, col in (("timeseries.csv", "iter"), ("endings.csv", "end_iter")):
-            recording.truncate_from(os.path.join(out_dir, f), col, meta["iter"])
-        snaps = os.path.join(out_dir, "snapshots")
-        if os.path.isdir(snaps):
-            recording.truncate_from(os.path.join(snaps, "index.csv"), "iter", meta["iter"])
-            for f in os.listdir(snaps):
-                if "-" in f and int(f.split("-")[1].split(".")[0]) >= meta["iter"]:
-                    os.remove(os.path.join(snaps, f))
+        runfolder.RunFolder(out_dir).truncate_from(meta["iter"])
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
@@ -176,16 +151,16 @@ class ShearRun:
     def record(self):
         parts = self.servo.stressParts()
         size, vol = O.cell.size, parts["volume"]
-        total = recording.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
+        total = runfolder.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
         row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
                    L1=size[0], L2=O.cell.hSize[1, 1], L3=size[2],
-                   Phi=structure.solid_fraction(self.N, vol, units.DIAMETER))
-        row.update(recording.stress_columns("s", total))
-        for part in recording.STRESS_PARTS:
-            row.update(recording.stress_columns(f"{part}_", recording.compression(parts[part])))
-        profile = self.servo.velocityProfile(recording.PROFILE_SLICES)
+                   Phi=model.solid_fraction(self.N, vol, units.DIAMETER))
+        row.update(runfolder.stress_columns("s", total))
+        for part in runfolder.STRESS_PARTS:
+            row.update(runfolder.stress_columns(f"{part}_", runfolder.compression(parts[part])))
+        profile = self.servo.velocityProfile(runfolder.PROFILE_SLICES)
         row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
-                   Delta=profiles.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
+                   Delta=model.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
                    err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)
         self.series.write(row)
         if self.endings is not None:
@@ -207,35 +182,26 @@ class ShearRun:
 
     def snapshot(self):
         """Grains (position, velocity) and pairs (branch, normal, gap, force parts, start
-        times) now.
+        times) now, one frame of ``snapshots.h5``.
 
         Normals, gaps and forces are those the step computed, positions and branch vectors
         those at its end (they differ by one step of motion)."""
-        d = os.path.join(self.out, "snapshots")
-        os.makedirs(d, exist_ok=True)
-        grains = recording.CsvLog(os.path.join(d, f"grains-{O.iter}.csv"), GRAIN_COLUMNS)
-        grains.write_many(dict(id=b.id, x=b.state.pos[0], y=b.state.pos[1], z=b.state.pos[2],
-                               vx=b.state.vel[0], vy=b.state.vel[1], vz=b.state.vel[2]) for b in O.bodies)
-        grains.close()
-        pairs = recording.CsvLog(os.path.join(d, f"pairs-{O.iter}.csv"), PAIR_COLUMNS)
-        pairs.write_many(self._pair_row(i) for i in O.interactions if i.isReal)
-        pairs.close()
-        index = recording.CsvLog(os.path.join(d, "index.csv"), SNAPSHOT_COLUMNS)
+        grains = np.array([(b.id, *b.state.pos, *b.state.vel) for b in O.bodies], dtype=float).reshape(-1, 7)
+        pairs = np.array([self._pair_row(i) for i in O.interactions if i.isReal], dtype=float).reshape(
+            -1, len(runfolder.PAIR_COLUMNS))
         h = O.cell.hSize
-        index.write(dict(iter=O.iter, time=O.time, strain=self.servo.strain, shear_rate=self.servo.shearRate,
-                         **{f"h{i}{j}": h[i, j] for i in range(3) for j in range(3)}))
-        index.close()
+        frame = dict(iter=O.iter, time=O.time, strain=self.servo.strain, shear_rate=self.servo.shearRate,
+                     **{f"h{i}{j}": h[i, j] for i in range(3) for j in range(3)})
+        self.folder.snapshots.append(frame, dict(zip(runfolder.GRAIN_COLUMNS, grains.T)),
+                                     dict(zip(runfolder.PAIR_COLUMNS, pairs.T)))
 
     @staticmethod
     def _pair_row(i):
+        """One pair's values in the order of ``runfolder.PAIR_COLUMNS``."""
         g, ph = i.geom, i.phys
         b = O.bodies[i.id2].state.pos - O.bodies[i.id1].state.pos + O.cell.hSize * i.cellDist
-        ft = ph.shearForce
-        n = g.normal
-        return dict(id1=i.id1, id2=i.id2, bx=b[0], by=b[1], bz=b[2], nx=n[0], ny=n[1], nz=n[2], gap=-g.penetrationDepth,
-                    f_elastic=ph.fElastic, f_viscous=ph.fViscous, f_cap=ph.fCap, ft_x=ft[0], ft_y=ft[1], ft_z=ft[2],
-                    is_contact=int(ph.isContact), bridge=int(ph.bridge),
-                    contact_start=ph.contactStart, bridge_start=ph.bridgeStart)
+        return (i.id1, i.id2, *b, *g.normal, -g.penetrationDepth, ph.fElastic, ph.fViscous, ph.fCap, *ph.shearForce,
+                ph.isContact, ph.bridge, ph.contactStart, ph.bridgeStart)
 
     # ---- driving --------------------------------------------------------------------
     def checkpoint(self):
@@ -246,14 +212,11 @@ class ShearRun:
             self._write_endings()
         meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.to_record(),
                     changes=self.changes)
-        text = json.dumps(meta, default=str)
-        O.tags[CHECKPOINT_TAG] = text
-        path = os.path.join(self.out, "checkpoint.yade.gz")
+        O.tags[CHECKPOINT_TAG] = json.dumps(meta, default=str)
+        path = self.folder.file(runfolder.CHECKPOINT_SCENE)
         O.save(path + ".tmp.yade.gz", quiet=True)
         os.replace(path + ".tmp.yade.gz", path)
-        with open(os.path.join(self.out, "checkpoint.json.tmp"), "w") as fh:
-            fh.write(text)
-        os.replace(os.path.join(self.out, "checkpoint.json.tmp"), os.path.join(self.out, "checkpoint.json"))
+        self.folder.write_checkpoint_meta(meta)
 
     def set_inertial_number(self, I):
         """Change I mid-run (shear rate and recording periods follow)."""
@@ -327,38 +290,31 @@ class ShearRun:
         self._stop = signal.Signals(signum).name
 
     def finish(self):
-        """Summary (steady-state averages with error bars, error against cost) and figures.
+        """Summary (steady-state averages with error bars, error against cost, from
+        ``analysis.summary``) and figures.
 
         ``status`` is ``complete`` (the target strain reached), ``partial`` (finished before
         it, e.g. in the shell), ``stopped`` (a signal; resume it) or ``failed`` (diverged:
         ``failure`` says what and when); ``problem`` says why there are no ``values``,
         ``notes`` what limits them. Both are printed too."""
-        import pandas as pd
-        from analysis import figures
+        from analysis import summary
         self.series.close()
         if self.endings is not None:
             self._write_endings()
             self.endings.close()
-        ts = pd.read_csv(os.path.join(self.out, "timeseries.csv"))
+        self.folder.snapshots.close()
         start = self.p.averaging_start
         reached = self.servo.strain >= self.p.strain - self.servo.shearRate * O.dt
         status = "failed" if self.failure else "stopped" if self._stop else "complete" if reached else "partial"
-        problem, notes = self._window_problems(ts, start)
+        problem, notes = self._window_problems(self.folder.timeseries(), start)
         out = dict(params=self.p.to_record(), status=status, failure=self.failure, problem=problem, notes=notes,
                    steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(), strain=self.servo.strain,
                    stopped=self._stop, grains=self.N, changes=self.changes)
         if problem is None:
-            s = steady.steady_state_summary(ts, start)
-            cost = steady.error_against_cost(ts, start)
-            cost.to_csv(os.path.join(self.out, "cost.csv"), index=False)
-            out.update(window=s["window"], homogeneous=s["homogeneous"],
-                       values={k: v._asdict() for k, v in s["values"].items()},
-                       cost=cost.to_dict(orient="records"))
-            figures.save_run_figures(ts, start, cost, self.out)
+            out.update(summary.run_summary(self.out, start))
         for line in ([problem] if problem else []) + notes:
             print(f"shear: summary: {line}", file=self.log, flush=True)
-        with open(os.path.join(self.out, "summary.json"), "w") as fh:
-            json.dump(out, fh, indent=1, default=str)
+        self.folder.write_summary(out)
         return out
 
     def _window_problems(self, ts, start):
@@ -387,7 +343,7 @@ def _load_checkpoint(out_dir, log):
     or corrupted ``checkpoint.json`` or ``checkpoint.yade.gz`` raises ValueError naming the
     file. When the scene holds newer metadata than ``checkpoint.json`` (a run killed between
     writing the two), the scene's is used."""
-    meta_path, scene_path = (os.path.join(out_dir, f) for f in ("checkpoint.json", "checkpoint.yade.gz"))
+    meta_path, scene_path = (os.path.join(out_dir, f) for f in (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE))
     try:
         with open(meta_path) as fh:
             meta = json.load(fh)

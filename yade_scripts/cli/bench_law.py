@@ -41,7 +41,8 @@ def sheared_state(N, strain):
     if os.path.exists(path):
         with np.load(path) as f:
             return {k: f[k] for k in f.files}
-    from yade_scripts import recording, shear
+    from yade_scripts import shear
+    from yade_scripts.common import runfolder
     from yade_scripts.common.params import ShearParams
     p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
     run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
@@ -51,7 +52,7 @@ def sheared_state(N, strain):
     bodies = list(O.bodies)
     state = dict(pos=np.array([tuple(b.state.pos) for b in bodies]), vel=np.array([tuple(b.state.vel) for b in bodies]),
                  angvel=np.array([tuple(b.state.angVel) for b in bodies]),
-                 hsize=recording.as_array(O.cell.hSize), velgrad=recording.as_array(O.cell.velGrad), dt=np.float64(O.dt))
+                 hsize=runfolder.as_array(O.cell.hSize), velgrad=runfolder.as_array(O.cell.velGrad), dt=np.float64(O.dt))
     np.savez(path, **state)
     return state
 

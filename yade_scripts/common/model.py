@@ -79,3 +79,23 @@ def tangential_stiffness_ratio(poisson):
 def stiffness_number(young, poisson, pressure):
     """``kappa = (Et/P)^(2/3)`` (Eq. 3)."""
     return (young / (1.0 - poisson**2) / pressure) ** (2.0 / 3.0)
+
+
+def solid_fraction(n_grains, volume, diameter):
+    """``Phi = N pi a^3 / (6 Omega)``."""
+    return n_grains * np.pi * diameter**3 / (6 * volume)
+
+
+def deviation_from_linear(fluctuation, shear_rate_times_length):
+    """``Delta`` of Eq. 8 from the mean fluctuation velocity of uniform slices.
+
+    With ``u(x2) = v1(x2) - gdot x2``, ``Delta = 12/(L2^3 gdot^2) int (u - <u>)^2 dx2``
+    = ``12 <(u - <u>)^2> / (gdot L2)^2``: 0 for a linear profile, ``(1 - H/L2)^2`` when a
+    band of thickness H holds all the shear. ``u`` is periodic, so a shift of the profile
+    or of the band changes nothing. Empty (NaN) slices are skipped.
+    """
+    u = np.asarray(fluctuation, dtype=float)
+    u = u[np.isfinite(u)]
+    if len(u) == 0 or shear_rate_times_length == 0:
+        return np.nan
+    return float(12.0 * np.mean((u - u.mean()) ** 2) / shear_rate_times_length**2)

@@ -1,31 +1,9 @@
-"""Recording helpers and steady-state summaries on hand-built series (no YADE)."""
+"""Steady-state summaries on hand-built series (no YADE)."""
 import numpy as np
 import pandas as pd
 import pytest
 
 from analysis import steady
-from yade_scripts import recording
-
-
-def test_compression_positive_sign():
-    class M:  # YADE Matrix3 stand-in: m[i, j]
-        def __getitem__(self, ij):
-            return {(0, 1): 0.3, (1, 0): 0.3, (1, 1): -2.0}.get(ij, 0.0)
-
-    s = recording.compression(M())
-    assert s[1, 1] == 2.0 and s[0, 1] == -0.3
-
-
-def test_truncate_from_keeps_rows_before_the_checkpoint(tmp_path):
-    path = str(tmp_path / "ts.csv")
-    log = recording.CsvLog(path, ["iter", "x"])
-    log.write_many({"iter": i, "x": i * 0.5} for i in range(0, 100, 10))
-    log.close()
-    recording.truncate_from(path, "iter", 50)
-    log = recording.CsvLog(path, ["iter", "x"])  # resumed: appends, no second header
-    log.write({"iter": 50, "x": 25.0})
-    log.close()
-    assert list(pd.read_csv(path)["iter"]) == [0, 10, 20, 30, 40, 50]
 
 
 def _series(n=4000, seed=0, mu=0.4, phi=0.58):

@@ -1,0 +1,364 @@
+"""The run folder: every file a shear run writes, its columns, units and sign convention, and
+how it is written, appended, truncated on resume and read. The driver writes only through
+this module, the analysis package reads only through it (no YADE needed).
+
+Files (format version 2, ``FORMAT_VERSION``, recorded as ``format_version`` in
+``params.json``):
+
+* ``params.json``: the parameters (``ShearParams.to_record``) and what the run derived
+  from them (dt, servo gain, averaging start, rupture distance, units);
+* ``timeseries.csv``: one row per ``record_every`` of strain, ``TS_COLUMNS``;
+* ``endings.csv``: one row per contact or bridge that ended, ``ENDING_COLUMNS`` (asked for);
+* ``snapshots.h5``: grains and pairs at each snapshot (asked for), see ``SnapshotStore``;
+* ``checkpoint.yade.gz`` and ``checkpoint.json``: the last checkpoint (scene and metadata);
+* ``summary.json``, ``cost.csv`` and PNG figures: written when the run ends.
+
+Version 1 (folders without ``format_version``) kept snapshots as CSV files in
+``snapshots/`` (``index.csv``, ``grains-<iter>.csv``, ``pairs-<iter>.csv``); they are read
+as they are, and converted to ``snapshots.h5`` when such a run is resumed.
+
+Units are the internal ones (``units``: a = 1, P = 1, m = 1e4); times are YADE times,
+strains dimensionless. Sign convention: YADE's tensors are tension-positive; every stress
+in these files is compression-positive, as in the study (sigma_22 = P > 0, sigma_12 < 0):
+``compression`` is the one place the sign changes. Pair forces are scalars along the
+normal, positive when repulsive (``f_cap`` < 0 attracts); ``ft`` is the tangential force.
+"""
+import csv
+import json
+import os
+import shutil
+
+import numpy as np
+import pandas as pd
+
+from .params import upgrade_record
+
+FORMAT_VERSION = 2
+PARAMS, TIMESERIES, ENDINGS, SUMMARY, COST = "params.json", "timeseries.csv", "endings.csv", "summary.json", "cost.csv"
+CHECKPOINT_SCENE, CHECKPOINT_META = "checkpoint.yade.gz", "checkpoint.json"
+SNAPSHOTS = "snapshots.h5"
+V1_SNAPSHOTS = "snapshots"  # folder of format version 1
+
+COMPONENTS = (("11", 0, 0), ("22", 1, 1), ("33", 2, 2), ("12", 0, 1), ("13", 0, 2), ("23", 1, 2))
+# Stress parts (Eq. 13: contact / distant; Eq. 14: capillary / elastic / viscous / tangential; kinetic).
+STRESS_PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
+PROFILE_SLICES = 100  # slices of the velocity profile behind the recorded Delta
+TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
+              + [f"s{c}" for c, _, _ in COMPONENTS]
+              + [f"{p}_{c}" for p in STRESS_PARTS for c, _, _ in COMPONENTS]
+              + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
+ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
+# Snapshot columns and their types; a frame's row: iteration, time, strain, shear rate, cell.
+GRAIN_COLUMNS = {"id": "i8", "x": "f8", "y": "f8", "z": "f8", "vx": "f8", "vy": "f8", "vz": "f8"}
+PAIR_COLUMNS = {"id1": "i8", "id2": "i8", "bx": "f8", "by": "f8", "bz": "f8", "nx": "f8", "ny": "f8", "nz": "f8",
+                "gap": "f8", "f_elastic": "f8", "f_viscous": "f8", "f_cap": "f8", "ft_x": "f8", "ft_y": "f8",
+                "ft_z": "f8", "is_contact": "i1", "bridge": "i1", "contact_start": "f8", "bridge_start": "f8"}
+FRAME_COLUMNS = ["iter", "time", "strain", "shear_rate"] + [f"h{i}{j}" for i in range(3) for j in range(3)]
+
+
+# ---- sign convention and tensors ---------------------------------------------------------
+def as_array(m):
+    """3x3 numpy array from a 3x3 matrix indexable as ``m[i, j]`` (a YADE Matrix3), same sign."""
+    return np.array([[m[i, j] for j in range(3)] for i in range(3)])
+
+
+def compression(m):
+    """3x3 numpy array, compression positive, from a tension-positive matrix (YADE's)."""
+    return -as_array(m)
+
+
+def stress_columns(prefix, s):
+    """``{prefix}11 ... {prefix}23``; off-diagonal parts symmetrised (the kinetic and
+    contact tensors of a pair sum are symmetric only on average)."""
+    return {f"{prefix}{name}": 0.5 * (s[i, j] + s[j, i]) for name, i, j in COMPONENTS}
+
+
+# ---- CSV logs ----------------------------------------------------------------------------
+class CsvLog:
+    """Append-only CSV with a fixed header; rows are flushed as they come, so an interrupted
+    run leaves a readable file. Writing after ``close`` reopens the file (a run continued
+    after its summary goes on appending)."""
+
+    def __init__(self, path, columns):
+        self.path, self.columns = path, list(columns)
+        self._fh = None
+        self._open()
+
+    def _open(self):
+        fresh = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
+        self._fh = open(self.path, "a", newline="")
+        self._w = csv.DictWriter(self._fh, fieldnames=self.columns, extrasaction="raise")
+        if fresh:
+            self._w.writeheader()
+            self._fh.flush()
+
+    def write(self, row):
+        self.write_many((row,))
+
+    def write_many(self, rows):
+        if self._fh is None:
+            self._open()
+        self._w.writerows(rows)
+        self._fh.flush()
+
+    def close(self):
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+def truncate_from(path, column, first):
+    """Keep the header and the rows whose ``column`` is < ``first`` (and whole): a run
+    resumed at iteration ``first`` writes that step's rows again."""
+    if not os.path.exists(path):
+        return
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        return
+    k = rows[0].index(column)
+    kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(rows[0]) and float(r[k]) < first]
+    _write_atomic(path, lambda fh: csv.writer(fh).writerows(kept), newline="")
+
+
+def _write_atomic(path, write, **open_args):
+    tmp = path + ".tmp"
+    with open(tmp, "w", **open_args) as fh:
+        write(fh)
+    os.replace(tmp, path)
+
+
+def write_json(path, data):
+    """``data`` as JSON, replacing ``path`` atomically."""
+    _write_atomic(path, lambda fh: json.dump(data, fh, indent=1, default=str))
+
+
+# ---- snapshots ---------------------------------------------------------------------------
+class SnapshotStore:
+    """Snapshots of a run in one HDF5 file (h5py): per frame the grains and the real pairs.
+
+    Layout: groups ``grains``, ``pairs`` and ``frames``, one 1-d dataset per column
+    (``GRAIN_COLUMNS``, ``PAIR_COLUMNS``, ``FRAME_COLUMNS``). Grains and pairs of all
+    frames are flat arrays; the frame table holds each frame's offsets and counts
+    (``grain_start``, ``grain_count``, ``pair_start``, ``pair_count``) and is written last,
+    so a frame is in the file only once all its data are. The file is written in HDF5's
+    single-writer/multiple-reader mode and flushed after every frame: a killed run leaves
+    a readable file with every frame it completed, and a report can read it while it runs.
+    """
+
+    OFFSETS = ["grain_start", "grain_count", "pair_start", "pair_count"]
+
+    def __init__(self, path):
+        self.path = path
+        self._fh = None
+
+    def _writer(self):
+        import h5py
+        if self._fh is None:
+            fresh = not os.path.exists(self.path)
+            self._fh = h5py.File(self.path, "a", libver="latest")
+            if fresh:
+                for group, cols in (("grains", GRAIN_COLUMNS), ("pairs", PAIR_COLUMNS),
+                                    ("frames", dict.fromkeys(FRAME_COLUMNS, "f8") | dict.fromkeys(self.OFFSETS, "i8"))):
+                    g = self._fh.create_group(group)
+                    for name, dtype in cols.items():
+                        g.create_dataset(name, shape=(0,), maxshape=(None,), dtype=dtype, chunks=(8192,))
+                self._fh.attrs["format_version"] = FORMAT_VERSION
+            self._fh.swmr_mode = True
+        return self._fh
+
+    def append(self, frame, grains, pairs):
+        """One frame: ``frame`` a dict of FRAME_COLUMNS, ``grains`` and ``pairs`` dicts of
+        equal-length arrays with GRAIN_COLUMNS and PAIR_COLUMNS."""
+        f = self._writer()
+        starts = {}
+        for group, data, cols in (("grains", grains, GRAIN_COLUMNS), ("pairs", pairs, PAIR_COLUMNS)):
+            n = len(next(iter(data.values()))) if data else 0
+            start = f[group]["id" if group == "grains" else "id1"].shape[0]
+            for name in cols:
+                ds = f[group][name]
+                ds.resize((start + n,))
+                ds[start:] = np.asarray(data[name])
+            starts[group] = (start, n)
+        row = dict(frame, grain_start=starts["grains"][0], grain_count=starts["grains"][1],
+                   pair_start=starts["pairs"][0], pair_count=starts["pairs"][1])
+        k = f["frames"]["iter"].shape[0]
+        for name in list(FRAME_COLUMNS) + self.OFFSETS:
+            ds = f["frames"][name]
+            ds.resize((k + 1,))
+            ds[k] = row[name]
+        f.flush()
+
+    def close(self):
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+    def truncate_from(self, first):
+        """Keep the frames of iteration < ``first``: copied into a new file that replaces
+        this one (a killed writer leaves its file marked open for writing, which HDF5
+        refuses to reopen for writing, while it reads it). A file with no readable frame
+        is removed."""
+        self.close()
+        if not os.path.exists(self.path):
+            return
+        try:
+            index = self.index()
+        except OSError:  # killed before its first frame was flushed
+            index = None
+        tmp = SnapshotStore(self.path + ".tmp")
+        if os.path.exists(tmp.path):
+            os.remove(tmp.path)
+        for _, row in (index[index["iter"] < first] if index is not None else pd.DataFrame()).iterrows():
+            grains, pairs = self.frame(row)
+            tmp.append({c: row[c] for c in FRAME_COLUMNS}, {c: grains[c].to_numpy() for c in GRAIN_COLUMNS},
+                       {c: pairs[c].to_numpy() for c in PAIR_COLUMNS})
+        tmp.close()
+        if os.path.exists(tmp.path):
+            os.replace(tmp.path, self.path)
+        else:
+            os.remove(self.path)
+
+    # reading
+    def index(self):
+        """The frame table as a DataFrame (FRAME_COLUMNS and offsets), or None without a file."""
+        if not os.path.exists(self.path):
+            return None
+        with self._reader() as f:
+            # A reader of a file being written may see a frame's row in part, or before its
+            # data: it counts only the frames whose row and data are all there.
+            cols = list(FRAME_COLUMNS) + self.OFFSETS
+            n = min(f["frames"][name].shape[0] for name in cols)
+            table = pd.DataFrame({name: f["frames"][name][:n] for name in cols})
+            whole = ((table["grain_start"] + table["grain_count"] <= min(ds.shape[0] for ds in f["grains"].values()))
+                     & (table["pair_start"] + table["pair_count"] <= min(ds.shape[0] for ds in f["pairs"].values())))
+            return table[whole.cummin()].reset_index(drop=True)
+
+    def frame(self, row):
+        """(grains, pairs) DataFrames of one row of ``index``."""
+        with self._reader() as f:
+            out = []
+            for group, cols, start, count in (("grains", GRAIN_COLUMNS, "grain_start", "grain_count"),
+                                              ("pairs", PAIR_COLUMNS, "pair_start", "pair_count")):
+                a, n = int(row[start]), int(row[count])
+                out.append(pd.DataFrame({name: f[group][name][a:a + n] for name in cols}))
+        return tuple(out)
+
+    def _reader(self):
+        import h5py
+        return h5py.File(self.path, "r", libver="latest", swmr=True)
+
+
+def hsize_of(row):
+    """The cell matrix (3x3 array) of a row of a snapshot index."""
+    return np.array([[row[f"h{i}{j}"] for j in range(3)] for i in range(3)])
+
+
+# ---- the folder --------------------------------------------------------------------------
+class RunFolder:
+    """One run's folder: where each file is, and reading and writing them in this format."""
+
+    def __init__(self, path):
+        self.path = str(path)
+        self.snapshots = SnapshotStore(self.file(SNAPSHOTS))
+
+    def file(self, name):
+        return os.path.join(self.path, name)
+
+    def exists(self, name):
+        return os.path.exists(self.file(name))
+
+    # -- writing (the driver) --
+    def start(self, record):
+        """A fresh run here: the outputs of an earlier run removed, ``params.json`` written
+        (``record`` plus ``format_version``)."""
+        os.makedirs(self.path, exist_ok=True)
+        self.snapshots.close()
+        for name in (TIMESERIES, ENDINGS, SNAPSHOTS, SUMMARY, COST):
+            if self.exists(name):
+                os.remove(self.file(name))
+        shutil.rmtree(self.file(V1_SNAPSHOTS), ignore_errors=True)
+        write_json(self.file(PARAMS), dict(record, format_version=FORMAT_VERSION))
+
+    def series_log(self):
+        return CsvLog(self.file(TIMESERIES), TS_COLUMNS)
+
+    def endings_log(self):
+        return CsvLog(self.file(ENDINGS), ENDING_COLUMNS)
+
+    def truncate_from(self, first):
+        """Drop what was recorded at iteration >= ``first`` (a resume from there writes it
+        again): time-series rows, endings, snapshot frames. A version-1 folder's CSV
+        snapshots are converted to ``snapshots.h5`` first."""
+        truncate_from(self.file(TIMESERIES), "iter", first)
+        truncate_from(self.file(ENDINGS), "end_iter", first)
+        if self.format_version() < 2:
+            self._convert_v1_snapshots()
+        self.snapshots.truncate_from(first)
+
+    def _convert_v1_snapshots(self):
+        index = self._v1_index()
+        if index is not None:
+            for _, row in index.iterrows():
+                grains, pairs = self._v1_frame(row)
+                self.snapshots.append({c: row[c] for c in FRAME_COLUMNS}, {c: grains[c].to_numpy() for c in GRAIN_COLUMNS},
+                                      {c: pairs[c].to_numpy() for c in PAIR_COLUMNS})
+            self.snapshots.close()
+            shutil.rmtree(self.file(V1_SNAPSHOTS))
+        write_json(self.file(PARAMS), dict(self._raw_params(), format_version=FORMAT_VERSION))
+
+    def write_checkpoint_meta(self, meta):
+        write_json(self.file(CHECKPOINT_META), meta)
+
+    def write_summary(self, summary):
+        write_json(self.file(SUMMARY), summary)
+
+    # -- reading (the analysis, and resume) --
+    def _raw_params(self):
+        with open(self.file(PARAMS)) as fh:
+            return json.load(fh)
+
+    def format_version(self):
+        return int(self._raw_params().get("format_version", 1))
+
+    def params(self):
+        """``params.json`` with today's force-model names (``upgrade_record``)."""
+        version = self.format_version()
+        if version > FORMAT_VERSION:
+            raise ValueError(f"{self.path}: run folder format {version}; this package reads versions <= {FORMAT_VERSION}")
+        return upgrade_record(self._raw_params())
+
+    def timeseries(self):
+        return pd.read_csv(self.file(TIMESERIES))
+
+    def endings(self):
+        return pd.read_csv(self.file(ENDINGS)) if self.exists(ENDINGS) else None
+
+    def summary(self):
+        if not self.exists(SUMMARY):
+            return None
+        with open(self.file(SUMMARY)) as fh:
+            s = json.load(fh)
+        s["params"] = upgrade_record(s.get("params", {}))
+        return s
+
+    def checkpoint_meta(self):
+        with open(self.file(CHECKPOINT_META)) as fh:
+            return json.load(fh)
+
+    def snapshot_index(self):
+        """One row per snapshot (FRAME_COLUMNS, ...), or None when the run took none."""
+        return self.snapshots.index() if self.format_version() >= 2 else self._v1_index()
+
+    def snapshot(self, row):
+        """(grains, pairs, hsize) of one row of ``snapshot_index``."""
+        grains, pairs = self.snapshots.frame(row) if self.format_version() >= 2 else self._v1_frame(row)
+        return grains, pairs, hsize_of(row)
+
+    def _v1_index(self):
+        path = os.path.join(self.file(V1_SNAPSHOTS), "index.csv")
+        return pd.read_csv(path) if os.path.exists(path) else None
+
+    def _v1_frame(self, row):
+        d, it = self.file(V1_SNAPSHOTS), int(row["iter"])
+        return pd.read_csv(os.path.join(d, f"grains-{it}.csv")), pd.read_csv(os.path.join(d, f"pairs-{it}.csv"))

@@ -20,7 +20,7 @@ import safe_launchers
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "SimpleShearServo.cpp"]
-HEADERS = ["BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp",
+HEADERS = ["BridgeModelRegistry.def", "BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp",
            "SimpleShearServo.hpp"]
 LIBNAME = "libPendularCapillary.so"
 SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"

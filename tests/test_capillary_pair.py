@@ -169,3 +169,13 @@ def test_dry_pair_has_no_capillary_work():
         for _ in range(15):
             O.step()
         assert phys() is None  # erased as soon as the contact opens
+
+
+def test_python_and_the_plugin_share_one_list_of_force_models():
+    from yade_scripts.common.params import FORCE_MODELS, RENAMED_MODELS
+    assert FORCE_MODELS == ("none", "maugis", "maugis_printed", "soulie") and RENAMED_MODELS == {"maugis_radius": "maugis"}
+    for name in FORCE_MODELS:
+        assert capillary_physics(force_model=name).forceModel == name
+    with pytest.raises(ValueError) as e:
+        capillary_physics(force_model="willett")
+    assert ", ".join(FORCE_MODELS) in str(e.value)

@@ -5,23 +5,18 @@ scene gets the plain functors and no enlarged detection range, a wet one the sam
 functors with the liquid parameters, and the enlarged range only for bridges that
 form at a distance (no hysteresis).
 """
-import math
 
 from yade import wrapper
 
 
 def check_materials(materials):
-    """Raise ValueError naming the parameter of the first invalid FrictMat."""
+    """Raise ValueError naming the parameter of the first invalid FrictMat (the plugin's rule,
+    ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.materialProblem``)."""
+    ip2 = wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys()
     for m in materials:
-        checks = [
-            ("young", m.young, m.young > 0),
-            ("poisson", m.poisson, -1 < m.poisson <= 0.5),
-            ("frictionAngle", m.frictionAngle, 0 <= m.frictionAngle < math.pi / 2),
-            ("density", m.density, m.density > 0),
-        ]
-        for name, value, ok in checks:
-            if not (math.isfinite(value) and ok):
-                raise ValueError(f"material {m.label!r} (id {m.id}): invalid {name} = {value}")
+        problem = ip2.materialProblem(m)
+        if problem:
+            raise ValueError(problem)
 
 
 # Python names of the Ip2 attributes; defaults stay those of the C++ class.

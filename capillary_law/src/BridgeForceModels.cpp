@@ -19,12 +19,13 @@ namespace pendular {
 
 	const std::vector<BridgeModel>& bridgeModels()
 	{
+#define BRIDGE_MODEL(name, M, doc) entry<M>(#name, doc),
+#define RENAMED_MODEL(old, now)
 		static const std::vector<BridgeModel> models {
-			BridgeModel { "none", "dry grains: no bridge, no capillary work", nullptr, nullptr, nullptr },
-			entry<MaugisSphere>("maugis", "Maugis sphere-sphere form (Pitois et al. 2000; the Derjaguin small-bridge limit): 2V/(pi R h^2) = 4V/(pi a h^2) = V/(pi R* h^2)"),
-			entry<MaugisPrinted>("maugis_printed", "Eq. 4 as printed in Khamseh et al. (2015): 2V/(pi a h^2), a the diameter"),
-			entry<Soulie>("soulie", "parametrised formula of Soulie et al. (2006), zero contact angle"),
+#include "BridgeModelRegistry.def"
 		};
+#undef BRIDGE_MODEL
+#undef RENAMED_MODEL
 		return models;
 	}
 
@@ -38,8 +39,13 @@ namespace pendular {
 
 	std::string renamedBridgeModel(const std::string& name)
 	{
-		// Law version 2: the radius form became the default "maugis".
-		return name == "maugis_radius" ? "maugis" : "";
+#define BRIDGE_MODEL(name, M, doc)
+#define RENAMED_MODEL(old, now) \
+	if (name == #old) return #now;
+#include "BridgeModelRegistry.def"
+#undef BRIDGE_MODEL
+#undef RENAMED_MODEL
+		return "";
 	}
 
 	std::string bridgeModelNames()

@@ -3,11 +3,13 @@
 // Each model precomputes its per-pair coefficients once (prepare), then gives the
 // force at a gap h >= 0 (force; negative = attractive) and the magnitude of its
 // slope at contact (contactSlope, used by the time-step rule). A new bridge
-// formula is one struct here and one entry in bridgeModels() (BridgeForceModels.cpp).
+// formula is one struct here and one line in BridgeModelRegistry.def.
 #pragma once
 
 #include <lib/base/Math.hpp>
 #include <lib/high-precision/Constants.hpp>
+
+#include "HertzMindlinForces.hpp"
 #include <string>
 #include <vector>
 
@@ -26,12 +28,10 @@ namespace pendular {
 		Real c0 = 0, c1 = 0, c2 = 0, c3 = 0;
 	};
 
-	// Derjaguin radius R* = R1 R2 / (R1 + R2) of a sphere-sphere pair: a/4 for equal
-	// spheres of diameter a. Unequal spheres use it in place of a/4 in F0 and in the gap term.
-	inline Real derjaguinRadius(Real r1, Real r2) { return r1 * r2 / (r1 + r2); }
-
-	// Diameter `a` of Eq. 4 generalised to unequal spheres: 4 R* (the harmonic-mean diameter).
-	inline Real effectiveDiameter(Real r1, Real r2) { return 4 * derjaguinRadius(r1, r2); }
+	// Diameter `a` of Eq. 4 generalised to unequal spheres: 4 R* (the harmonic-mean diameter),
+	// R* = reducedRadius(r1, r2) the Derjaguin radius of the pair (a/4 for equal spheres),
+	// which unequal spheres use in place of a/4 in F0 and in the gap term.
+	inline Real effectiveDiameter(Real r1, Real r2) { return 4 * reducedRadius(r1, r2); }
 
 	// Tensile strength at contact, F0 = pi Gamma a = 4 pi Gamma R* (perfect wetting).
 	inline Real tensileStrength(Real gamma, Real aEff) { return Mathr::PI * gamma * aEff; }
@@ -46,7 +46,7 @@ namespace pendular {
 	template <int k> struct Maugis {
 		static BridgeCoefs prepare(const PairLiquid& p)
 		{
-			const Real  rStar = derjaguinRadius(p.r1, p.r2);
+			const Real  rStar = reducedRadius(p.r1, p.r2);
 			BridgeCoefs c;
 			c.c0 = tensileStrength(p.gamma, effectiveDiameter(p.r1, p.r2));
 			c.c1 = p.volume / (k * Mathr::PI * rStar);
@@ -67,6 +67,13 @@ namespace pendular {
 		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 * math::abs(c.c1) * math::exp(c.c2); }
 	};
 
+	// "none": never asked for a force (its pairs are dry), in the registry for its name.
+	struct Dry {
+		static BridgeCoefs prepare(const PairLiquid&) { return BridgeCoefs {}; }
+		static Real        force(Real, const BridgeCoefs&) { return 0; }
+		static Real        contactSlope(const BridgeCoefs&) { return 0; }
+	};
+
 	struct BridgeModel {
 		std::string name;
 		std::string doc;
@@ -75,7 +82,7 @@ namespace pendular {
 		Real (*contactSlope)(const BridgeCoefs&);
 	};
 
-	// Registry; index 0 is "none" (dry), with null function pointers.
+	// Registry (BridgeModelRegistry.def); index 0 is "none" (dry).
 	const std::vector<BridgeModel>& bridgeModels();
 	// Index of a model by name, -1 when unknown.
 	int bridgeModelIndex(const std::string& name);

@@ -6,7 +6,7 @@
 namespace yade {
 namespace pendular {
 
-	// Reduced radius R* = R1 R2 / (R1 + R2).
+	// Reduced radius R* = R1 R2 / (R1 + R2) (the Derjaguin radius of the capillary bridge too).
 	inline Real reducedRadius(Real r1, Real r2) { return r1 * r2 / (r1 + r2); }
 
 	// Hertz prefactor k with F_N = k h^(3/2): k = 4/3 E* sqrt(R*), 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2.
@@ -50,7 +50,8 @@ namespace pendular {
 	// Normal viscous force (positive = repulsive) for an approach velocity vApproach,
 	// c_n = 2 zeta sqrt(m* K_N): zeta is the fraction of the critical damping of the
 	// contact's current tangent stiffness.
-	inline Real viscousForce(Real zeta, Real mReduced, Real kn, Real vApproach) { return 2 * zeta * math::sqrt(mReduced * kn) * vApproach; }
+	inline Real dampingCoefficient(Real zeta, Real mReduced, Real kn) { return 2 * zeta * math::sqrt(mReduced * kn); }
+	inline Real viscousForce(Real zeta, Real mReduced, Real kn, Real vApproach) { return dampingCoefficient(zeta, mReduced, kn) * vApproach; }
 
 } // namespace pendular
 } // namespace yade

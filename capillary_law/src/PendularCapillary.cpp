@@ -59,6 +59,13 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::validate()
 	modelIndex = idx;
 }
 
+std::string Ip2_FrictMat_FrictMat_CapillaryHertzPhys::materialProblemOf(const shared_ptr<Material>& m) const
+{
+	const auto* fm = dynamic_cast<const FrictMat*>(m.get());
+	if (!fm) throw std::invalid_argument("materialProblem needs a FrictMat");
+	return materialProblem(*fm);
+}
+
 Real Ip2_FrictMat_FrictMat_CapillaryHertzPhys::pairVolume(Real a) const { return volume > 0 ? volume : volumeRatio * a * a * a; }
 
 bool Ip2_FrictMat_FrictMat_CapillaryHertzPhys::isWet() const { return modelIndex != 0 && surfaceTension > 0 && (volume > 0 || volumeRatio > 0); }

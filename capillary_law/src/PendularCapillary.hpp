@@ -92,11 +92,14 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 		     "Interaction detection factor (distance / (r1+r2)) reaching D0 for every pair of spheres of radius >= rMin: 1 with hysteresis or when dry (real interactions persist), else 1 + max D0/(r1+r2).")
 		.def("contactSlope", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::contactSlope, (boost::python::arg("r1"), boost::python::arg("r2")),
 		     "|dF_cap/dh| at contact for a pair of radii r1, r2 (0 when dry): the capillary stiffness the time-step rule must resolve.")
+		.def("materialProblem", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::materialProblemOf, (boost::python::arg("material")),
+		     "What is wrong with a FrictMat for this law (the rule pairs are checked with), or '' when nothing is: young > 0, poisson in (-1, 0.5], frictionAngle in [0, pi/2), density > 0, all finite.")
 		.def("updateLiquid", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid, (boost::python::arg("interaction")),
 		     "Give an existing pair this functor's current liquid (wet or dry, V, D0, F0, force model, hysteresis), keeping its contact state, tangential force and ages: how a run changes P* (surfaceTension) or V mid-way. A bridge that the new D0 no longer reaches breaks at the next step; drying removes it without recording an ending.")
 	);
 	// clang-format on
 	Real detectionFactor(Real rMin) const;
+	std::string materialProblemOf(const shared_ptr<Material>& m) const;
 	bool isWet() const;
 	void updateLiquid(const shared_ptr<Interaction>& I) const;
 	// Bridge volume of a pair of effective diameter a: `volume`, or `volumeRatio` a^3.

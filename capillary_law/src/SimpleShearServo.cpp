@@ -165,7 +165,7 @@ void SimpleShearServo::action()
                 acc.k += t.phys->kn * arm2;
                 if (t.phys->getClassIndex() == capIndex) {
                         const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
-                        acc.c += 2 * p->dampingRatio * math::sqrt(p->reducedMass * p->kn) * arm2;
+                        acc.c += pendular::dampingCoefficient(p->dampingRatio, p->reducedMass, p->kn) * arm2;
                 }
         });
 	const Matrix3r& contact = sums.contact;

@@ -62,7 +62,7 @@ def build_case(case, state):
     from yade_scripts import scene
     from yade_scripts.common import units
     from yade_scripts.common.params import ShearParams
-    from yade_scripts.common.timestep import hertz_prefactor
+    from yade_scripts.common.model import hertz_prefactor
     O = scene.O
     kappa, nu, mu = 8400.0, 0.3, 0.3
     young, gamma = units.young_modulus(kappa, nu), units.surface_tension(P_STAR)

@@ -59,16 +59,20 @@ def soulie_force(h, r1, r2, volume, gamma, rupture):
     return np.where(h <= rupture, f, 0.0)
 
 
+def hertz_prefactor(young, poisson, a):
+    """``k`` of ``F_N = k h^(3/2)`` for equal spheres of diameter ``a`` (Eq. 2): ``Et sqrt(a)/3``,
+    ``Et = E/(1-nu^2)``."""
+    return young / (1.0 - poisson**2) * np.sqrt(a) / 3.0
+
+
 def hertz_force(deflection, young, poisson, a):
-    """Hertz normal force of Eq. 2 for equal spheres: ``(Et sqrt(a)/3) h^(3/2)``, ``Et = E/(1-nu^2)``."""
-    et = young / (1.0 - poisson**2)
-    return et * np.sqrt(a) / 3.0 * np.asarray(deflection, dtype=float) ** 1.5
+    """Hertz normal force of Eq. 2 for equal spheres: ``k h^(3/2)``."""
+    return hertz_prefactor(young, poisson, a) * np.asarray(deflection, dtype=float) ** 1.5
 
 
 def hertz_stiffness(deflection, young, poisson, a):
-    """``K_N = dF_N/dh = (Et sqrt(a)/2) h^(1/2)``."""
-    et = young / (1.0 - poisson**2)
-    return et * np.sqrt(a) / 2.0 * np.sqrt(deflection)
+    """``K_N = dF_N/dh = 3/2 k h^(1/2)``."""
+    return 1.5 * hertz_prefactor(young, poisson, a) * np.sqrt(deflection)
 
 
 def tangential_stiffness_ratio(poisson):

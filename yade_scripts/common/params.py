@@ -1,9 +1,23 @@
 """Dimensionless parameters of a shear run, checked before anything runs (no YADE needed)."""
 import dataclasses
 import math
+import os
+import re
 import warnings
 
-FORCE_MODELS = ("maugis", "maugis_printed", "soulie", "none")
+# The plugin's registry of bridge force models is the only list of their names.
+REGISTRY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "capillary_law", "src",
+                        "BridgeModelRegistry.def")
+
+
+def _registry():
+    with open(REGISTRY) as fh:
+        text = fh.read()
+    return (tuple(re.findall(r"^BRIDGE_MODEL\((\w+),", text, re.M)),
+            dict(re.findall(r"^RENAMED_MODEL\((\w+), (\w+)\)", text, re.M)))
+
+
+FORCE_MODELS, RENAMED_MODELS = _registry()  # names; old name -> current name
 # Version of the meaning of the force-model names, recorded with every run's parameters.
 # 1 (folders without `law_version`): "maugis" was Eq. 4 as printed in the study and
 # "maugis_radius" the sphere-sphere form. 2: "maugis" is the sphere-sphere form (the
@@ -45,10 +59,11 @@ class ShearParams:
     servo_factor: float = 4.0
 
     def __post_init__(self):
-        if self.force_model == "maugis_radius":
-            warnings.warn("force_model 'maugis_radius' is now called 'maugis' (the default since law version 2)",
+        if self.force_model in RENAMED_MODELS:
+            now = RENAMED_MODELS[self.force_model]
+            warnings.warn(f"force_model {self.force_model!r} is now called {now!r} (law version {LAW_VERSION})",
                           DeprecationWarning, stacklevel=3)
-            object.__setattr__(self, "force_model", "maugis")
+            object.__setattr__(self, "force_model", now)
         problems = list(self._problems())
         if problems:
             raise ValueError(_INVALID + "; ".join(problems))

@@ -16,10 +16,7 @@ arm ``a/2``) are resolved too, since ``K_T < K_N``.
 """
 import math
 
-
-def hertz_prefactor(young, poisson, a):
-    """``k`` of ``F_N = k h^(3/2)`` for equal spheres of diameter ``a`` (Eq. 2)."""
-    return young / (1.0 - poisson**2) * math.sqrt(a) / 3.0
+from .model import hertz_prefactor
 
 
 def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1, force_ratio=10.0):

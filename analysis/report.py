@@ -14,11 +14,12 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from yade_scripts.common import runfolder
+from yade_scripts.common import model, runfolder, units
 
 from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure, summary
 from .blocking import blocking
 
+RADIUS = units.DIAMETER / 2
 CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
 
 
@@ -102,7 +103,7 @@ def _steady(run, out, ctx):
            + (" (later than the window's start: lengthen the run or move `steady_from`)." if detected > start else "."),
            ""]
     names = [("mu_star", "mu* = abs(s12)/s22"), ("Phi", "Phi"), ("N1", "N1/P"), ("N2", "N2/P"), ("z_c", "z_c"),
-             ("z_d", "z_d"), ("Delta", "Delta (Eq. 8)"), ("err22", "sigma_22/P - 1 (the feedback's error)")]
+             ("z_d", "z_d"), ("Delta", "Delta (Eq. 8, grains binned by centre)"), ("err22", "sigma_22/P - 1 (the feedback's error)")]
     md += _table(["quantity", "mean ± blocking error"],
                  [(label, _pm(v[n].mean, v[n].error, converged=v[n].converged)) for n, label in names if n in v])
     md += ["(no plateau): the blocking of that series reached no plateau (Lee et al. 2011 criterion), so its "
@@ -207,11 +208,11 @@ def _structure(run, out, ctx):
     for _, r in idx.iterrows():
         grains, pairs, h = read_snapshot(run, r)
         vol = abs(np.linalg.det(h))
-        c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, 1.0)
+        c, pc = structure.coordination(pairs, n), stress.pressure_check(pairs, n, vol, units.DIAMETER)
         rows.append(dict(z_c=c.z_c, z_d=c.z_d, rattlers=structure.rattler_fraction(pairs, n), direct=pc.direct,
                          predicted=pc.predicted, distant_term=pc.distant))
         fabrics.append(structure.pair_fabrics(pairs))
-        gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, 1.0, h_grid[-1])
+        gaps = structure.neighbour_gaps(grains[["x", "y", "z"]].to_numpy(), h, units.DIAMETER, h_grid[-1])
         zh.append(structure.neighbours_within(gaps, n, h_grid))
     t = pd.DataFrame(rows)
     z_curve = np.mean(zh, axis=0)
@@ -250,7 +251,7 @@ def _forces(run, out, ctx):
                   "Normal forces over their mean: contacts, distant bridges, elastic forces of contacts")
     ps = _p_star(run.params)
     if math.isfinite(ps):
-        f0 = 1 / ps
+        f0 = model.tensile_strength(units.surface_tension(ps), units.DIAMETER)  # 1/P* in a^2 P
         dists = {k: structure.force_distribution(pooled[k], scale=f0, bins=40) for k in ("contact", "distant")
                  if len(pooled[k])}
         md += _figure(figures.distributions(dists, r"$F_N/F_0$", os.path.join(out, "forces_f0.png")),
@@ -267,16 +268,17 @@ def _profiles(run, out, ctx):
         grains, _, h = read_snapshot(run, r)
         l2, gdot = h[1, 1], r["shear_rate"]
         area = np.linalg.norm(np.cross(h[:, 0], h[:, 2]))
-        u = profiles.velocity_profile(grains["y"], grains["vx"], gdot, 0.5, l2)
+        u = profiles.velocity_profile(grains["y"], grains["vx"], gdot, RADIUS, l2)
         vel.append(u.values / (gdot * l2))
-        phi.append(profiles.solid_fraction_profile(grains["y"], 0.5, l2, area).values)
+        phi.append(profiles.solid_fraction_profile(grains["y"], RADIUS, l2, area).values)
         deltas.append(profiles.deviation_from_linear(u.values, gdot * l2))
     x = u.centres / l2
     mean_u = np.nanmean(vel, axis=0)
     mean_u -= np.nanmean(mean_u)  # a uniform drift of the assembly is no part of the profile
     delta = profiles.deviation_from_linear(mean_u, 1.0)
     homogeneous = profiles.is_homogeneous(delta)
-    md += [f"Delta of the profile averaged over {len(vel)} snapshots: {delta:.3g} (single snapshots: mean "
+    md += [f"Delta_vol (Eq. 8 on the volume-weighted profile; the time series' Delta bins grain centres) of the "
+           f"profile averaged over {len(vel)} snapshots: {delta:.3g} (single snapshots: mean "
            f"{np.mean(deltas):.3g}); homogeneous: **{homogeneous}**"
            + ("." if homogeneous else f"; a band holding all the shear would be "
               f"{profiles.band_thickness(min(delta, 1.0), 1.0):.2f} L2 thick."), ""]

@@ -1,7 +1,7 @@
 """Steady-state averages of a shear run's time series, and how their error bars shrink with cost.
 
-The time series is a DataFrame with one row per record (columns written by
-``yade_scripts.recording``): ``strain``, compression-positive stresses ``s11 ... s23``
+The time series is a DataFrame with one row per record (columns of
+``yade_scripts.common.runfolder.TS_COLUMNS``): ``strain``, compression-positive stresses ``s11 ... s23``
 and parts ``<part>_11 ...``, ``Phi``, ``z_c``, ``z_d``, ``Delta``, ``wall``, ``cpu``.
 """
 from typing import NamedTuple

@@ -19,9 +19,10 @@ import sysconfig
 import safe_launchers
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "SimpleShearServo.cpp"]
-HEADERS = ["BridgeModelRegistry.def", "BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PendularCapillary.hpp",
-           "SimpleShearServo.hpp"]
+SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "ShearMeasurement.cpp",
+           "SimpleShearServo.cpp"]
+HEADERS = ["BridgeModelRegistry.def", "BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PairSums.hpp",
+           "PendularCapillary.hpp", "ShearMeasurement.hpp", "SimpleShearServo.hpp"]
 LIBNAME = "libPendularCapillary.so"
 SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
 

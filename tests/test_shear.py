@@ -31,7 +31,7 @@ def _run(cache, out, **kw):
 def test_stress_parts_add_up(cache, tmp_path):
     run = _run(cache, tmp_path, P_star=1.0, strain=0.05)
     O.run(600, True)
-    d = {k: (runfolder.as_array(v) if hasattr(v, "trace") else v) for k, v in run.servo.stressParts().items()}
+    d = {k: (runfolder.as_array(v) if hasattr(v, "trace") else v) for k, v in run.measure.stressParts().items()}
     contact = runfolder.as_array(run.servo.contactStress())
     scale = np.abs(contact).max()
     assert d["nDistant"] > 0 and d["nContacts"] > 0  # both kinds present
@@ -46,7 +46,7 @@ def test_stress_parts_add_up(cache, tmp_path):
         kin -= b.state.mass * np.outer(v, v)
     np.testing.assert_allclose(d["kinetic"], kin / O.cell.volume, rtol=1e-9)
     assert d["capillary"][1, 1] > 0  # attraction is tension (YADE's sign) ...
-    assert runfolder.compression(run.servo.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
+    assert runfolder.compression(run.measure.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
 
 
 @pytest.mark.parametrize("p_star", [math.inf, 1.0])
@@ -201,7 +201,7 @@ def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     assert not _wet_pairs() and not any(i.phys.bridge or i.phys.fCap for i in O.interactions if i.isReal)
     assert O.dt == dt_wet
     O.run(300, True)
-    assert run.servo.stressParts()["nDistant"] == 0 and run.servo.stressParts()["capillary"].trace() == 0
+    assert run.measure.stressParts()["nDistant"] == 0 and run.measure.stressParts()["capillary"].trace() == 0
     run.set_reduced_pressure(1.0)  # wet again: bridges form on the pairs in contact at the next step
     O.run(1, True)
     touching = [i for i in O.interactions if i.isReal and i.phys.isContact]

@@ -72,6 +72,7 @@ class ShearRun:
         self.p, self.out, self.log, self.live_plot = params, out_dir, log, live_plot
         self.servo = _engine(wrapper.SimpleShearServo)
         self.guard = _guard()
+        self.measure = wrapper.ShearMeasurement()  # what is recorded; the servo only controls
         self.law = _law()
         self.N = len(O.bodies)
         self.wall_before = self.cpu_before = 0.0  # time spent before this process (resumed runs)
@@ -149,7 +150,7 @@ class ShearRun:
         return self.cpu_before + _cpu() - self._c0
 
     def record(self):
-        parts = self.servo.stressParts()
+        parts = self.measure.stressParts()
         size, vol = O.cell.size, parts["volume"]
         total = runfolder.compression(parts["contact"] + parts["distant"] + parts["kinetic"])
         row = dict(iter=O.iter, time=O.time, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
@@ -158,7 +159,7 @@ class ShearRun:
         row.update(runfolder.stress_columns("s", total))
         for part in runfolder.STRESS_PARTS:
             row.update(runfolder.stress_columns(f"{part}_", runfolder.compression(parts[part])))
-        profile = self.servo.velocityProfile(runfolder.PROFILE_SLICES)
+        profile = self.measure.velocityProfile(runfolder.PROFILE_SLICES)
         row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
                    Delta=model.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
                    err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)

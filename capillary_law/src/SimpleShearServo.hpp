@@ -4,8 +4,6 @@
 #include <core/GlobalEngine.hpp>
 #include <lib/base/Math.hpp>
 
-#include <boost/python/dict.hpp>
-#include <boost/python/list.hpp>
 
 namespace yade {
 
@@ -15,8 +13,6 @@ public:
 	// Stresses in YADE's convention (tension positive), cell volume from hSize.
 	Matrix3r contactStress() const;
 	Matrix3r kineticStress() const;
-	boost::python::dict stressParts() const;
-	boost::python::list velocityProfile(int nSlices) const;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(SimpleShearServo, GlobalEngine,
 		R"""(Drive the periodic cell in simple shear, v_1 = ``shearRate`` x_2, and hold the compressive normal stress -sigma_22 at ``pressure`` by feedback on the velocity gradient's (1,1) component; L_1 and L_3 stay fixed. With ``isotropic`` the three diagonal components follow the mean pressure instead and there is no shear (preparation by compression).
@@ -30,7 +26,7 @@ Feedback law, with the relative error e = (-sigma_22 - pressure)/pressure (mean 
 
 The cell is strained affinely (every grain's velocity follows the velocity gradient), so the contact network answers D_22 at once, elastically (d sigma_22/dt = ``stiffness`` D_22, stiffness = sum k_n (n_2 b_2)^2 / Omega over real pairs) and through the dashpots of :yref:`CapillaryHertzPhys` (sigma_22 = ``viscosity`` D_22, with c = 2 zeta sqrt(m* k_n) in place of k_n). Both are measured at each update (kept as slowly decaying envelopes) and cap the loop: G = min(``gain``, ``loopGain`` pressure/(stiffness dt interval)), so that one update changes the elastic stress by at most ``loopGain`` times the error; beta = min(``relaxation``, 0.5/(1 + G viscosity/pressure)), so the dashpots' answer cannot make the error change sign from one update to the next. With that lag the elastic loop (error -> D_22 -> stress) is a second-order recursion, stable for a loop gain g < (4 - 2 beta)/beta, i.e. g < 6 at beta = 0.5: the default ``loopGain`` 2 leaves a factor 3 for stiffness jumps the envelope has not seen yet. ``gain`` sets the slow, rheological response: a relative error relaxes within a strain of order shearRate/gain.
 
-Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrator` (it sets :yref:`Cell.nextVelGrad`).)""",
+Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrator` (it sets :yref:`Cell.nextVelGrad`). It controls and measures only what it controls; the stress partitions and the velocity profile are :yref:`ShearMeasurement`'s.)""",
 		((Real,shearRate,0,,"Shear rate gdot: velocity gradient component (0,1)."))
 		((Real,pressure,0,,"Target compressive normal stress (> 0)."))
 		((Real,gain,0,,"Largest strain rate D_22 per unit relative stress error (> 0); capped at each update (see above)."))
@@ -51,10 +47,6 @@ Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrato
 		/*ctor*/,
 		.def("contactStress", &SimpleShearServo::contactStress, "Contact part of the stress, now (tension positive).")
 		.def("kineticStress", &SimpleShearServo::kineticStress, "Kinetic part sum m v' v' / Omega, now.")
-		.def("stressParts", &SimpleShearServo::stressParts,
-		     "Dict of stress parts (tension positive, Matrix3) and counts, now: 'contact' and 'distant' (interactions with and without contact), 'kinetic', and by force: 'capillary', 'elastic', 'viscous', 'tangential' (for phys other than :yref:`CapillaryHertzPhys`, 'elastic' holds the whole normal force); 'nContacts', 'nDistant' (bridges between grains not in contact), 'nReal', 'volume'.")
-		.def("velocityProfile", &SimpleShearServo::velocityProfile, (boost::python::arg("nSlices")),
-		     "Mean fluctuation velocity v'_1 (mass weighted) in nSlices equal slices of the reduced coordinate x_2 in [0, 1) of the cell, centres binned; NaN for an empty slice.")
 	);
 	// clang-format on
 	DECLARE_LOGGER;

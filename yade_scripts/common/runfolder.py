@@ -42,7 +42,10 @@ V1_SNAPSHOTS = "snapshots"  # folder of format version 1
 COMPONENTS = (("11", 0, 0), ("22", 1, 1), ("33", 2, 2), ("12", 0, 1), ("13", 0, 2), ("23", 1, 2))
 # Stress parts (Eq. 13: contact / distant; Eq. 14: capillary / elastic / viscous / tangential; kinetic).
 STRESS_PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
-PROFILE_SLICES = 100  # slices of the velocity profile behind the recorded Delta
+# The recorded Delta is Eq. 8 on the mass-weighted velocity of grains binned by their centres
+# in PROFILE_SLICES slices (ShearMeasurement.velocityProfile); the report's Delta_vol is
+# Eq. 8 on the volume-weighted profile of the snapshots.
+PROFILE_SLICES = 100
 TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
               + [f"s{c}" for c, _, _ in COMPONENTS]
               + [f"{p}_{c}" for p in STRESS_PARTS for c, _, _ in COMPONENTS]

@@ -1,0 +1,94 @@
+// Sums over the real pairs of a scene, in parallel, and the kinetic stress: what the shear
+// servo (control) and the shear measurements both compute from the same pairs.
+#pragma once
+
+#include <core/Scene.hpp>
+#include <core/State.hpp>
+#include <pkg/common/NormShearPhys.hpp>
+
+#include <vector>
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
+
+namespace yade {
+namespace pairsums {
+
+	// f (x) (x1 - x2) for the force f on body 2: YADE's tension-positive sign.
+	struct PairTerm {
+		Vector3r            branch; // x2 - x1 across the periodic boundary
+		const Interaction*  I;
+		const NormShearPhys* phys;
+	};
+
+	// Sum f(acc, pair) over the real NormShearPhys pairs, in parallel with one accumulator
+	// per thread (Acc: value-initialised, +=); dynamic_cast only when the phys class
+	// changes (it costs as much as the rest of the loop).
+	template <class Acc, class F> Acc reduceRealPairs(const Scene* scene, F&& f)
+	{
+		const bool  per    = scene->isPeriodic;
+		const auto& bodies = *scene->bodies;
+		auto&       intrs  = *scene->interactions;
+		const long  n      = long(intrs.size());
+#ifdef YADE_OPENMP
+		std::vector<Acc> partial(omp_get_max_threads());
+#pragma omp parallel
+		{
+			Acc& acc = partial[omp_get_thread_num()];
+#else
+		std::vector<Acc> partial(1);
+		{
+			Acc& acc = partial[0];
+#endif
+			int  lastType = -1;
+			bool lastOk   = false;
+#ifdef YADE_OPENMP
+#pragma omp for schedule(static)
+#endif
+			for (long j = 0; j < n; ++j) {
+				const Interaction* I = intrs[j].get();
+				if (!I->isReal()) continue;
+				const int type = I->phys->getClassIndex();
+				if (type != lastType) {
+					lastType = type;
+					lastOk   = dynamic_cast<const NormShearPhys*>(I->phys.get()) != nullptr;
+				}
+				if (!lastOk) continue;
+				Vector3r branch = bodies[I->getId2()]->state->pos - bodies[I->getId1()]->state->pos;
+				if (per) branch += scene->cell->intrShiftPos(I->cellDist);
+				f(acc, PairTerm { branch, I, static_cast<const NormShearPhys*>(I->phys.get()) });
+			}
+		}
+		Acc total {};
+		for (const auto& p : partial)
+			total += p;
+		return total;
+	}
+
+	struct Tensor {
+		Matrix3r m = Matrix3r::Zero();
+		Tensor&  operator+=(const Tensor& o)
+		{
+			m += o.m;
+			return *this;
+		}
+	};
+
+	inline Matrix3r outer(const Vector3r& f, const Vector3r& branch) { return -f * branch.transpose(); }
+
+	// Kinetic stress - sum m v' v' / Omega, v' the fluctuation about the mean field L x
+	// (L the cell's previous velocity gradient), tension positive.
+	inline Matrix3r kineticStress(const Scene* scene)
+	{
+		Matrix3r        s = Matrix3r::Zero();
+		const Matrix3r& L = scene->cell->prevVelGrad;
+		for (const auto& b : *scene->bodies) {
+			if (!b || b->isClumpMember()) continue;
+			const Vector3r v = scene->cell->bodyFluctuationVel(b->state->pos, b->state->vel, L);
+			s -= b->state->mass * v * v.transpose();
+		}
+		return s / scene->cell->getVolume();
+	}
+
+} // namespace pairsums
+} // namespace yade

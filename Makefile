@@ -38,7 +38,8 @@ report:
 demo-pair:
 	$(YADE_ENV) python3 -m yade_scripts.cli.demo_pair
 
-# Seconds per snapshot of each measurement at N = 8000 (synthetic snapshots).
+# Seconds per snapshot of each measurement at N = 8000 (synthetic snapshots), then the whole
+# run report of a synthetic 100-snapshot N = 8000 run, HDF5 against CSV snapshots (~5 min).
 bench-analysis:
 	$(YADE_ENV) python3 -m analysis.bench
 

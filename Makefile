@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo batch check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test demo batch sweep bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -20,6 +20,18 @@ batch:
 	mkdir -p $(OUT)  # yade-batch does not create the folder of its logs
 	WETGRAN_BATCH_OUT=$(OUT) $(YADE_ENV) yade-batch --log '$(OUT)/@.log' $(TABLE) yade_scripts/cli/batch_job.py
 	$(YADE_ENV) python3 -m yade_scripts.cli.collect $(OUT)
+
+# The same table through the Dask sweep (local cluster, one worker per core, by default;
+# stop it with Ctrl-C and start it again: it finishes what is missing). SWEEP_ARGS: e.g.
+# --scheduler ADDRESS, --cluster slurm --jobs 20, --dashboard.
+SWEEP_ARGS ?=
+sweep:
+	$(YADE_ENV) python3 -m yade_scripts.sweep $(TABLE) --out $(OUT) $(SWEEP_ARGS)
+
+# 8 identical small runs through the sweep and through yade-batch, interleaved: wall time,
+# core use, overhead per run (~6 min on two cores).
+bench-sweep:
+	$(YADE_ENV) python3 -m yade_scripts.cli.bench_sweep
 
 check-table:
 	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)

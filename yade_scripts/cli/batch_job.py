@@ -2,16 +2,15 @@
 (``yade-batch --log 'results/batch/@.log' TABLE yade_scripts/cli/batch_job.py``).
 
 Columns are ShearParams names (``N I P_star V ...``; strings quoted, ``inf`` allowed);
-missing columns keep their defaults. The whole table is checked first
-(``yade_scripts.table``): on any problem of any line no run starts, and the job's log
-lists them all. Each run writes to
-``$WETGRAN_BATCH_OUT/<table>-l<line>/`` (default ``results/batch``); gather the
-summaries with ``python3 -m yade_scripts.cli.collect results/batch``. Run outside a
-batch (no YADE_BATCH), it does one run with the defaults.
+missing columns keep their defaults. Each run writes to ``$WETGRAN_BATCH_OUT/<description>/``
+(default ``results/batch``; ``table.run_name``, the folder the sweep uses too). The whole
+table is checked first (``yade_scripts.common.table``): on any problem of any line no run
+starts, and the job's log lists them all. Gather the summaries with ``python3 -m
+yade_scripts.cli.collect results/batch``. Run outside a batch (no YADE_BATCH), it does one
+run with the defaults.
 """
 import dataclasses
 import os
-import re
 
 from yade import utils
 from yade.wrapper import Omega
@@ -31,8 +30,8 @@ def main():
     utils.readParamsFromTable(noTableOk=True, **defaults)
     from yade.params import table
     params = ShearParams.from_mapping({k: getattr(table, k) for k in defaults})
-    name = (os.path.basename(batch.split(":")[0]) + "-" + O.tags["line"]) if batch else "single"
-    out = os.path.join(os.environ.get("WETGRAN_BATCH_OUT", os.path.join("results", "batch")), re.sub(r"[^\w.-]", "_", name))
+    name = param_table.run_name(O.tags["description"]) if batch else "single"
+    out = os.path.join(os.environ.get("WETGRAN_BATCH_OUT", os.path.join("results", "batch")), name)
     ShearRun.create(params, out).run()
 
 

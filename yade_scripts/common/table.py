@@ -10,8 +10,9 @@ starting with ``!`` are environment settings (``!OMP_NUM_THREADS``), not paramet
 Without a ``description`` column one is built from the marked columns (all, if none is).
 
 ``problems(path)`` lists every problem of every line (unknown column, wrong number of
-cells, a cell that does not evaluate, a value of the wrong type or out of range) so that
-nothing starts on a bad table.
+cells, a cell that does not evaluate, a value of the wrong type or out of range, two lines
+with one description) so that nothing starts on a bad table. Each line's run lives in the
+folder ``run_name(description)``.
 """
 import math
 import re
@@ -58,6 +59,12 @@ def read(path):
     return columns, rows, bad
 
 
+def run_name(description):
+    """The folder name of a run: its description with every character that is not a letter,
+    digit, '.', '-' or '_' replaced by '_' (``P1-I0.0316`` stays as it is)."""
+    return re.sub(r"[^\w.-]", "_", description)
+
+
 def evaluate(cell):
     """A cell's value, as readParamsFromTable computes it (math names, no other builtins)."""
     return eval(cell, {"__builtins__": _BUILTINS, **_NAMES})  # noqa: S307 - the user's own table
@@ -100,4 +107,11 @@ def problems(path):
             out.append(f"line {row.line} ({row.description}): {e}")
     if not rows and not bad:
         out.append("no runs: the table has column names only")
+    seen = {}
+    for row in rows:
+        name = run_name(row.description)
+        if name in seen:
+            out.append(f"lines {seen[name]} and {row.line} have the same description {row.description!r} "
+                       f"(folder {name}): give each line its own")
+        seen.setdefault(name, row.line)
     return out

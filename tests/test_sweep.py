@@ -1,0 +1,112 @@
+"""Sweeps on a local Dask cluster: rows, restarts that skip, a killed worker, a bad table,
+and the SLURM job script of the documented configuration."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tests.sockets import is_loopback, listening, process_tree
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TABLE = "description N I P_star strain record_every checkpoint_every\n{rows}"
+
+
+def _sweep(table, out, cache, *extra, wait=True):
+    cmd = [sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--workers", "2", *extra]
+    env = dict(os.environ, WETGRAN_PACKINGS=cache)
+    if not wait:
+        return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("packings"))
+
+
+def test_three_runs_then_a_second_start_skips_them(cache, tmp_path):
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 200 0.1 inf 1 0.01 0.5\nb 200 0.1 1 1 0.01 0.5\nc 200 0.2 inf 1 0.01 0.5\n"))
+    t0 = time.time()
+    first = _sweep(table, tmp_path / "out", cache)
+    first_time = time.time() - t0
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
+    rows = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert sorted(rows["run"]) == ["a", "b", "c"] and rows["mu_star"].notna().all()
+    assert (rows["status"] == "complete").all()
+    states = {n: json.loads((tmp_path / "out" / "state" / f"{n}.json").read_text()) for n in "abc"}
+    assert all(s["status"] == "done" and s["tries"] == 1 for s in states.values())
+    t0 = time.time()
+    second = _sweep(table, tmp_path / "out", cache)
+    assert second.returncode == 0 and "3 done already, 0 to run" in second.stdout
+    assert time.time() - t0 < first_time / 2  # nothing ran: no cluster, no run
+    assert {n: json.loads((tmp_path / "out" / "state" / f"{n}.json").read_text())["tries"] for n in "abc"} == \
+        {n: 1 for n in "abc"}
+
+
+def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="long 200 0.1 1 3 0.01 0.3\n"))
+    out = tmp_path / "out"
+    proc = _sweep(table, out, cache, wait=False)
+    try:
+        deadline = time.time() + 300
+        while True:  # until the run has checkpointed and gone on
+            assert proc.poll() is None and time.time() < deadline, proc.stdout.read()[-3000:]
+            try:
+                ckpt = json.loads((out / "long" / "checkpoint.json").read_text())
+                if ckpt["strain"] >= 0.6:
+                    break
+            except (OSError, ValueError, KeyError):
+                pass
+            time.sleep(0.2)
+        state = json.loads((out / "state" / "long.json").read_text())
+        assert state["status"] == "running" and state["tries"] == 1
+        sockets = listening(process_tree(proc.pid))
+        assert sockets and all(is_loopback(a) for _, _, a, _ in sockets), sockets  # scheduler and workers: loopback
+        os.kill(state["worker_pid"], signal.SIGKILL)
+        output = proc.communicate(timeout=600)[0]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, output[-3000:]
+    state = json.loads((out / "state" / "long.json").read_text())
+    assert state["status"] == "done" and state["tries"] == 2
+    assert "resuming" in (out / "long" / "run.log").read_text()
+    ts = pd.read_csv(out / "long" / "timeseries.csv")
+    steps = np.diff(ts["iter"])
+    assert (steps == steps[0]).all() and ts["strain"].iloc[-1] == pytest.approx(3.0, abs=0.011)
+
+
+def test_a_bad_table_starts_nothing(cache, tmp_path):
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 200 0.1 inf 1 0.01 0.5\na 200 2 inf 1 0.01 0.5\n"))
+    done = _sweep(table, tmp_path / "out", cache)
+    assert done.returncode != 0 and "nothing starts" in done.stderr
+    assert "I = 2.0" in done.stderr and "same description" in done.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_documented_slurm_configuration_renders_its_job_script():
+    import dask
+    import yaml
+    from dask_jobqueue import SLURMCluster
+    with open(os.path.join(REPO, "yade_scripts", "tables", "dask-jobqueue.yaml")) as fh:
+        config = yaml.safe_load(fh)
+    # A test listens on loopback only: the scheduler a real cluster reaches on its network is
+    # moved to 127.0.0.1 here.
+    config["jobqueue"]["slurm"]["scheduler-options"] = {"host": "127.0.0.1", "dashboard_address": None}
+    # As dask merges a file in ~/.config/dask into its defaults: key by key.
+    flat = {f"jobqueue.{system}.{k}": v for system, keys in config["jobqueue"].items() for k, v in keys.items()}
+    with dask.config.set(flat):
+        with SLURMCluster() as cluster:
+            script = cluster.job_script()
+    for line in ("#SBATCH -J wetgran", "#SBATCH -n 1", "#SBATCH --cpus-per-task=1", "#SBATCH --mem=", "#SBATCH -t 24:00:00"):
+        assert line in script, script
+    assert "yade-env python3 -m distributed.cli.dask_worker" in script and "--nthreads 1" in script

@@ -98,11 +98,14 @@ def run_task(out, name, record, max_tries):
                              stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
     write_state(out, name, child_pid=child.pid)
     stopping = False
-    while child.poll() is None:
-        if not stopping and os.path.exists(os.path.join(out, STOP)):
-            child.send_signal(signal.SIGTERM)  # the run checkpoints and stops
-            stopping = True
-        time.sleep(POLL)
+    while True:
+        try:
+            child.wait(timeout=POLL)  # returns as soon as the run ends
+            break
+        except subprocess.TimeoutExpired:
+            if not stopping and os.path.exists(os.path.join(out, STOP)):
+                child.send_signal(signal.SIGTERM)  # the run checkpoints and stops
+                stopping = True
     log.close()
     summary = runfolder.RunFolder(folder).summary() if os.path.exists(os.path.join(folder, runfolder.SUMMARY)) else None
     status = (summary or {}).get("status")

@@ -14,7 +14,8 @@ from yade_scripts.cli.bench_law import env_int
 
 OUT = os.path.join("results", "bench-sweep")
 RUNS = env_int("BENCH_RUNS", 8)
-ROW = "{name} 256 0.1 1 2 0.01 1"  # N I P_star strain record_every checkpoint_every
+HEADER = "description N I P_star strain record_every checkpoint_every\n"
+ROW = "{name} 256 0.1 1 2 0.01 1"
 
 
 def _timed(cmd, env):
@@ -33,14 +34,12 @@ def main():
     os.makedirs(OUT)
     table = os.path.join(OUT, "bench.table")
     with open(table, "w") as fh:
-        fh.write("description N I P_star strain record_every checkpoint_every\n")
+        fh.write(HEADER)
         fh.writelines(ROW.format(name=f"r{k}") + "\n" for k in range(RUNS))
     env = dict(os.environ, WETGRAN_PACKINGS=os.path.join(OUT, "packings"))
     warm = os.path.join(OUT, "warm.table")  # one run prepares the shared packing, outside the timing
     with open(warm, "w") as fh:
-        fh.write("description N I P_star strain record_every checkpoint_every
-" + ROW.format(name="warm") + "
-")
+        fh.write(HEADER + ROW.format(name="warm") + "\n")
     subprocess.run([sys.executable, "-m", "yade_scripts.sweep", warm, "--out", os.path.join(OUT, "warm"),
                     "--workers", "1"], env=env, check=True, stdout=subprocess.DEVNULL)
     results = {"yade-batch": [], "sweep": []}

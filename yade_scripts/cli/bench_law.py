@@ -35,6 +35,14 @@ def env_int(name, default):
     return int(os.environ.get(name, default))
 
 
+def publish(lines, path):
+    """Print a benchmark's table and write it to ``path`` (Markdown)."""
+    text = "\n".join(lines)
+    print(text)
+    with open(path, "w") as fh:
+        fh.write(text + "\n")
+
+
 def sheared_state(N, strain):
     """Positions, velocities and cell of a dry packing sheared to ``strain`` (cached)."""
     path = os.path.join(OUT, f"state-N{N}-strain{strain:g}.npz")
@@ -171,10 +179,7 @@ def report(rows, N):
                  ("(c)/(d) steps/s", by["c"]["steps_per_s"] / by["d"]["steps_per_s"], 1.0)]
         for name, ratio, goal in goals:
             lines.append(f"- {threads} thread(s): {name} = {ratio:.2f} (goal >= {goal}): {'met' if ratio >= goal else 'NOT met'}")
-    text = "\n".join(lines)
-    print(text)
-    with open(os.path.join(OUT, "bench-law.md"), "w") as fh:
-        fh.write(text + "\n")
+    publish(lines, os.path.join(OUT, "bench-law.md"))
 
 
 if __name__ == "__main__":

@@ -64,10 +64,7 @@ def main():
         if r["threads"] == 2:
             lines.append(f"- 2-thread speed-up, {'wet' if r['wet'] else 'dry'} I = {r['I']:g}: "
                          f"{r['steps_per_s'] / one[(r['wet'], r['I'])]:.2f}")
-    text = "\n".join(lines)
-    print(text)
-    with open(os.path.join(bench_law.OUT, "bench-shear.md"), "w") as fh:
-        fh.write(text + "\n")
+    bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
 
 
 if __name__ == "__main__":

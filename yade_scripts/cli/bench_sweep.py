@@ -10,7 +10,7 @@ import subprocess
 import sys
 import time
 
-from yade_scripts.cli.bench_law import env_int
+from yade_scripts.cli.bench_law import env_int, publish
 
 OUT = os.path.join("results", "bench-sweep")
 RUNS = env_int("BENCH_RUNS", 8)
@@ -65,10 +65,7 @@ def main():
               for m, r in results.items()]
     lines += ["", f"sweep / yade-batch = {sweep / batch:.3f} (goal <= 1.05); overhead per run "
                   f"{(sweep - batch) * cores / RUNS:+.2f} s (goal < 1 s)"]
-    text = "\n".join(lines)
-    print(text)
-    with open(os.path.join(OUT, "bench-sweep.md"), "w") as fh:
-        fh.write(text + "\n")
+    publish(lines, os.path.join(OUT, "bench-sweep.md"))
 
 
 if __name__ == "__main__":

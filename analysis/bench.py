@@ -69,8 +69,7 @@ def synthetic_run(path, version, frames=100, n=N_GRAINS, seed=1):
             pairs[list(runfolder.PAIR_COLUMNS)].to_csv(os.path.join(d, f"pairs-{frame['iter']}.csv"), index=False)
             index.append(frame)
         else:
-            folder.snapshots.append(frame, {c: grains[c].to_numpy() for c in runfolder.GRAIN_COLUMNS},
-                                    {c: pairs[c].to_numpy() for c in runfolder.PAIR_COLUMNS})
+            folder.snapshots.append(frame, grains, pairs)
     folder.snapshots.close()
     if version == 1:
         pd.DataFrame(index).to_csv(os.path.join(folder.file(runfolder.V1_SNAPSHOTS), "index.csv"), index=False)

@@ -344,10 +344,10 @@ def _load_checkpoint(out_dir, log):
     or corrupted ``checkpoint.json`` or ``checkpoint.yade.gz`` raises ValueError naming the
     file. When the scene holds newer metadata than ``checkpoint.json`` (a run killed between
     writing the two), the scene's is used."""
-    meta_path, scene_path = (os.path.join(out_dir, f) for f in (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE))
+    folder = runfolder.RunFolder(out_dir)
+    meta_path, scene_path = folder.file(runfolder.CHECKPOINT_META), folder.file(runfolder.CHECKPOINT_SCENE)
     try:
-        with open(meta_path) as fh:
-            meta = json.load(fh)
+        meta = folder.checkpoint_meta()
         missing = [k for k in ("iter", "params", "wall", "cpu") if k not in meta]
         if missing:
             raise KeyError(f"no {missing}")

@@ -68,8 +68,7 @@ def write_state(out, name, **changes):
 
 
 def is_complete(folder):
-    s = runfolder.RunFolder(folder).summary() if os.path.exists(os.path.join(folder, runfolder.SUMMARY)) else None
-    return s is not None and s.get("status") == "complete"
+    return (runfolder.RunFolder(folder).summary() or {}).get("status") == "complete"
 
 
 # ---- one run (on a Dask worker) ----------------------------------------------------------
@@ -107,8 +106,8 @@ def run_task(out, name, record, max_tries):
                 child.send_signal(signal.SIGTERM)  # the run checkpoints and stops
                 stopping = True
     log.close()
-    summary = runfolder.RunFolder(folder).summary() if os.path.exists(os.path.join(folder, runfolder.SUMMARY)) else None
-    status = (summary or {}).get("status")
+    summary = runfolder.RunFolder(folder).summary() or {}
+    status = summary.get("status")
     ended = dict(ended=time.time(), returncode=child.returncode)
     if status == "complete":
         return write_state(out, name, status="done", **ended)["status"]

@@ -171,19 +171,20 @@ class SnapshotStore:
         return self._fh
 
     def append(self, frame, grains, pairs):
-        """One frame: ``frame`` a dict of FRAME_COLUMNS, ``grains`` and ``pairs`` dicts of
-        equal-length arrays with GRAIN_COLUMNS and PAIR_COLUMNS."""
+        """One frame: ``frame`` a mapping of FRAME_COLUMNS (a dict, or a row of ``index``),
+        ``grains`` and ``pairs`` mappings of equal-length arrays with GRAIN_COLUMNS and
+        PAIR_COLUMNS (dicts, or the DataFrames ``frame`` returns)."""
         f = self._writer()
         starts = {}
         for group, data, cols in (("grains", grains, GRAIN_COLUMNS), ("pairs", pairs, PAIR_COLUMNS)):
-            n = len(next(iter(data.values()))) if data else 0
+            n = len(data[next(iter(cols))])
             start = f[group]["id" if group == "grains" else "id1"].shape[0]
             for name in cols:
                 ds = f[group][name]
                 ds.resize((start + n,))
                 ds[start:] = np.asarray(data[name])
             starts[group] = (start, n)
-        row = dict(frame, grain_start=starts["grains"][0], grain_count=starts["grains"][1],
+        row = dict({c: frame[c] for c in FRAME_COLUMNS}, grain_start=starts["grains"][0], grain_count=starts["grains"][1],
                    pair_start=starts["pairs"][0], pair_count=starts["pairs"][1])
         k = f["frames"]["iter"].shape[0]
         for name in list(FRAME_COLUMNS) + self.OFFSETS:
@@ -214,8 +215,7 @@ class SnapshotStore:
             os.remove(tmp.path)
         for _, row in (index[index["iter"] < first] if index is not None else pd.DataFrame()).iterrows():
             grains, pairs = self.frame(row)
-            tmp.append({c: row[c] for c in FRAME_COLUMNS}, {c: grains[c].to_numpy() for c in GRAIN_COLUMNS},
-                       {c: pairs[c].to_numpy() for c in PAIR_COLUMNS})
+            tmp.append(row, grains, pairs)
         tmp.close()
         if os.path.exists(tmp.path):
             os.replace(tmp.path, self.path)
@@ -304,8 +304,7 @@ class RunFolder:
         if index is not None:
             for _, row in index.iterrows():
                 grains, pairs = self._v1_frame(row)
-                self.snapshots.append({c: row[c] for c in FRAME_COLUMNS}, {c: grains[c].to_numpy() for c in GRAIN_COLUMNS},
-                                      {c: pairs[c].to_numpy() for c in PAIR_COLUMNS})
+                self.snapshots.append(row, grains, pairs)
             self.snapshots.close()
             shutil.rmtree(self.file(V1_SNAPSHOTS))
         write_json(self.file(PARAMS), dict(self._raw_params(), format_version=FORMAT_VERSION))

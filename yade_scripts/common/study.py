@@ -1,0 +1,110 @@
+"""The grid of the study (MODEL.md, "Parameter ranges"; Khamseh, Roux & Chevoir 2015), the
+one owner of its state points, written as parameter tables (``write_tables``).
+
+``study.table`` holds the whole grid, ``study_local.table`` the subset a two-core machine
+runs in about an hour (``make study-local``). Every line is a ``ShearParams``; ``*`` keeps a
+default (``D0`` = V^(1/3), no liquid rescaling).
+
+How long each run shears (``strain``, ``steady_from``):
+
+* steady state: from a dense packing the transient of mu* and Phi ends (MSER-5, ``make
+  demo`` at N = 400) by a strain of 2-3; averaging starts at 4 (3 below I = 0.01);
+* error bars: at N = 400 a 4-strain window gives 1.1% on mu* and 0.2% on Phi; fluctuations
+  of a cell average fall as 1/sqrt(N), so at N = 4000 a 6-strain window gives about 0.3% on
+  mu* and 0.05% on Phi, well inside what Eq. 10's fits resolve (the study quotes 2-3
+  digits). Below I = 0.01 a strain costs 1e4/I steps (1e8 at I = 1e-4), so those runs
+  average over 3 strains (about 0.4% on mu*).
+"""
+import math
+import os
+
+N = 4000
+KAPPA, KAPPA_STIFF = 8400.0, 39000.0
+# 1e-4 ... 0.316 by factors of sqrt(10), and the study's quarter decades 0.178, 0.562.
+INERTIAL_NUMBERS = (1e-4, 3.16e-4, 1e-3, 3.16e-3, 0.01, 0.0316, 0.1, 0.178, 0.316, 0.562)
+REDUCED_PRESSURES = (0.1, 0.436, 1.0, 2.0, 5.0, 10.0, math.inf)
+# The variants' reference state points: where the study varies V, and the standard run.
+VARIANT_POINTS = ((0.436, 0.01), (1.0, 0.1))
+VOLUMES = (1e-2, 5e-3, 2e-4, 1e-6)   # at (P* = 0.436, I = 0.01); 1e-3 is the main grid
+RUPTURE_DISTANCES = (0.01, 0.0)      # D0/a at V = 1e-3 (default V^(1/3) = 0.1)
+AGES_AT = 0.1                        # I where the runs log endings and snapshot densely
+
+COLUMNS = ("description", "N", "aspect", "kappa", "I", "P_star", "V", "D0", "hysteresis", "force_model",
+           "liquid_every", "strain", "steady_from", "snapshot_every", "endings")
+LOCAL = dict(I=(0.1, 0.178, 0.316, 0.562), P_star=(1.0, 2.0, 5.0, math.inf))
+LOCAL_STRAINS = dict(strain=8.0, steady_from=3.0)
+TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of make study-local"}
+FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
+
+
+def _p_label(p_star):
+    return "Pinf" if math.isinf(p_star) else f"P{p_star:g}"
+
+
+def _point(family, P_star, I, **changes):
+    """One line as a dict of column -> value (``None``: the default)."""
+    slow = I < 0.01
+    row = dict(N=N, aspect=1.0, kappa=KAPPA, I=I, P_star=P_star, V=1e-3, D0=None, hysteresis=True,
+               force_model="maugis", liquid_every=None, strain=6.0 if slow else 10.0,
+               steady_from=3.0 if slow else 4.0, snapshot_every=0.1 if I == AGES_AT else 0.5, endings=I == AGES_AT)
+    row.update(changes)
+    tag = "".join(f"-{k}_{v:g}" for k, v in changes.items() if k in ("V", "D0"))
+    row["description"] = f"{family}-{_p_label(P_star)}-I{I:g}{tag}"
+    return row
+
+
+def grid():
+    """Every line of the study, in the order of the table (main grid first)."""
+    rows = [_point("main", p, i) for p in REDUCED_PRESSURES for i in INERTIAL_NUMBERS]
+    rows += [_point("stiff", p, i, kappa=KAPPA_STIFF) for p in (1.0, math.inf) for i in (1e-3, 0.01, 0.1)]
+    p, i = VARIANT_POINTS[0]
+    rows += [_point("volume", p, i, V=v) for v in VOLUMES]
+    for p, i in VARIANT_POINTS:
+        rows += [_point("rupture", p, i, D0=d) for d in RUPTURE_DISTANCES]
+        rows += [_point("nohyst", p, i, hysteresis=False), _point("soulie", p, i, force_model="soulie"),
+                 _point("tall", p, i, N=2 * N, aspect=2.0)]
+    # The liquid-conserving variant: V rescaled every 0.01 strain so that z V stays put.
+    rows += [_point("conserve", p, i, liquid_every=0.01) for p in (1.0, 0.436) for i in INERTIAL_NUMBERS if i >= 0.01]
+    return rows
+
+
+def local_grid():
+    """The lines of ``make study-local``: N = 4000, four I and four P*, so that each P* has a
+    fit of Eq. 10 with one degree of freedom and the Mohr-Coulomb line three points; sheared
+    to strain 8 from 3 (a 5-strain window, about 0.35% on mu*) to fit in about an hour here
+    (about 94000 steps per unit strain for the 16 runs together, ~220 steps/s on two cores)."""
+    return [dict(r, **LOCAL_STRAINS) for r in grid() if r["description"].startswith("main-")
+            and r["I"] in LOCAL["I"] and r["P_star"] in LOCAL["P_star"]]
+
+
+def _cell(v):
+    if v is None:
+        return "*"
+    if isinstance(v, str):
+        return f"'{v}'"
+    if isinstance(v, float) and math.isinf(v):
+        return "inf"
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def table_text(rows, title):
+    """The table of ``rows``; a column that keeps the default on every line is left out."""
+    columns = [c for c in COLUMNS if any(r[c] is not None for r in rows)]
+    widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]
+    lines = [f"# {title}: {len(rows)} runs. Written by python3 -m yade_scripts.cli.study_tables from",
+             "# yade_scripts/common/study.py (edit that, not this).",
+             " ".join(c.ljust(w) for c, w in zip(columns, widths)).rstrip()]
+    lines += [" ".join(_cell(r[c]).ljust(w) for c, w in zip(columns, widths)).rstrip() for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def tables():
+    """{file name: text} of the study's tables."""
+    return {"study.table": table_text(grid(), "The study's grid"),
+            "study_local.table": table_text(local_grid(), "make study-local")}
+
+
+def write_tables(folder=FOLDER):
+    for name, text in tables().items():
+        with open(os.path.join(folder, name), "w") as fh:
+            fh.write(text)

@@ -49,7 +49,7 @@ def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=
     return [collider, wrapper.InteractionLoop([ig2], [ip2], [law])], law
 
 
-def change_liquid(collider, loop, new, r_min, interactions):
+def change_liquid(collider, loop, new, r_min):
     """Give a running scene the liquid of the Ip2 functor ``new``: its parameters are copied
     into the live functor, the detection range follows (enlarged only without hysteresis)
     and every existing pair is updated in place (contact state, forces and ages kept)."""
@@ -60,6 +60,4 @@ def change_liquid(collider, loop, new, r_min, interactions):
     factor = ip2.detectionFactor(r_min)
     collider.boundDispatcher.functors[0].aabbEnlargeFactor = factor if factor > 1 else -1
     loop.geomDispatcher.functors[0].interactionDetectionFactor = factor
-    for i in interactions:
-        if i.isReal:
-            ip2.updateLiquid(i)
+    ip2.updateLiquidAll()

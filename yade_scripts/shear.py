@@ -80,6 +80,7 @@ class ShearRun:
         self._stop = None     # why the run stopped cleanly (a signal), checkpointed
         self.failure = None   # what diverged: no checkpoint of that state, summary marked failed
         self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
+        self.liquid = None  # liquid_every > 0: the total liquid z V (a^3 per grain) kept constant
         self.folder = runfolder.RunFolder(out_dir)
         self.series = self.folder.series_log()
         self.endings = self.folder.endings_log() if params.endings else None
@@ -122,6 +123,9 @@ class ShearRun:
         if p.snapshot_every > 0:
             runners.append(wrapper.PyRunner(command="import yade_scripts.shear as s; s.ACTIVE.snapshot()",
                                             iterPeriod=every(p.snapshot_every), label="snapshotter"))
+        if p.liquid_every > 0:  # before the recorder: a record of that step sees the rescaled V
+            runners.insert(0, wrapper.PyRunner(command="import yade_scripts.shear as s; s.ACTIVE.conserve_liquid()",
+                                               iterPeriod=every(p.liquid_every), label="liquid"))
         return runners
 
     @classmethod
@@ -136,10 +140,13 @@ class ShearRun:
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
-                               scene.liquid_physics(params), scene.RADIUS, O.interactions)
+                               scene.liquid_physics(params), scene.RADIUS)
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
         run.changes = meta.get("changes", [])
+        run.liquid = meta.get("liquid")
+        if run.liquid is not None:
+            run.conserve_liquid()  # change_liquid gave the pairs the initial V
         return run
 
     # ---- recording (called by PyRunners) --------------------------------------------
@@ -161,6 +168,7 @@ class ShearRun:
             row.update(runfolder.stress_columns(f"{part}_", runfolder.compression(parts[part])))
         profile = self.measure.velocityProfile(runfolder.PROFILE_SLICES)
         row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
+                   z_b=2.0 * parts["nBridges"] / self.N, V=self._ip2().volumeRatio,
                    Delta=model.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
                    err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)
         self.series.write(row)
@@ -174,6 +182,31 @@ class ShearRun:
             O.pause()
             self.failure = f"diverged at strain {row['strain']:.4g} (iteration {O.iter}, time {O.time:.6g}): {problem}"
             print(f"shear: {self.failure}; the run stops (last row of timeseries.csv)", file=self.log, flush=True)
+
+    @staticmethod
+    def _ip2():
+        return _engine(wrapper.InteractionLoop).physDispatcher.functors[0]
+
+    def conserve_liquid(self):
+        """The liquid-conserving variant (``liquid_every``): the bridge volume becomes
+        ``liquid N / (2 n)`` for the ``n`` bridges now, so that z V keeps its value at the
+        first call with bridges; every pair takes it, and the time step shrinks if the
+        capillary stiffness (larger for smaller V) asks for it."""
+        n = self.measure.bridgeCount()
+        if n == 0:
+            return
+        ip2 = self._ip2()
+        if self.liquid is None:
+            self.liquid = 2.0 * n * ip2.volumeRatio / self.N
+        volume = self.liquid * self.N / (2.0 * n)
+        ip2.volumeRatio = volume
+        if self.p.D0 is not None:  # a given D0 stays put; the default follows V^(1/3)
+            ip2.ruptureFactor = self.p.D0 / volume ** (1.0 / 3.0)
+        ip2.updateLiquidAll()
+        dt = scene.step_size(ip2, self.p.kappa, self.p.poisson, self.p.dt_factor)
+        if dt < O.dt:
+            O.dt = dt
+            self._retime()
 
     def _write_endings(self):
         gdot = self.servo.shearRate
@@ -212,7 +245,7 @@ class ShearRun:
         if self.endings is not None:
             self._write_endings()
         meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(), params=self.p.to_record(),
-                    changes=self.changes)
+                    changes=self.changes, liquid=self.liquid)
         O.tags[CHECKPOINT_TAG] = json.dumps(meta, default=str)
         path = self.folder.file(runfolder.CHECKPOINT_SCENE)
         O.save(path + ".tmp.yade.gz", quiet=True)
@@ -240,7 +273,7 @@ class ShearRun:
         self._change(P_star=P_star)
         loop = _engine(wrapper.InteractionLoop)
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), loop, scene.liquid_physics(self.p),
-                               scene.RADIUS, O.interactions)
+                               scene.RADIUS)
         O.dt = scene.step_size(loop.physDispatcher.functors[0], self.p.kappa, self.p.poisson, self.p.dt_factor)
         self._retime()
 

@@ -156,6 +156,21 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid(const shared_ptr<Int
 	setLiquid(*p, geom->radius1, geom->radius2);
 }
 
+long Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquidAll() const
+{
+	const auto scene = Omega::instance().getScene();
+	long       n     = 0;
+	for (const auto& I : *scene->interactions) {
+		if (!I->isReal()) continue;
+		auto* p    = dynamic_cast<CapillaryHertzPhys*>(I->phys.get());
+		auto* geom = dynamic_cast<ScGeom*>(I->geom.get());
+		if (!p || !geom) continue;
+		setLiquid(*p, geom->radius1, geom->radius2);
+		++n;
+	}
+	return n;
+}
+
 /******************** Law2_ScGeom_CapillaryHertzPhys_Pendular *******/
 
 void Law2_ScGeom_CapillaryHertzPhys_Pendular::recordEnding(const Interaction* I, int kind, Real start, long startIter)

@@ -96,12 +96,15 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 		     "What is wrong with a FrictMat for this law (the rule pairs are checked with), or '' when nothing is: young > 0, poisson in (-1, 0.5], frictionAngle in [0, pi/2), density > 0, all finite.")
 		.def("updateLiquid", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid, (boost::python::arg("interaction")),
 		     "Give an existing pair this functor's current liquid (wet or dry, V, D0, F0, force model, hysteresis), keeping its contact state, tangential force and ages: how a run changes P* (surfaceTension) or V mid-way. A bridge that the new D0 no longer reaches breaks at the next step; drying removes it without recording an ending.")
+		.def("updateLiquidAll", &Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquidAll,
+		     "``updateLiquid`` for every real pair of the current scene with :yref:`ScGeom` and :yref:`CapillaryHertzPhys` (in C++, for large scenes); returns how many were updated.")
 	);
 	// clang-format on
 	Real detectionFactor(Real rMin) const;
 	std::string materialProblemOf(const shared_ptr<Material>& m) const;
 	bool isWet() const;
 	void updateLiquid(const shared_ptr<Interaction>& I) const;
+	long updateLiquidAll() const;
 	// Bridge volume of a pair of effective diameter a: `volume`, or `volumeRatio` a^3.
 	Real pairVolume(Real a) const;
 	int  modelIndex = 1;

@@ -12,7 +12,7 @@ namespace {
 	struct PartSums {
 		Matrix3r  contact = Matrix3r::Zero(), distant = Matrix3r::Zero(), cap = Matrix3r::Zero(), elastic = Matrix3r::Zero(),
 		         viscous = Matrix3r::Zero(), tangential = Matrix3r::Zero();
-		long      nContacts = 0, nDistant = 0, nReal = 0;
+		long      nContacts = 0, nDistant = 0, nBridges = 0, nReal = 0;
 		PartSums& operator+=(const PartSums& o)
 		{
 			contact += o.contact;
@@ -23,6 +23,7 @@ namespace {
 			tangential += o.tangential;
 			nContacts += o.nContacts;
 			nDistant += o.nDistant;
+			nBridges += o.nBridges;
 			nReal += o.nReal;
 			return *this;
 		}
@@ -55,6 +56,7 @@ boost::python::dict ShearMeasurement::stressParts() const
                         if (p->isContact) ++acc.nContacts;
                         else if (p->bridge)
                                 ++acc.nDistant;
+                        if (p->bridge) ++acc.nBridges;
                         (p->isContact ? acc.contact : acc.distant) += pairsums::outer(t.phys->normalForce + ft, t.branch);
                 } else {
                         acc.elastic += pairsums::outer(t.phys->normalForce, t.branch);
@@ -76,9 +78,20 @@ boost::python::dict ShearMeasurement::stressParts() const
 	d["tangential"] = Matrix3r(tangential / V);
 	d["nContacts"]  = nContacts;
 	d["nDistant"]   = nDistant;
+	d["nBridges"]   = r.nBridges;
 	d["nReal"]      = nReal;
 	d["volume"]     = V;
 	return d;
+}
+
+long ShearMeasurement::bridgeCount() const
+{
+	const Scene* scene    = currentScene();
+	const auto   capIndex = CapillaryHertzPhys::getClassIndexStatic();
+	long         n        = 0;
+	for (const auto& I : *scene->interactions)
+		if (I->isReal() && I->phys->getClassIndex() == capIndex && static_cast<const CapillaryHertzPhys*>(I->phys.get())->bridge) ++n;
+	return n;
 }
 
 boost::python::list ShearMeasurement::velocityProfile(int nSlices) const

@@ -34,7 +34,10 @@ class ShearParams:
     Lengths in grain diameters ``a``, strains dimensionless, ``P_star = inf`` for dry grains.
     ``D0`` None means ``V^(1/3)``. ``steady_from`` (strain where averaging starts) None
     means half the run. ``snapshot_every`` 0: no snapshots. ``checkpoint_every``: strain
-    between ``O.save`` checkpoints (0: none).
+    between ``O.save`` checkpoints (0: none). ``liquid_every`` > 0: MODEL.md's
+    liquid-conserving variant, V rescaled every ``liquid_every`` of strain so that the total
+    liquid z V stays at its value at the first rescaling (``V`` is then the initial volume;
+    D0 follows V^(1/3), or stays put when ``D0`` is given); 0: V fixed per bridge.
     """
     N: int = 4000
     kappa: float = 8400.0
@@ -57,6 +60,7 @@ class ShearParams:
     steady_from: float = None
     checkpoint_every: float = 1.0
     servo_factor: float = 4.0
+    liquid_every: float = 0.0
 
     def __post_init__(self):
         if self.force_model in RENAMED_MODELS:
@@ -93,10 +97,13 @@ class ShearParams:
             bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain, "0 <= steady_from < strain"),
             bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0, ">= 0"),
             bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1, ">= 1"),
+            bad("liquid_every", finite["liquid_every"] and 0 <= self.liquid_every <= self.strain, "0 <= liquid_every <= strain"),
         ]
         yield from (c for c in checks if c)
         if math.isfinite(self.P_star) and (self.V == 0 or self.force_model == "none"):
             yield f"P_star = {self.P_star} asks for liquid but V = {self.V}, force_model = {self.force_model!r} (use P_star = inf for dry grains)"
+        if self.liquid_every > 0 and not self.wet:
+            yield f"liquid_every = {self.liquid_every} conserves liquid, but P_star = inf is dry"
 
     @property
     def wet(self):

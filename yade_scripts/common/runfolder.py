@@ -49,7 +49,7 @@ PROFILE_SLICES = 100
 TS_COLUMNS = (["iter", "time", "strain", "wall", "cpu", "L1", "L2", "L3", "Phi"]
               + [f"s{c}" for c, _, _ in COMPONENTS]
               + [f"{p}_{c}" for p in STRESS_PARTS for c, _, _ in COMPONENTS]
-              + ["z_c", "z_d", "n_real", "Delta", "err22", "D22"])
+              + ["z_c", "z_d", "n_real", "Delta", "err22", "D22", "z_b", "V"])
 ENDING_COLUMNS = ["id1", "id2", "kind", "start", "end", "start_iter", "end_iter", "lifetime_strain"]
 # Snapshot columns and their types; a frame's row: iteration, time, strain, shear rate, cell.
 GRAIN_COLUMNS = {"id": "i8", "x": "f8", "y": "f8", "z": "f8", "vx": "f8", "vy": "f8", "vz": "f8"}
@@ -80,7 +80,8 @@ def stress_columns(prefix, s):
 class CsvLog:
     """Append-only CSV with a fixed header; rows are flushed as they come, so an interrupted
     run leaves a readable file. Writing after ``close`` reopens the file (a run continued
-    after its summary goes on appending)."""
+    after its summary goes on appending). A file written with fewer columns (an older
+    package, resumed) gets the header of today, its old rows empty in the new columns."""
 
     def __init__(self, path, columns):
         self.path, self.columns = path, list(columns)
@@ -89,11 +90,29 @@ class CsvLog:
 
     def _open(self):
         fresh = not os.path.exists(self.path) or os.path.getsize(self.path) == 0
+        if not fresh:
+            self._widen()
         self._fh = open(self.path, "a", newline="")
         self._w = csv.DictWriter(self._fh, fieldnames=self.columns, extrasaction="raise")
         if fresh:
             self._w.writeheader()
             self._fh.flush()
+
+    def _widen(self):
+        with open(self.path, newline="") as fh:
+            reader = csv.DictReader(fh)
+            rows, header = list(reader), reader.fieldnames
+        if header == self.columns:
+            return
+        extra = [c for c in header if c not in self.columns]
+        if extra:
+            raise ValueError(f"{self.path} has columns {extra} this package does not write")
+
+        def write(fh):
+            w = csv.DictWriter(fh, fieldnames=self.columns)
+            w.writeheader()
+            w.writerows(rows)
+        _write_atomic(self.path, write, newline="")
 
     def write(self, row):
         self.write_many((row,))

@@ -90,11 +90,12 @@ def _cell(v):
 def table_text(rows, title):
     """The table of ``rows``; a column that keeps the default on every line is left out."""
     columns = [c for c in COLUMNS if any(r[c] is not None for r in rows)]
-    widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]
+    widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]  # a description is not quoted
     lines = [f"# {title}: {len(rows)} runs. Written by python3 -m yade_scripts.cli.study_tables from",
              "# yade_scripts/common/study.py (edit that, not this).",
              " ".join(c.ljust(w) for c, w in zip(columns, widths)).rstrip()]
-    lines += [" ".join(_cell(r[c]).ljust(w) for c, w in zip(columns, widths)).rstrip() for r in rows]
+    lines += [" ".join((r[c] if c == "description" else _cell(r[c])).ljust(w) for c, w in zip(columns, widths)).rstrip()
+              for r in rows]
     return "\n".join(lines) + "\n"
 
 

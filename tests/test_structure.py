@@ -40,6 +40,20 @@ def test_neighbour_gaps_of_a_lattice_in_a_sheared_cell():
     np.testing.assert_allclose(z, [4, 6, len(per_grain)])  # +-e1, +-e3 at 0.05; +-e2 at 0.0520
 
 
+def test_neighbour_gaps_of_random_grains_against_every_image():
+    # Random centres in a sheared cell, each pair's 27 images measured directly.
+    rng = np.random.default_rng(3)
+    h = 7.0 * np.array([[1, 0.3, 0], [0, 1, 0], [0, 0, 1]])
+    pos = rng.random((300, 3)) @ h.T
+    shifts = np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1])).reshape(3, -1).T @ h.T
+    i, j = np.triu_indices(len(pos), 1)
+    d = np.linalg.norm((pos[j] - pos[i])[:, None, :] + shifts[None], axis=2) - 1.0
+    expected = np.sort(d[d <= 0.5])
+    gaps = np.sort(structure.neighbour_gaps(pos, h, 1.0, 0.5))
+    assert len(gaps) == len(expected) > 1000
+    np.testing.assert_allclose(gaps, expected, atol=1e-12)
+
+
 def test_fabric_of_known_normals():
     f = structure.fabric([[1, 0, 0], [0, 2, 0], [-1, 0, 0], [0, -1, 0]])
     np.testing.assert_allclose(f.tensor, np.diag([0.5, 0.5, 0]), atol=1e-15)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo batch sweep bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test demo batch sweep study study-local bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -72,6 +72,23 @@ servo-check:
 # results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
 servo-steady:
 	$(MAKE) batch TABLE=yade_scripts/tables/servo_steady.table OUT=results/servo-steady
+
+# The study (yade_scripts/common/study.py): study-local runs 16 of its points here through the
+# sweep (N = 4000, I = 0.1 ... 0.562, P* = 1, 2, 5, inf; about an hour on two cores;
+# stop it with Ctrl-C, start it again to go on), then its report. make study TABLE=... OUT=...
+# SWEEP_ARGS="--cluster slurm --jobs 40" runs the whole grid (or any table) on a cluster.
+# STUDY_UNITS: the grain and liquid of the report's geomechanics section.
+STUDY_UNITS ?= --diameter 1e-4 --surface-tension 0.073 --young 70e9
+given = $(filter command line environment,$(origin $(1)))
+STUDY_TABLE = $(if $(call given,TABLE),$(TABLE),yade_scripts/tables/study.table)
+STUDY_OUT = $(if $(call given,OUT),$(OUT),results/study)
+study-local:
+	$(MAKE) study TABLE=yade_scripts/tables/study_local.table OUT=results/study-local
+
+# The report is written even when some runs failed (the sweep's exit status; they are listed).
+study:
+	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(SWEEP_ARGS)
+	$(YADE_ENV) python3 -m analysis study $(STUDY_OUT) $(STUDY_UNITS)
 
 setup:
 	$(YADE_ENV) --setup

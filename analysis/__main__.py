@@ -1,10 +1,14 @@
 """``python -m analysis report RUN_OR_BATCH_DIR [--out DIR]``: a Markdown report with tables
-and PNG figures (default ``DIR/report/report.md``). ``python -m analysis export-vtk RUN
-[--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``)."""
+and PNG figures (default ``DIR/report/report.md``). ``python -m analysis study DIR [--out DIR]
+[--diameter M --surface-tension N/M --young PA ...]``: the study's tables from a sweep folder,
+and in geomechanics units when a grain and a liquid are given. ``python -m analysis
+export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``)."""
 import argparse
 import sys
 
+from .geomechanics import Material
 from .report import report
+from .study_report import study_report
 from .vtk_export import export
 
 
@@ -14,15 +18,42 @@ def main(argv=None):
     rep = sub.add_parser("report", help="report on a run folder or a batch folder")
     rep.add_argument("path", help="a run folder (timeseries.csv, params.json) or a folder of runs")
     rep.add_argument("--out", help="where report.md and the figures go (default PATH/report)")
+    st = sub.add_parser("study", help="the study's tables and figures from a sweep folder")
+    st.add_argument("path", help="a folder of run folders (e.g. make study-local's results/study-local)")
+    st.add_argument("--out", help="where report.md and the figures go (default PATH/report)")
+    units = st.add_argument_group("geomechanics units (all SI; --diameter, --surface-tension and --young together)")
+    units.add_argument("--diameter", type=float, help="grain diameter a, m (e.g. 1e-4)")
+    units.add_argument("--surface-tension", type=float, help="Gamma, N/m (water: 0.073)")
+    units.add_argument("--young", type=float, help="grain Young modulus, Pa (glass: 70e9)")
+    units.add_argument("--poisson", type=float, default=0.3, help="grain Poisson ratio (default 0.3)")
+    units.add_argument("--grain-density", type=float, default=2500.0, help="kg/m^3 (default 2500, glass)")
+    units.add_argument("--liquid-density", type=float, default=1000.0, help="kg/m^3 (default 1000, water)")
     vtk = sub.add_parser("export-vtk", help="a run's snapshots as .vtu files and a .pvd collection")
     vtk.add_argument("path", help="a run folder with snapshots")
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
     args = parser.parse_args(argv)
     try:
-        target = (report if args.command == "report" else export)(args.path, args.out)
+        if args.command == "study":
+            target = study_report(args.path, args.out, _material(parser, args))
+        else:
+            target = (report if args.command == "report" else export)(args.path, args.out)
     except FileNotFoundError as e:
         parser.exit(2, f"python -m analysis {args.command}: {e}\n")
     print(target)
+
+
+def _material(parser, args):
+    given = [args.diameter, args.surface_tension, args.young]
+    if all(v is None for v in given):
+        return None
+    if any(v is None for v in given):
+        parser.error("geomechanics units need --diameter, --surface-tension and --young together")
+    bad = [n for n, v in zip(("--diameter", "--surface-tension", "--young", "--grain-density", "--liquid-density"),
+                             given + [args.grain_density, args.liquid_density]) if not v > 0]
+    if bad or not -1 < args.poisson <= 0.5:
+        parser.error(f"needs positive {', '.join(bad) or 'values'} and -1 < --poisson <= 0.5")
+    return Material(args.diameter, args.surface_tension, args.young, args.poisson, args.grain_density,
+                    args.liquid_density)
 
 
 if __name__ == "__main__":

@@ -85,3 +85,46 @@ def ages(starts, now, shear_rate):
     instantaneous age distribution of contacts (tau_c) or bridges (tau_i)."""
     s = np.asarray(starts, dtype=float)
     return (now - s[np.isfinite(s)]) * shear_rate
+
+
+class AgeTail(NamedTuple):
+    tau0: float       # decay strain of the age pdf beyond the threshold
+    error: float      # from the scatter of the fits of consecutive blocks of snapshots
+    threshold: float
+    ages: int         # pair ages beyond the threshold, all snapshots together
+    mean: float       # mean age of every pair present (strain)
+
+
+def age_pdf_decay(ages, threshold, bins=20, min_count=5):
+    """The study's estimate of the tail of an age distribution: the pdf of the ages of the
+    pairs present in snapshots, ``P(tau) ~ exp(-tau/tau0)`` beyond ``threshold``, by a
+    weighted straight line through the log of a histogram (``bins`` equal bins from the
+    threshold to the largest age, those with fewer than ``min_count`` ages dropped, Poisson
+    weights). For a stationary population the age pdf decays as the survival of lifetimes,
+    so tau0 is that of the lifetimes' exponential tail. NaN with fewer than 3 bins."""
+    a = np.asarray(ages, dtype=float)
+    a = a[a > threshold]
+    if len(a) < 3 * min_count:
+        return np.nan
+    counts, edges = np.histogram(a, bins=bins, range=(threshold, a.max()))
+    keep = counts >= min_count
+    if keep.sum() < 3:
+        return np.nan
+    x, y, w = 0.5 * (edges[1:] + edges[:-1])[keep], np.log(counts[keep]), np.sqrt(counts[keep])
+    slope = np.polyfit(x, y, 1, w=w)[0]
+    return float(-1 / slope) if slope < 0 else np.nan
+
+
+def age_tail(snapshot_ages, threshold, blocks=4):
+    """``age_pdf_decay`` of the ages of every snapshot pooled (``snapshot_ages``: one array
+    per snapshot, in time order), its error the standard error of the decays of ``blocks``
+    consecutive groups of snapshots (ages of one pair in successive snapshots are correlated,
+    so a histogram's Poisson error would be too small)."""
+    pooled = np.concatenate(snapshot_ages) if len(snapshot_ages) else np.zeros(0)
+    tau0 = age_pdf_decay(pooled, threshold)
+    groups = [np.concatenate([snapshot_ages[k] for k in idx]) for idx in np.array_split(np.arange(len(snapshot_ages)), blocks)
+              if len(idx)]
+    parts = np.array([age_pdf_decay(g, threshold) for g in groups]) if len(snapshot_ages) >= blocks else np.zeros(0)
+    parts = parts[np.isfinite(parts)]
+    error = float(np.std(parts, ddof=1) / np.sqrt(len(parts))) if len(parts) >= 2 else np.nan
+    return AgeTail(tau0, error, threshold, int(np.sum(pooled > threshold)), float(pooled.mean()) if len(pooled) else np.nan)

@@ -153,6 +153,19 @@ def yield_locus(s22, s12, err, fit, path):
     return _save(fig, path)
 
 
+def pq_plane(points, path):
+    """States in the (p, q) plane: ``points`` a list of (p, q, label), in Pa (plotted in kPa)."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for p, q, label in points:
+        ax.plot(p / 1e3, q / 1e3, "o", label=label)
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel(r"$p = \mathrm{tr}\,\sigma/3$ (kPa)")
+    ax.set_ylabel(r"$q = \sqrt{3 s{:}s/2}$ (kPa)")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
 def bars(values, errors, ylabel, path):
     """Bar chart of named values with error bars (e.g. stress parts as fractions)."""
     fig, ax = plt.subplots(figsize=(6, 4))

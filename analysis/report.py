@@ -164,7 +164,8 @@ def _standard_error(samples):
     return np.nanstd(samples, axis=0, ddof=1) / np.sqrt(len(samples)) if len(samples) > 1 else None
 
 
-def _window_snapshots(run):
+def window_snapshots(run):
+    """The rows of the snapshot index in the averaging window, or None."""
     if run.snapshots is None:
         return None
     idx = run.snapshots[run.snapshots["strain"] >= _start(run)]
@@ -173,7 +174,7 @@ def _window_snapshots(run):
 
 def _snapshot_section(title, run):
     """The section's heading and the snapshots of the averaging window (None: a skip note)."""
-    idx = _window_snapshots(run)
+    idx = window_snapshots(run)
     md = [f"## {title}", ""]
     if idx is None:
         md += ["*Skipped: no snapshots in the averaging window (set `snapshot_every`).*", ""]
@@ -288,31 +289,41 @@ def _profiles(run, out, ctx):
     return md
 
 
-def _ages(run, out, ctx):
-    md = ["## Contact and bridge lifetimes", ""]
-    if run.endings is None:
-        return md + ["*Skipped: no endings log (set `endings`).*", ""]
+def run_lifetimes(run):
+    """Lifetimes of the contacts and (wet runs) bridges born in the averaging window, from
+    the endings log, the pairs alive at the last snapshot kept as censored:
+    ``{kind: (ages.Lifetimes, ages of the pairs alive then)}`` and whether a snapshot was
+    there (without one, pairs alive at the end are missing and lifetimes come out short)."""
     ts, start = run.ts, _start(run)
     gdot = (ts["strain"].iloc[-1] - ts["strain"].iloc[0]) / (ts["time"].iloc[-1] - ts["time"].iloc[0])
     since = float(np.interp(start, ts["strain"], ts["time"]))
     last = run.snapshots.iloc[-1] if run.snapshots is not None else None
     pairs = read_snapshot(run, last)[1] if last is not None else None
-    kinds = ["contact"] + (["bridge"] if math.isfinite(_p_star(run.params)) else [])
-    rows, curves = [], {}
-    for kind in kinds:
+    out = {}
+    for kind in ["contact"] + (["bridge"] if math.isfinite(_p_star(run.params)) else []):
         if pairs is not None:
             alive = pairs.loc[pairs["is_contact" if kind == "contact" else "bridge"] == 1, f"{kind}_start"]
-            life = ages.lifetimes(run.endings, kind, gdot, alive, float(last["time"]), since=since)
-            now_ages = ages.ages(alive, float(last["time"]), gdot)
+            out[kind] = (ages.lifetimes(run.endings, kind, gdot, alive, float(last["time"]), since=since),
+                         ages.ages(alive, float(last["time"]), gdot))
         else:
-            life, now_ages = ages.lifetimes(run.endings, kind, gdot, since=since), np.zeros(0)
+            out[kind] = (ages.lifetimes(run.endings, kind, gdot, since=since), np.zeros(0))
+    return out, pairs is not None
+
+
+def _ages(run, out, ctx):
+    md = ["## Contact and bridge lifetimes", ""]
+    if run.endings is None:
+        return md + ["*Skipped: no endings log (set `endings`).*", ""]
+    found, snapshot = run_lifetimes(run)
+    rows, curves = [], {}
+    for kind, (life, now_ages) in found.items():
         if len(life.durations) == 0:
             continue
         tail = ages.exponential_tail(life, ages.TAIL_FROM[kind])
         curves[kind] = (ages.kaplan_meier(life), tail)
         rows.append((kind, int(life.observed.sum()), int((~life.observed).sum()), f"{ages.mean_lifetime(life):.3g}",
                      _pm(tail.tau0, tail.error, 3), f"{now_ages.mean():.3g}" if len(now_ages) else "n/a"))
-    if pairs is None:
+    if not snapshot:
         md += ["*No snapshot: pairs alive at the end are not counted (lifetimes biased short).*", ""]
     md += _table(["kind", "ended", "alive (censored)", "mean lifetime (KM, strain)", "tail tau0 gdot",
                   "mean age now (strain)"], rows)
@@ -458,7 +469,7 @@ def _with_fabrics(table, path):
         if not os.path.exists(os.path.join(folder, runfolder.TIMESERIES)):
             continue
         run = load_run(folder)
-        idx = _window_snapshots(run)
+        idx = window_snapshots(run)
         if idx is None:
             continue
         snapshots = (structure.pair_fabrics(read_snapshot(run, r)[1]) for _, r in idx.iterrows())

@@ -109,3 +109,26 @@ def write_tables(folder=FOLDER):
     for name, text in tables().items():
         with open(os.path.join(folder, name), "w") as fh:
             fh.write(text)
+
+
+def family(record):
+    """Which part of the study a run belongs to, from its parameters (a ``params.json``
+    record or table row): ``main`` (the standard model: kappa 8400, V = 1e-3, D0 = V^(1/3),
+    hysteresis, Maugis, any N in a cubic cell) or the variant it departs in, first of
+    ``conserve``, ``tall``, ``stiff``, ``volume``, ``rupture``, ``nohyst``, or the force model's name."""
+    if float(record.get("liquid_every") or 0) > 0:
+        return "conserve"
+    if float(record.get("aspect", 1.0)) != 1.0:
+        return "tall"
+    if float(record.get("kappa", KAPPA)) != KAPPA:
+        return "stiff"
+    wet = math.isfinite(float(record.get("P_star", math.inf)))
+    if wet and float(record.get("V", 1e-3)) != 1e-3:
+        return "volume"
+    d0 = record.get("D0")
+    if wet and d0 is not None and not (isinstance(d0, float) and math.isnan(d0)):  # NaN: a table's None
+        return "rupture"
+    if wet and not record.get("hysteresis", True):
+        return "nohyst"
+    model = record.get("force_model", "maugis")
+    return "main" if not wet or model == "maugis" else model

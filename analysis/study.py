@@ -1,0 +1,142 @@
+"""The study's results from a table of runs (one row per run, as ``report.batch_table``
+gives: parameters, steady-state values ``<name>`` with absolute errors ``<name>_error``,
+``cpu`` seconds, and ``family`` from ``yade_scripts.common.study.family``).
+
+Plain functions, one result each, no I/O; ``analysis.study_report`` lays them out as the
+study's tables. Units: stresses in units of the imposed sigma_22 = P, or of F0/a^2 where
+said (then sigma_22 = P*).
+
+References: Khamseh, Roux & Chevoir, Phys. Rev. E 92, 022201 (2015), Eq. 1, 5, 10, 16, 17.
+"""
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from . import fits, liquid, stress
+
+
+class SeriesFit(NamedTuple):
+    """Eq. 10 fitted to the runs of one P*: ``friction`` (mu_0, c, alpha) and ``dilatancy``
+    (Phi_0, e, nu) as ``fits.PowerLawFit``, None with ``note`` saying why."""
+    p_star: float
+    runs: int
+    cpu: float          # CPU seconds of the runs behind the fits
+    friction: object
+    dilatancy: object
+    note: str
+
+
+def _usable(rows, names):
+    ok = np.ones(len(rows), bool)
+    for n in names:
+        e = rows[f"{n}_error"].to_numpy(dtype=float)
+        ok &= np.isfinite(rows[n].to_numpy(dtype=float)) & np.isfinite(e) & (e > 0)
+    return rows[ok]
+
+
+def main_runs(table):
+    """The runs of the standard model (``family == 'main'``) with steady-state values."""
+    t = table[(table["family"] == "main") & table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
+    return t.sort_values(["P_star", "I"])
+
+
+def constitutive_fits(table):
+    """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over the
+    main runs: weighted least squares with the blocking error bars (``analysis.fits``);
+    needs 4 runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
+    out = []
+    for ps, rows in main_runs(table).groupby("P_star"):
+        use = _usable(rows, ("mu_star", "Phi"))
+        cpu = float(rows["cpu"].sum())
+        if len(use) < 4:
+            out.append(SeriesFit(float(ps), len(use), cpu, None, None,
+                                 f"{len(use)} run(s) with error bars: Eq. 10 has 3 parameters, a fit needs 4"))
+            continue
+        i = use["I"].to_numpy(dtype=float)
+        out.append(SeriesFit(float(ps), len(use), cpu,
+                             fits.friction_law(i, use["mu_star"], use["mu_star_error"]),
+                             fits.dilatancy_law(i, use["Phi"], use["Phi_error"]), ""))
+    return out
+
+
+class CriticalStates(NamedTuple):
+    """Critical states (the I -> 0 limits of Eq. 10) in units of F0/a^2 and the Mohr-Coulomb
+    line through them (Eq. 1), None with fewer than 3 states."""
+    p_star: np.ndarray
+    s22: np.ndarray       # = P*
+    s12: np.ndarray       # = mu_0(P*) P*
+    s12_error: np.ndarray
+    cpu: float
+    line: object          # stress.MohrCoulomb or None
+
+
+def critical_states(series, min_p_star=1.0):
+    """Mohr-Coulomb ``|sigma_12| = c + mu_1 sigma_22`` through the fitted mu_0(P*) of the
+    finite ``P* >= min_p_star`` (the study's choice: below, the flow localises and the
+    yield locus bends), with its chi-square verdict."""
+    fitted = [f for f in series if f.friction is not None and math.isfinite(f.p_star) and f.p_star >= min_p_star]
+    ps = np.array([f.p_star for f in fitted])
+    mu = np.array([f.friction.values[0] for f in fitted])
+    err = np.array([f.friction.errors[0] for f in fitted])
+    line = stress.mohr_coulomb_fit(ps, mu * ps, err * ps) if len(fitted) >= 3 else None
+    return CriticalStates(ps, ps, mu * ps, err * ps, float(sum(f.cpu for f in fitted)), line)
+
+
+class EffectivePressure(NamedTuple):
+    """Eq. 16 and 17 at one P*: beta = -sigma_22^cap/sigma_22 of the run at the smallest I,
+    its Rumpf bounds, the prediction (1 + beta) mu_0(inf) and the fitted mu_0(P*)."""
+    p_star: float
+    inertial_number: float
+    beta: float
+    beta_error: float
+    rumpf_low: float
+    rumpf_high: float
+    predicted: float
+    predicted_error: float
+    fitted: float
+    fitted_error: float
+
+
+def effective_pressure(table, series):
+    """One ``EffectivePressure`` per finite P* with main runs (prediction and fit NaN where
+    the dry or wet series has no fit)."""
+    by_p = {f.p_star: f for f in series if f.friction is not None}
+    dry = by_p.get(math.inf)
+    out = []
+    for ps, rows in main_runs(table).groupby("P_star"):
+        if not math.isfinite(ps):
+            continue
+        r = rows.loc[rows["I"].idxmin()]
+        beta, beta_err = -float(r["capillary_22"]), float(r["capillary_22_error"])
+        low, high = stress.rumpf_bounds(r["Phi"], r["z_c"], r["z_c"] + r["z_d"], ps)
+        mu0d, mu0d_err = (dry.friction.values[0], dry.friction.errors[0]) if dry else (np.nan, np.nan)
+        pred = float(stress.effective_pressure_friction(beta, mu0d))
+        pred_err = float(math.hypot((1 + beta) * mu0d_err, mu0d * beta_err))
+        fit = by_p.get(float(ps))
+        out.append(EffectivePressure(float(ps), float(r["I"]), beta, beta_err, float(low), float(high), pred, pred_err,
+                                     fit.friction.values[0] if fit else np.nan, fit.friction.errors[0] if fit else np.nan))
+    return out
+
+
+def against_volume(table, p_star=0.436, inertial_number=0.01):
+    """Saturation (Eq. 5), coordination, Phi and mu* against V/a^3 at one state point: the
+    ``volume`` runs there and the main run there (V = 1e-3). A DataFrame, one row per V, with
+    ``S``, ``z`` and their errors (from those of z_c and z_d), sorted by V."""
+    t = table[table["family"].isin(("main", "volume")) & np.isclose(table["P_star"].astype(float), p_star)
+              & np.isclose(table["I"].astype(float), inertial_number) & table["mu_star"].notna()].copy()
+    t["z"] = t["z_c"] + t["z_d"]
+    t["z_error"] = np.hypot(t["z_c_error"], t["z_d_error"])
+    t["S"] = liquid.saturation(t["z"], t["Phi"], t["V"])
+    t["S_error"] = t["S"] * t["z_error"] / t["z"]  # z dominates: Phi is known to 0.1%
+    return t.sort_values("V")[["run", "V", "S", "S_error", "z", "z_error", "z_c", "z_d", "Phi", "Phi_error",
+                               "mu_star", "mu_star_error", "cpu"]]
+
+
+def extreme_inertial_numbers(table):
+    """The main wet runs at the smallest and the largest I of each P* (where the study
+    compares z_d with z(D0) - z_c): a DataFrame sorted by P* and I."""
+    wet = main_runs(table)
+    wet = wet[np.isfinite(wet["P_star"].astype(float))]
+    idx = sorted(set(wet.groupby("P_star")["I"].idxmin()) | set(wet.groupby("P_star")["I"].idxmax()))
+    return wet.loc[idx].sort_values(["P_star", "I"])

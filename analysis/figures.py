@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .steady import derived_series  # noqa: E402
+from .steady import TARGETS, derived_series  # noqa: E402
 
 DPI = 120
 
@@ -33,17 +33,29 @@ def save_run_figures(ts, start, cost, out):
     axes[-1].set_xlabel(r"shear strain $\gamma$")
     _save(fig, os.path.join(out, "timeseries.png"))
     if len(cost):
-        fig, ax = plt.subplots(figsize=(5, 4))
-        for name, label in (("mu_star", r"$\mu^*$"), ("Phi", r"$\Phi$")):
-            line, = ax.loglog(cost["wall"], cost[f"{name}_error"], "-", label=label)
-            ok = cost[f"{name}_converged"].astype(bool)
-            ax.plot(cost["wall"][ok], cost[f"{name}_error"][ok], "o", color=line.get_color())
-            ax.plot(cost["wall"][~ok], cost[f"{name}_error"][~ok], "o", mfc="none", color=line.get_color())
-        ax.set_title("open: blocking without plateau", fontsize=8)
-        ax.set_xlabel("wall-clock time (s)")
-        ax.set_ylabel("relative error bar (blocking)")
-        ax.legend()
-        _save(fig, os.path.join(out, "cost.png"))
+        cost_figure(cost, os.path.join(out, "cost.png"))
+
+
+def cost_figure(cost, path, targets=TARGETS):
+    """Relative error bars of mu* and Phi over growing stretches of the averaging window
+    against the CPU time those stretches cost: measured by blocking (filled: plateau
+    reached; open: no plateau, a lower bound), the prediction sigma sqrt(2 tau_int / n) of
+    the whole window (line) and the target error bars (dotted)."""
+    fig, ax = plt.subplots(figsize=(5, 4))
+    x = cost["window_cpu"].to_numpy(dtype=float)
+    for name, label in (("mu_star", r"$\mu^*$"), ("Phi", r"$\Phi$")):
+        ok = cost[f"{name}_converged"].astype(bool).to_numpy()
+        pts, = ax.loglog(x[ok], cost[f"{name}_error"][ok], "o", label=f"{label}, blocking")
+        ax.loglog(x[~ok], cost[f"{name}_error"][~ok], "o", mfc="none", color=pts.get_color())
+        ax.loglog(x, cost[f"{name}_predicted"], "-", color=pts.get_color(),
+                  label=rf"{label}, $\sigma\sqrt{{2\tau_{{int}}/n}}$")
+        if name in targets:
+            ax.axhline(targets[name], ls=":", lw=0.8, color=pts.get_color())
+    ax.set_title("open: blocking without plateau; dotted: 1% on mu*, 0.1% on Phi", fontsize=8)
+    ax.set_xlabel("CPU time of the averaging window (s)")
+    ax.set_ylabel("relative error bar")
+    ax.legend(fontsize=7)
+    return _save(fig, path)
 
 
 def blocking_curves(curves, path):

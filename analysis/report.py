@@ -118,10 +118,18 @@ def _steady(run, out, ctx):
                   "Lee et al. (2011) picks for the error bar")
     md += ["### Error against run time", ""]
     mark = lambda e, ok: f"{e:.2g}" + ("" if ok else " (no plateau)")  # noqa: E731
-    md += _table(["strain", "wall (s)", "CPU (s)", "rel. error mu*", "rel. error Phi"],
-                 [(f"{r.strain:.3g}", f"{r.wall:.0f}", f"{r.cpu:.0f}", mark(r.mu_star_error, r.mu_star_converged),
-                   mark(r.Phi_error, r.Phi_converged)) for r in cost.itertuples()])
-    md += _figure(os.path.join(out, "cost.png"), "Relative error bars against the wall-clock time spent")
+    md += _table(["strain", "CPU of the window (s)", "rel. error mu* (predicted)", "rel. error Phi (predicted)"],
+                 [(f"{r.strain:.3g}", f"{r.window_cpu:.0f}", f"{mark(r.mu_star_error, r.mu_star_converged)} "
+                   f"({r.mu_star_predicted:.2g})", f"{mark(r.Phi_error, r.Phi_converged)} ({r.Phi_predicted:.2g})")
+                  for r in cost.itertuples()])
+    tau = {n: v[n].tau_int for n in ("mu_star", "Phi")}
+    need = s["targets"]
+    md += [f"Integrated autocorrelation times over the window: mu* {tau['mu_star']:.3g}, Phi {tau['Phi']:.3g} "
+           f"(strain); predicted error sigma sqrt(2 tau_int / n). At this state point "
+           + " and ".join(f"{100 * t['target']:g}% on {n} needs an averaging window of {t['strain']:.3g} strain, "
+                          f"{t['cpu']:.3g} CPU-s" for n, t in need.items()) + ".", ""]
+    md += _figure(os.path.join(out, "cost.png"), "Relative error bars of growing windows against their CPU time: "
+                  "blocking (open: no plateau) and the tau_int prediction")
     return md
 
 

@@ -9,17 +9,20 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from . import autocorrelation
 from .blocking import blocking
 from .profiles import is_homogeneous
 from .stress import mu_star, normal_stress_differences
 
 PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
+TARGETS = {"mu_star": 0.01, "Phi": 0.001}  # relative error bars whose run time a summary states
 
 
 class Estimate(NamedTuple):
     mean: float
     error: float
     converged: bool  # the blocking reached its plateau (False: the error bar is a lower bound)
+    tau_int: float = np.nan  # integrated autocorrelation time over the window, in strain
 
 
 def derived_series(ts):
@@ -38,15 +41,21 @@ def derived_series(ts):
     return out
 
 
-def average(x, min_blocks=8):
+def average(x, min_blocks=8, spacing=np.nan):
     """Mean and blocking error bar of a series, with the plateau flag (NaN error and not
-    converged when too short to block)."""
+    converged when too short to block) and the integrated autocorrelation time in units of
+    ``spacing`` (the strain between records; NaN if not given)."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     if len(x) < 2 * min_blocks:
         return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan, False)
     r = blocking(x, min_blocks=min_blocks)
-    return Estimate(r.mean, r.error, r.converged)
+    return Estimate(r.mean, r.error, r.converged, autocorrelation.integrated_time(x).tau * spacing)
+
+
+def record_spacing(strain):
+    """Strain between records (the median step)."""
+    return float(np.median(np.diff(np.asarray(strain, dtype=float)))) if len(strain) > 1 else np.nan
 
 
 def steady_start(strain, series, batch=5, max_fraction=0.5):
@@ -71,35 +80,66 @@ def steady_state_summary(ts, start):
     """Every derived series averaged over ``strain >= start``, with its error bar.
 
     Returns a dict: ``window`` (first and last strain, number of records),
-    ``values`` (name -> Estimate) and ``homogeneous`` (mean Delta <= 0.1).
+    ``values`` (name -> Estimate), ``homogeneous`` (mean Delta <= 0.1) and ``targets``
+    (``run_time_for``).
     """
     w = ts[ts["strain"] >= start]
     if len(w) < 2:
         raise ValueError(f"fewer than 2 records after strain {start} (last strain {ts['strain'].max():.3g})")
-    values = {name: average(col) for name, col in derived_series(w).items()}
+    d, spacing = derived_series(w), record_spacing(w["strain"])
+    values = {name: average(col, spacing=spacing) for name, col in d.items()}
     return dict(window=(float(w["strain"].iloc[0]), float(w["strain"].iloc[-1]), len(w)),
-                values=values, homogeneous=is_homogeneous(values["Delta"].mean))
+                values=values, homogeneous=is_homogeneous(values["Delta"].mean), targets=run_time_for(w, d))
+
+
+def run_time_for(window, derived, targets=TARGETS):
+    """The averaging window (strain, and CPU seconds at the window's cost per strain) that
+    gives each relative error bar of ``targets`` (name -> e.g. 0.01), predicted from the
+    window's sigma and tau_int: ``{name: {target, strain, cpu}}`` (NaN below 16 records)."""
+    out = {}
+    spacing = record_spacing(window["strain"])
+    span = float(window["strain"].iloc[-1] - window["strain"].iloc[0])
+    cpu_per_strain = float(window["cpu"].iloc[-1] - window["cpu"].iloc[0]) / span if span > 0 else np.nan
+    for name, target in targets.items():
+        x = derived[name].to_numpy(dtype=float)
+        x = x[np.isfinite(x)]
+        strain = np.nan
+        if len(x) >= 16:
+            t = autocorrelation.integrated_time(x)
+            strain = float(autocorrelation.records_for(target, np.mean(x), t.sigma, t.tau) * spacing)
+        out[name] = dict(target=target, strain=strain, cpu=strain * cpu_per_strain)
+    return out
 
 
 def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
     """Error bars of ``names`` over growing stretches of the averaging window, against the
     wall-clock and CPU time the run had spent when each stretch ended.
 
-    Returns a DataFrame with columns ``strain``, ``wall``, ``cpu``, ``records`` and, per
-    name, ``<name>``, ``<name>_error`` (relative error |error/mean|) and
-    ``<name>_converged`` (the blocking of that stretch reached its plateau).
+    Returns a DataFrame with columns ``strain``, ``wall``, ``cpu``, ``records``,
+    ``window_cpu`` (CPU seconds since the window began) and, per name, ``<name>``,
+    ``<name>_error`` (relative error |error/mean|), ``<name>_converged`` (the blocking of
+    that stretch reached its plateau) and ``<name>_predicted``: the relative error
+    ``sigma sqrt(2 tau_int / n)`` that sigma and tau_int of the whole window predict for
+    the stretch's ``n`` records.
     """
     w = ts[ts["strain"] >= start]
+    before = ts.loc[ts["strain"] < start, "cpu"]
+    cpu0 = float(before.iloc[-1]) if len(before) else float(w["cpu"].iloc[0]) if len(w) else 0.0
     d = derived_series(w)
+    whole = {name: autocorrelation.integrated_time(d[name]) if d[name].notna().sum() >= 16 else None for name in names}
     ends = np.unique(np.geomspace(min(32, len(w)), len(w), points).astype(int)) if len(w) >= 2 else []
     rows = []
     for n in ends:
         row = dict(strain=float(w["strain"].iloc[n - 1]), wall=float(w["wall"].iloc[n - 1]),
-                   cpu=float(w["cpu"].iloc[n - 1]), records=int(n))
+                   cpu=float(w["cpu"].iloc[n - 1]), records=int(n),
+                   window_cpu=float(w["cpu"].iloc[n - 1]) - cpu0)
         for name in names:
             e = average(d[name].iloc[:n])
             row[name], row[f"{name}_error"] = e.mean, abs(e.error / e.mean) if e.mean else np.nan
             row[f"{name}_converged"] = e.converged
+            t = whole[name]
+            row[f"{name}_predicted"] = (float(autocorrelation.predicted_error(t.sigma, t.tau, n) / abs(d[name].mean()))
+                                        if t is not None else np.nan)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -118,5 +158,6 @@ def summary_table(summaries):
         for name, v in s.get("values", {}).items():
             row[name], row[f"{name}_error"] = v["mean"], v["error"]
             row[f"{name}_converged"] = v.get("converged")
+            row[f"{name}_tau_int"] = v.get("tau_int")
         rows.append(row)
     return pd.DataFrame(rows)

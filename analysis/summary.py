@@ -20,10 +20,11 @@ def steady_summary(ts, start, figure_dir):
 
 def run_summary(path, start):
     """The summary fields of the run folder at ``path`` averaged from strain ``start``:
-    ``window``, ``homogeneous``, ``values`` (name -> mean, error, converged) and ``cost``;
+    ``window``, ``homogeneous``, ``values`` (name -> mean, error, converged, tau_int in strain),
+    ``run_time_for`` (the window and CPU seconds 1% on mu* and 0.1% on Phi would take) and ``cost``;
     writes ``cost.csv`` and the two figures into the folder."""
     folder = runfolder.RunFolder(path)
     s, cost = steady_summary(folder.timeseries(), start, folder.path)
     cost.to_csv(folder.file(runfolder.COST), index=False)
     return dict(window=s["window"], homogeneous=s["homogeneous"], values={k: v._asdict() for k, v in s["values"].items()},
-                cost=cost.to_dict(orient="records"))
+                run_time_for=s["targets"], cost=cost.to_dict(orient="records"))

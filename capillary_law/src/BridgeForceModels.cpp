@@ -15,7 +15,7 @@ namespace pendular {
 		return c;
 	}
 
-	template <class M> BridgeModel entry(const char* name, const char* doc) { return BridgeModel { name, doc, &M::prepare, &M::force, &M::contactSlope }; }
+	template <class M> BridgeModel entry(const char* name, const char* doc) { return BridgeModel { name, doc, &M::prepare, &M::force, &M::contactSlope, &M::potential }; }
 
 	const std::vector<BridgeModel>& bridgeModels()
 	{

@@ -1,9 +1,11 @@
 // Capillary bridge force models: stateless physics, one small struct per model.
 //
 // Each model precomputes its per-pair coefficients once (prepare), then gives the
-// force at a gap h >= 0 (force; negative = attractive) and the magnitude of its
-// slope at contact (contactSlope, used by the time-step rule). A new bridge
-// formula is one struct here and one line in BridgeModelRegistry.def.
+// force at a gap h >= 0 (force; negative = attractive), the magnitude of its
+// slope at contact (contactSlope, used by the time-step rule) and the bridge's
+// potential energy at h, the integral of the force from h to the rupture distance
+// D0 (potential, <= 0; energy tracking). A new bridge formula is one struct here and
+// one line in BridgeModelRegistry.def.
 #pragma once
 
 #include <lib/base/Math.hpp>
@@ -54,6 +56,12 @@ namespace pendular {
 		}
 		static Real force(Real h, const BridgeCoefs& c) { return maugisForce(h, c.c0, c.c1); }
 		static Real contactSlope(const BridgeCoefs& c) { return c.c0 / math::sqrt(c.c1); }
+		// Antiderivative of the force: -F0 (h - sqrt(h^2 + s^2)).
+		static Real potential(Real h, Real D0, const BridgeCoefs& c)
+		{
+			const auto prim = [&c](Real x) { return -c.c0 * (x - math::sqrt(x * x + c.c1)); };
+			return prim(D0) - prim(h);
+		}
 	};
 	using MaugisSphere  = Maugis<1>; // "maugis", the default
 	using MaugisPrinted = Maugis<2>; // "maugis_printed"
@@ -65,6 +73,12 @@ namespace pendular {
 		static BridgeCoefs prepare(const PairLiquid& p);
 		static Real        force(Real h, const BridgeCoefs& c) { return -c.c0 * (c.c3 + math::exp(c.c1 * h + c.c2)); }
 		static Real        contactSlope(const BridgeCoefs& c) { return c.c0 * math::abs(c.c1) * math::exp(c.c2); }
+		// Antiderivative of the force: -c0 (c3 h + exp(c1 h + c2) / c1).
+		static Real potential(Real h, Real D0, const BridgeCoefs& c)
+		{
+			const auto prim = [&c](Real x) { return -c.c0 * (c.c3 * x + math::exp(c.c1 * x + c.c2) / c.c1); };
+			return prim(D0) - prim(h);
+		}
 	};
 
 	// "none": never asked for a force (its pairs are dry), in the registry for its name.
@@ -72,6 +86,7 @@ namespace pendular {
 		static BridgeCoefs prepare(const PairLiquid&) { return BridgeCoefs {}; }
 		static Real        force(Real, const BridgeCoefs&) { return 0; }
 		static Real        contactSlope(const BridgeCoefs&) { return 0; }
+		static Real        potential(Real, Real, const BridgeCoefs&) { return 0; }
 	};
 
 	struct BridgeModel {
@@ -80,6 +95,7 @@ namespace pendular {
 		BridgeCoefs (*prepare)(const PairLiquid&);
 		Real (*force)(Real, const BridgeCoefs&);
 		Real (*contactSlope)(const BridgeCoefs&);
+		Real (*potential)(Real, Real, const BridgeCoefs&);
 	};
 
 	// Registry (BridgeModelRegistry.def); index 0 is "none" (dry).

@@ -27,24 +27,43 @@ namespace pendular {
 	}
 
 	inline Real hertzForce(Real k, Real h) { return k * h * math::sqrt(h); }
+	// Elastic energy of a Hertz contact, the integral of the force: 2/5 k h^(5/2).
+	inline Real hertzEnergy(Real k, Real h) { return 0.4 * k * h * h * math::sqrt(h); }
+	// Elastic energy of the tangential spring, |ft|^2 / (2 K_T) (0 without stiffness).
+	inline Real tangentialEnergy(const Vector3r& ft, Real k) { return k > 0 ? ft.squaredNorm() / (2 * k) : 0; }
 	// Tangent normal stiffness dF_N/dh.
 	inline Real hertzStiffness(Real k, Real h) { return 1.5 * k * math::sqrt(h); }
 	// Tangent normal stiffness at force F: K_N = 3/2 k^(2/3) F^(1/3).
 	inline Real hertzStiffnessAtForce(Real k, Real F) { return 1.5 * math::pow(k, 2. / 3.) * math::cbrt(F); }
 
+	// Energy one tangential update loses: to the stiffness change (the spring's energy
+	// |ft|^2/(2K_T) lost to the rescaling, or to a stiffer spring at the same force) and to
+	// sliding (the Coulomb force times the plastic slip (|trial| - limit)/K_T: the work the
+	// grains do against friction, which the spring's energy would overstate by K_T du^2/2
+	// where one step's increment K_T du is not small against the limit).
+	struct TangentialUpdate {
+		bool sliding       = false;
+		Real stiffnessLoss = 0;
+		Real slipLoss      = 0;
+	};
+
 	// Incremental tangential force. ft is the previous force already carried with the
 	// contact frame; when the stiffness drops (normal unloading) it is first scaled by
 	// kNew/kOld (Agnolin & Roux 2007), so that no closed cycle creates elastic energy;
 	// then the elastic increment -kNew du; then the Coulomb limit |ft| <= limit.
-	// Returns true when the contact slides.
-	inline bool updateTangentialForce(Vector3r& ft, Real kOld, Real kNew, const Vector3r& du, Real limit)
+	inline TangentialUpdate updateTangentialForce(Vector3r& ft, Real kOld, Real kNew, const Vector3r& du, Real limit)
 	{
+		TangentialUpdate u;
+		const Real       before = tangentialEnergy(ft, kOld);
 		if (kNew < kOld) ft *= kNew / kOld;
+		u.stiffnessLoss = before - tangentialEnergy(ft, kNew);
 		ft -= kNew * du;
 		const Real f2 = ft.squaredNorm();
-		if (f2 <= limit * limit) return false;
+		if (f2 <= limit * limit) return u;
+		u.sliding  = true;
+		u.slipLoss = kNew > 0 ? (math::sqrt(f2) - limit) * limit / kNew : 0; // force times plastic slip
 		ft *= limit / math::sqrt(f2);
-		return true;
+		return u;
 	}
 
 	// Normal viscous force (positive = repulsive) for an approach velocity vApproach,

@@ -199,6 +199,8 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 	const Real     pen      = geom->penetrationDepth; // = -h
 	const bool     touching = pen >= 0;
 	const Vector3r n        = geom->normal;
+	const bool     energy   = scene->trackEnergy;
+	Real           lost     = 0; // elastic energy the tangential spring lost without work (energy tracking)
 
 	if (touching) {
 		if (!p->isContact) {
@@ -212,37 +214,53 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 		p->kn           = pendular::hertzStiffness(p->kno, pen);
 		const Real ksNew = p->kso * math::sqrt(pen);
 		Vector3r&  ft    = geom->rotate(p->shearForce);
-		p->isSliding     = pendular::updateTangentialForce(ft, p->ks, ksNew, geom->shearIncrement(), p->tangensOfFrictionAngle * p->fElastic);
+		const auto u     = pendular::updateTangentialForce(ft, p->ks, ksNew, geom->shearIncrement(), p->tangensOfFrictionAngle * p->fElastic);
+		p->isSliding     = u.sliding;
 		p->ks            = ksNew;
+		Real vApproach   = 0;
 		if (p->dampingRatio > 0) {
 			const State* s1 = Body::byId(I->getId1(), scene)->state.get();
 			const State* s2 = Body::byId(I->getId2(), scene)->state.get();
 			Vector3r     v  = s2->vel - s1->vel;
 			if (scene->isPeriodic) v += scene->cell->intrShiftVel(I->cellDist);
-			p->fViscous = math::max(pendular::viscousForce(p->dampingRatio, p->reducedMass, p->kn, -n.dot(v)), -p->fElastic);
+			vApproach   = -n.dot(v);
+			p->fViscous = math::max(pendular::viscousForce(p->dampingRatio, p->reducedMass, p->kn, vApproach), -p->fElastic);
+		}
+		if (energy) {
+			lost = u.stiffnessLoss;
+			scene->energy->add(u.slipLoss, "plastDissip", plastDissipIx, /*reset*/ false);
+			scene->energy->add(p->fViscous * vApproach * scene->dt, "viscDissip", viscDissipIx, false);
+			scene->energy->add(pendular::hertzEnergy(p->kno, pen) + pendular::tangentialEnergy(p->shearForce, p->ks), "elastPotential",
+			                   elastPotentialIx, /*reset*/ true);
 		}
 	} else if (p->isContact) {
 		recordEnding(I, 0, p->contactStart, p->contactStartIter);
+		lost         = pendular::tangentialEnergy(p->shearForce, p->ks); // released at separation
 		p->isContact = p->isSliding = false;
 		p->fElastic = p->fViscous = p->kn = p->ks = 0;
 		p->contactStart                          = NaN;
 		p->contactStartIter                      = -1;
 		p->shearForce                            = Vector3r::Zero();
 	}
+	if (energy && lost != 0) scene->energy->add(lost, "tangStiffDissip", tangStiffDissipIx, false);
 
 	if (p->wet) {
-		const Real h = -pen;
+		const Real h      = -pen;
+		const auto& model = pendular::bridgeModels()[p->forceModel];
 		if (!p->bridge) {
 			if (touching || (!p->hysteresis && h <= p->D0)) {
 				p->bridge          = true;
 				p->bridgeStart     = scene->time;
 				p->bridgeStartIter = scene->iter;
+				// The bridge appears with its (negative) potential: surface energy released.
+				if (energy) scene->energy->add(-bridgePotential(model, h, *p), "capFormation", capFormationIx, false);
 			}
 		} else if (h > p->D0) {
 			recordEnding(I, 1, p->bridgeStart, p->bridgeStartIter);
 			p->bridge = false;
 		}
-		p->fCap = p->bridge ? pendular::bridgeModels()[p->forceModel].force(math::max(h, Real(0)), p->coefs()) : 0;
+		p->fCap = p->bridge ? model.force(math::max(h, Real(0)), p->coefs()) : 0;
+		if (energy && p->bridge) scene->energy->add(bridgePotential(model, h, *p), "capPotential", capPotentialIx, true);
 	}
 	if (!touching && !p->bridge) return false;
 
@@ -256,6 +274,13 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 		scene->forces.addTorque(I->getId2(), (geom->radius2 - 0.5 * pen) * n.cross(f));
 	}
 	return true;
+}
+
+Real Law2_ScGeom_CapillaryHertzPhys_Pendular::bridgePotential(const pendular::BridgeModel& model, Real h, const CapillaryHertzPhys& p)
+{
+	// In overlap the force stays at its contact value: the potential goes on linearly.
+	const auto c = p.coefs();
+	return h >= 0 ? model.potential(math::min(h, p.D0), p.D0, c) : model.potential(0, p.D0, c) - model.force(0, c) * h;
 }
 
 } // namespace yade

@@ -139,8 +139,23 @@ Per step and pair, with gap ``h = -penetrationDepth``:
 * bridge: formed at contact (or at ``h <= D0`` without hysteresis), broken when ``h > D0``; force ``-F0`` at contact and the model's law for ``0 < h <= D0``;
 * the interaction is erased when neither contact nor bridge remains.
 
-Forces act along the line of centres (normal) and in the tangent plane at the contact point; spheres only.)""",
-		((bool,recordEndings,false,,"Record every contact and bridge ending (pair, kind, start and end time and iteration) for :yref:`takeEndings<Law2_ScGeom_CapillaryHertzPhys_Pendular.takeEndings>`. Off by default: a run that does not study ages pays nothing.")),
+Forces act along the line of centres (normal) and in the tangent plane at the contact point; spheres only.
+
+Energy (with ``O.trackEnergy = True``, YADE's :yref:`O.energy<Scene.energy>` conventions: potentials are reset each step, dissipations accumulate), so that with NewtonIntegrator's ``kinetic`` and :yref:`SimpleShearServo`'s ``cellWork`` the sum ``O.energy.total()`` stays constant up to the integration error:
+
+* ``elastPotential``: Hertz ``2/5 kno h^2.5`` plus the tangential spring's ``|F_T|^2 / (2 K_T)``;
+* ``capPotential``: each bridge's integral of its force from h to D0 (<= 0), continued linearly in overlap (where the force keeps its contact value);
+* ``plastDissip``: spring energy removed by the Coulomb cap (sliding);
+* ``viscDissip``: work of the normal viscous force;
+* ``tangStiffDissip``: spring energy lost to stiffness changes (the Agnolin-Roux rescaling, a stiffer spring at the same force) and released when a contact opens with a tangential force;
+* ``capFormation``: the surface energy a bridge releases when it forms (minus its potential then): the capillary hysteresis.)""",
+		((bool,recordEndings,false,,"Record every contact and bridge ending (pair, kind, start and end time and iteration) for :yref:`takeEndings<Law2_ScGeom_CapillaryHertzPhys_Pendular.takeEndings>`. Off by default: a run that does not study ages pays nothing."))
+		((int,plastDissipIx,-1,(Attr::hidden|Attr::noSave),"Index of 'plastDissip' in :yref:`O.energy<Scene.energy>`."))
+		((int,viscDissipIx,-1,(Attr::hidden|Attr::noSave),"Index of 'viscDissip'."))
+		((int,elastPotentialIx,-1,(Attr::hidden|Attr::noSave),"Index of 'elastPotential'."))
+		((int,tangStiffDissipIx,-1,(Attr::hidden|Attr::noSave),"Index of 'tangStiffDissip'."))
+		((int,capPotentialIx,-1,(Attr::hidden|Attr::noSave),"Index of 'capPotential'."))
+		((int,capFormationIx,-1,(Attr::hidden|Attr::noSave),"Index of 'capFormation'.")),
 		/*ctor*/,
 		/*py*/
 		.def("takeEndings", &Law2_ScGeom_CapillaryHertzPhys_Pendular::takeEndings,
@@ -149,6 +164,7 @@ Forces act along the line of centres (normal) and in the tangent plane at the co
 	);
 	// clang-format on
 	size_t nEndings() const { return endings.size(); }
+	static Real bridgePotential(const pendular::BridgeModel& model, Real h, const CapillaryHertzPhys& p);
 	DECLARE_LOGGER;
 
 private:

@@ -58,6 +58,13 @@ Matrix3r SimpleShearServo::kineticStress() const { return pairsums::kineticStres
 
 void SimpleShearServo::action()
 {
+	if (scene->trackEnergy) {
+		// The cell's power on the grains, V sigma:L (tension positive, kinetic part included),
+		// with the gradient this step deformed the cell with; negative: energy in (YADE's sign).
+		const Matrix3r s = contactStress() + kineticStress();
+		scene->energy->add(-s.cwiseProduct(scene->cell->velGrad).sum() * scene->cell->getVolume() * scene->dt, "cellWork",
+		                   cellWorkIx, /*reset*/ false);
+	}
 	if (!isotropic) strain += shearRate * scene->dt;
 	if (scene->iter - lastUpdate < interval) return;
 	lastUpdate = scene->iter;

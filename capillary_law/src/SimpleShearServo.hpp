@@ -26,6 +26,8 @@ Feedback law, with the relative error e = (-sigma_22 - pressure)/pressure (mean 
 
 The cell is strained affinely (every grain's velocity follows the velocity gradient), so the contact network answers D_22 at once, elastically (d sigma_22/dt = ``stiffness`` D_22, stiffness = sum k_n (n_2 b_2)^2 / Omega over real pairs) and through the dashpots of :yref:`CapillaryHertzPhys` (sigma_22 = ``viscosity`` D_22, with c = 2 zeta sqrt(m* k_n) in place of k_n). Both are measured at each update (kept as slowly decaying envelopes) and cap the loop: G = min(``gain``, ``loopGain`` pressure/(stiffness dt interval)), so that one update changes the elastic stress by at most ``loopGain`` times the error; beta = min(``relaxation``, 0.5/(1 + G viscosity/pressure)), so the dashpots' answer cannot make the error change sign from one update to the next. With that lag the elastic loop (error -> D_22 -> stress) is a second-order recursion, stable for a loop gain g < (4 - 2 beta)/beta, i.e. g < 6 at beta = 0.5: the default ``loopGain`` 2 leaves a factor 3 for stiffness jumps the envelope has not seen yet. ``gain`` sets the slow, rheological response: a relative error relaxes within a strain of order shearRate/gain.
 
+Energy: with ``O.trackEnergy = True`` the servo adds the cell's work on the grains each step, ``cellWork`` = -sum V sigma:L dt (tension-positive total stress with its kinetic part, the gradient that deformed the cell in the step; negative when energy goes in, YADE's sign for work from outside), so that it balances the law's potentials and dissipations and NewtonIntegrator's ``kinetic`` in ``O.energy.total()``.
+
 Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrator` (it sets :yref:`Cell.nextVelGrad`). It controls and measures only what it controls; the stress partitions and the velocity profile are :yref:`ShearMeasurement`'s.)""",
 		((Real,shearRate,0,,"Shear rate gdot: velocity gradient component (0,1)."))
 		((Real,pressure,0,,"Target compressive normal stress (> 0)."))
@@ -43,7 +45,8 @@ Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrato
 		((Matrix3r,stress,Matrix3r::Zero(),Attr::readonly,"Total stress (contact + kinetic) of the last step, tension positive."))
 		((Real,strainRate,0,Attr::readonly,"Last D_22 set (isotropic: each diagonal component)."))
 		((Real,strain,0,,"Shear strain accumulated, integral of ``shearRate`` dt (set it when resuming)."))
-		((Real,stressError,0,Attr::readonly,"Last relative error (-sigma_22 - pressure)/pressure (mean pressure when isotropic).")),
+		((Real,stressError,0,Attr::readonly,"Last relative error (-sigma_22 - pressure)/pressure (mean pressure when isotropic)."))
+		((int,cellWorkIx,-1,(Attr::hidden|Attr::noSave),"Index of 'cellWork' in :yref:`O.energy<Scene.energy>`.")),
 		/*ctor*/,
 		.def("contactStress", &SimpleShearServo::contactStress, "Contact part of the stress, now (tension positive).")
 		.def("kineticStress", &SimpleShearServo::kineticStress, "Kinetic part sum m v' v' / Omega, now.")

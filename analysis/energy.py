@@ -1,0 +1,35 @@
+"""Energy balance of a run from YADE's energy tracker (``O.energy`` with
+``O.trackEnergy = True``): the plugin's law (potentials ``elastPotential``,
+``capPotential``; dissipations ``plastDissip``, ``viscDissip``, ``tangStiffDissip``,
+``capFormation``), NewtonIntegrator's ``kinetic`` and SimpleShearServo's ``cellWork`` (the
+cell's work on the grains, negative when energy goes in). Their sum is conserved up to the
+time-integration error; this module measures how well.
+"""
+from typing import NamedTuple
+
+POTENTIALS = ("kinetic", "elastPotential", "capPotential")
+DISSIPATIONS = ("plastDissip", "viscDissip", "tangStiffDissip", "capFormation")
+WORK = "cellWork"
+# Largest accepted imbalance, as a fraction of the work put in over the stretch. Measured
+# (N = 256, strain 0.2 at I = 0.1, dt factor 0.1): 0.6% (kappa 8400, P* = 1) to 2.7%
+# (kappa 1e5, dry); it falls with the time step (9.1%, 2.7%, 1.6% at dt factor 0.2, 0.1,
+# 0.05, kappa 1e5 dry): the leapfrog's kinetic energy lags half a step.
+TOLERANCE = 0.05
+
+
+class Balance(NamedTuple):
+    work: float          # energy put in by the cell over the stretch (> 0 when it shears)
+    stored: float        # change of kinetic + elastic + capillary energy
+    dissipated: float    # dissipated over the stretch
+    imbalance: float     # (stored + dissipated - work) / |work|
+    parts: dict          # each named change over the stretch
+
+
+def balance(start, end):
+    """The balance between two readings of the tracker (dicts name -> value, e.g.
+    ``dict(O.energy.items())``); names missing from a reading count as 0."""
+    change = {k: end.get(k, 0.0) - start.get(k, 0.0) for k in POTENTIALS + DISSIPATIONS + (WORK,)}
+    work = -change[WORK]
+    stored = sum(change[k] for k in POTENTIALS)
+    dissipated = sum(change[k] for k in DISSIPATIONS)
+    return Balance(work, stored, dissipated, (stored + dissipated - work) / abs(work) if work else float("nan"), change)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo batch sweep study study-local bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test demo batch sweep study study-local stability accuracy bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -89,6 +89,12 @@ study-local:
 study:
 	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(SWEEP_ARGS)
 	$(YADE_ENV) python3 -m analysis study $(STUDY_OUT) $(STUDY_UNITS)
+
+# The stiff and extreme matrix (kappa 8400 ... 1e5, P* 0.1 and inf, V 1e-6 and 1e-2, I 1e-4 and
+# 0.562; 18 short runs of N = 256 with energy tracking) and a verdict per case, resumable:
+# results/stability/report.md.
+stability:
+	$(YADE_ENV) python3 -m yade_scripts.cli.stability
 
 setup:
 	$(YADE_ENV) --setup

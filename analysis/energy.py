@@ -10,7 +10,9 @@ from typing import NamedTuple
 POTENTIALS = ("kinetic", "elastPotential", "capPotential")
 DISSIPATIONS = ("plastDissip", "viscDissip", "tangStiffDissip", "capFormation")
 WORK = "cellWork"
-# Largest accepted imbalance, as a fraction of the work put in over the stretch. Measured
+# Largest accepted imbalance, as a fraction of the energy turnover over the stretch, the
+# mean of the work put in and the energy dissipated (equal in steady shear; a stretch
+# near rest where bridges form does little work but dissipates their surface energy). Measured
 # (N = 256, strain 0.2 at I = 0.1, dt factor 0.1): 0.6% (kappa 8400, P* = 1) to 2.7%
 # (kappa 1e5, dry); it falls with the time step (9.1%, 2.7%, 1.6% at dt factor 0.2, 0.1,
 # 0.05, kappa 1e5 dry): the leapfrog's kinetic energy lags half a step.
@@ -21,7 +23,8 @@ class Balance(NamedTuple):
     work: float          # energy put in by the cell over the stretch (> 0 when it shears)
     stored: float        # change of kinetic + elastic + capillary energy
     dissipated: float    # dissipated over the stretch
-    imbalance: float     # (stored + dissipated - work) / |work|
+    imbalance: float     # (stored + dissipated - work) / turnover
+    turnover: float      # (|work| + |dissipated|) / 2
     parts: dict          # each named change over the stretch
 
 
@@ -32,4 +35,6 @@ def balance(start, end):
     work = -change[WORK]
     stored = sum(change[k] for k in POTENTIALS)
     dissipated = sum(change[k] for k in DISSIPATIONS)
-    return Balance(work, stored, dissipated, (stored + dissipated - work) / abs(work) if work else float("nan"), change)
+    turnover = 0.5 * (abs(work) + abs(dissipated))
+    return Balance(work, stored, dissipated, (stored + dissipated - work) / turnover if turnover else float("nan"), turnover,
+                   change)

@@ -60,5 +60,5 @@ def test_stiff_sheared_packing_balance_within_the_stated_tolerance(tmp_path):
     O.run(int(0.2 / (run.servo.shearRate * O.dt)), True)
     b = energy.balance(start, dict(O.energy.items()))
     assert b.work > 0 and b.parts["plastDissip"] > 0.3 * b.work  # friction takes most of it
-    assert abs(b.imbalance) < energy.TOLERANCE  # measured 1.1%
+    assert abs(b.imbalance) < energy.TOLERANCE
     assert math.isfinite(b.stored)

@@ -1,0 +1,80 @@
+"""``make stability``: the stiff and extreme cases, each a short stretch from the dense
+packing with energy tracking, and a verdict per case (``analysis.stability``).
+
+Cases: kappa in {8400, 39000, 1e5} x P* in {0.1, inf} x V/a^3 in {1e-6, 1e-2} (wet only)
+x I in {1e-4, 0.562}: 18 runs of N = 256 (``STABILITY_N``), each ``STABILITY_STEPS`` =
+6000 steps, the last half measured: the largest overlap over a, the steps per oscillation
+period of the stiffest contact, the sigma_22 error, and the energy balance
+(``analysis.energy``). Resumable: a case already in ``results/stability/cases.csv`` is
+not run again. Writes that table and ``report.md``.
+"""
+import math
+import os
+
+import numpy as np
+import pandas as pd
+
+from analysis import energy, stability
+from yade_scripts import shear
+from yade_scripts.common.params import ShearParams
+
+OUT = os.path.join("results", "stability")
+CASES = [dict(kappa=k, P_star=p, V=v, I=i) for k in (8400.0, 39000.0, 1e5) for p in (0.1, math.inf)
+         for v in ((1e-6, 1e-2) if math.isfinite(p) else (1e-3,)) for i in (1e-4, 0.562)]
+SAMPLES = 30
+
+
+def _probe(O):
+    """(largest overlap, largest normal stiffness) over the real contacts now."""
+    pen = [(i.geom.penetrationDepth, i.phys.kn) for i in O.interactions if i.isReal and i.geom.penetrationDepth > 0]
+    return (max(p for p, _ in pen), max(k for _, k in pen)) if pen else (0.0, 0.0)
+
+
+def run_case(case, N, steps):
+    name = "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+    p = ShearParams(N=N, strain=1e3, checkpoint_every=0, record_every=1e-9, **case)
+    run = shear.ShearRun.create(p, os.path.join(OUT, name), log=open(os.devnull, "w"))
+    next(e for e in shear.O.engines if getattr(e, "label", "") == "recorder").iterPeriod = max(1, steps // 100)
+    O = shear.O
+    O.run(steps // 2, True)
+    O.trackEnergy = True
+    O.step()
+    start, probes, errors = dict(O.energy.items()), [], []
+    for _ in range(SAMPLES):
+        O.run(max(1, steps // 2 // SAMPLES), True)
+        probes.append(_probe(O))
+        errors.append(run.servo.stressError)
+        if run.guard.diverged:
+            break
+    b = energy.balance(start, dict(O.energy.items()))
+    run.series.close()
+    overlap, k_max = np.max(probes, axis=0)
+    mass = O.bodies[0].state.mass
+    period = 2 * math.pi * math.sqrt(0.5 * mass / k_max) if k_max > 0 else math.inf  # m* = m/2
+    return dict(case=name, **case, N=N, steps=steps, dt=O.dt, strain=run.servo.strain, diverged=bool(run.guard.diverged),
+                max_overlap=overlap, steps_per_period=period / O.dt, err22_mean=float(np.mean(errors)),
+                err22_max=float(np.max(np.abs(errors))), work=b.work, dissipated=b.dissipated,
+                imbalance=b.imbalance)
+
+
+def main():
+    N, steps = int(os.environ.get("STABILITY_N", 256)), int(os.environ.get("STABILITY_STEPS", 6000))
+    os.makedirs(OUT, exist_ok=True)
+    path = os.path.join(OUT, "cases.csv")
+    done = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame(columns=["case"])
+    for k, case in enumerate(CASES):
+        name = "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+        if name in set(done["case"]):
+            continue
+        row = run_case(case, N, steps)
+        done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
+        done.to_csv(path, index=False)
+        print(f"stability: {k + 1}/{len(CASES)} {name}: {stability.verdict(row).summary}", flush=True)
+    report = stability.report_lines(done)
+    with open(os.path.join(OUT, "report.md"), "w") as fh:
+        fh.write("\n".join(report) + "\n")
+    print("\n".join(report))
+
+
+if __name__ == "__main__":
+    main()

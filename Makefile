@@ -90,6 +90,16 @@ study:
 	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(SWEEP_ARGS)
 	$(YADE_ENV) python3 -m analysis study $(STUDY_OUT) $(STUDY_UNITS)
 
+# Systematic error against cost: mu*, Phi, z_c against the time-step factor, N and the damping
+# ratio at P* = 1 and dry, I = 0.1 and 0.01 (44 runs, N up to 8000: a cluster's job, e.g.
+# SWEEP_ARGS="--cluster slurm --jobs 44"); QUICK=1: the 16 runs at I = 0.1, N <= 1000 this
+# machine does in about 20 minutes. Resumable (the sweep); report in OUT/report/report.md.
+ACCURACY_TABLE = yade_scripts/tables/accuracy$(if $(QUICK),_quick).table
+ACCURACY_OUT = results/accuracy$(if $(QUICK),-quick)
+accuracy:
+	-$(YADE_ENV) python3 -m yade_scripts.sweep $(ACCURACY_TABLE) --out $(ACCURACY_OUT) $(SWEEP_ARGS)
+	$(YADE_ENV) python3 -m analysis accuracy $(ACCURACY_OUT)
+
 # The stiff and extreme matrix (kappa 8400 ... 1e5, P* 0.1 and inf, V 1e-6 and 1e-2, I 1e-4 and
 # 0.562; 18 short runs of N = 256 with energy tracking) and a verdict per case, resumable:
 # results/stability/report.md.

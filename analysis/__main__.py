@@ -1,11 +1,13 @@
 """``python -m analysis report RUN_OR_BATCH_DIR [--out DIR]``: a Markdown report with tables
 and PNG figures (default ``DIR/report/report.md``). ``python -m analysis study DIR [--out DIR]
 [--diameter M --surface-tension N/M --young PA ...]``: the study's tables from a sweep folder,
-and in geomechanics units when a grain and a liquid are given. ``python -m analysis
+and in geomechanics units when a grain and a liquid are given. ``python -m analysis accuracy
+DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on mu*. ``python -m analysis
 export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``)."""
 import argparse
 import sys
 
+from .accuracy import accuracy_report
 from .geomechanics import Material
 from .report import report
 from .study_report import study_report
@@ -28,6 +30,9 @@ def main(argv=None):
     units.add_argument("--poisson", type=float, default=0.3, help="grain Poisson ratio (default 0.3)")
     units.add_argument("--grain-density", type=float, default=2500.0, help="kg/m^3 (default 2500, glass)")
     units.add_argument("--liquid-density", type=float, default=1000.0, help="kg/m^3 (default 1000, water)")
+    acc = sub.add_parser("accuracy", help="systematic error against cost from a make accuracy folder")
+    acc.add_argument("path", help="the sweep folder of yade_scripts/tables/accuracy*.table")
+    acc.add_argument("--out", help="where report.md and the figures go (default PATH/report)")
     vtk = sub.add_parser("export-vtk", help="a run's snapshots as .vtu files and a .pvd collection")
     vtk.add_argument("path", help="a run folder with snapshots")
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
@@ -35,6 +40,8 @@ def main(argv=None):
     try:
         if args.command == "study":
             target = study_report(args.path, args.out, _material(parser, args))
+        elif args.command == "accuracy":
+            target = accuracy_report(args.path, args.out)
         else:
             target = (report if args.command == "report" else export)(args.path, args.out)
     except FileNotFoundError as e:

@@ -165,6 +165,18 @@ def yield_locus(s22, s12, err, fit, path):
     return _save(fig, path)
 
 
+def against_setting(series, setting, path, logx=False):
+    """Values with error bars against a numerical setting, one panel per quantity:
+    ``series`` maps a quantity's name to ``(setting values, values, errors)``."""
+    fig, axes = plt.subplots(1, len(series), figsize=(4 * len(series), 3.5))
+    for ax, (name, (x, y, e)) in zip(np.atleast_1d(axes), series.items()):
+        ax.errorbar(x, y, yerr=e, fmt="o-", ms=4, capsize=2)
+        ax.set_xscale("log" if logx else "linear")
+        ax.set_xlabel(setting)
+        ax.set_ylabel(name)
+    return _save(fig, path)
+
+
 def pq_plane(points, path):
     """States in the (p, q) plane: ``points`` a list of (p, q, label), in Pa (plotted in kPa)."""
     fig, ax = plt.subplots(figsize=(5, 4))

@@ -33,7 +33,8 @@ COLUMNS = ("description", "N", "aspect", "kappa", "I", "P_star", "V", "D0", "hys
            "liquid_every", "strain", "steady_from", "snapshot_every", "endings")
 LOCAL = dict(I=(0.1, 0.178, 0.316, 0.562), P_star=(1.0, 2.0, 5.0, math.inf))
 LOCAL_STRAINS = dict(strain=8.0, steady_from=3.0)
-TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of make study-local"}
+TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of make study-local",
+          "accuracy.table": "make accuracy", "accuracy_quick.table": "make accuracy QUICK=1"}
 FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
 
 
@@ -87,9 +88,9 @@ def _cell(v):
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def table_text(rows, title):
+def table_text(rows, title, columns=COLUMNS):
     """The table of ``rows``; a column that keeps the default on every line is left out."""
-    columns = [c for c in COLUMNS if any(r[c] is not None for r in rows)]
+    columns = [c for c in columns if any(r.get(c) is not None for r in rows)]
     widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]  # a description is not quoted
     lines = [f"# {title}: {len(rows)} runs. Written by python3 -m yade_scripts.cli.study_tables from",
              "# yade_scripts/common/study.py (edit that, not this).",
@@ -102,7 +103,9 @@ def table_text(rows, title):
 def tables():
     """{file name: text} of the study's tables."""
     return {"study.table": table_text(grid(), "The study's grid"),
-            "study_local.table": table_text(local_grid(), "make study-local")}
+            "study_local.table": table_text(local_grid(), "make study-local"),
+            "accuracy.table": table_text(accuracy_grid(), "make accuracy: time step, N, damping", ACCURACY_COLUMNS),
+            "accuracy_quick.table": table_text(accuracy_grid(quick=True), "make accuracy QUICK=1", ACCURACY_COLUMNS)}
 
 
 def write_tables(folder=FOLDER):
@@ -132,3 +135,47 @@ def family(record):
         return "nohyst"
     model = record.get("force_model", "maugis")
     return "main" if not wet or model == "maugis" else model
+
+
+# ---- the accuracy study (make accuracy): systematic error against cost ----------------------
+ACCURACY_POINTS = tuple((p, i) for p in (1.0, math.inf) for i in (0.1, 0.01))
+ACCURACY_REFERENCE = dict(N=1000, dt_factor=0.1, damping=1.5)
+ACCURACY_SETTINGS = dict(dt_factor=(0.05, 0.1, 0.2, 0.3), N=(500, 1000, 2000, 4000, 8000), damping=(0.5, 1.0, 1.5, 3.0))
+ACCURACY_COLUMNS = ("description", "N", "I", "P_star", "dt_factor", "damping", "strain", "steady_from")
+# make accuracy QUICK=1: what this machine runs in about half an hour (I = 0.1, N <= 1000).
+ACCURACY_QUICK = dict(I=(0.1,), N=(500, 1000), strain=6.0, steady_from=2.0)
+
+
+def accuracy_grid(quick=False):
+    """One line per (state point, setting): each setting of ``ACCURACY_SETTINGS`` varied
+    alone from ``ACCURACY_REFERENCE`` (the reference itself once per point)."""
+    rows, seen = [], set()
+    for p_star, i in ACCURACY_POINTS:
+        if quick and i not in ACCURACY_QUICK["I"]:
+            continue
+        for name, values in ACCURACY_SETTINGS.items():
+            for v in values:
+                if quick and name == "N" and v not in ACCURACY_QUICK["N"]:
+                    continue
+                row = dict(ACCURACY_REFERENCE, **{name: v}, I=i, P_star=p_star)
+                if quick:
+                    row.update(strain=ACCURACY_QUICK["strain"], steady_from=ACCURACY_QUICK["steady_from"])
+                else:
+                    row.update(strain=10.0 if i >= 0.1 else 6.0, steady_from=4.0 if i >= 0.1 else 3.0)
+                key = (p_star, i, row["N"], row["dt_factor"], row["damping"])
+                if key in seen:
+                    continue
+                seen.add(key)
+                row["description"] = (f"acc-{_p_label(p_star)}-I{i:g}-N{row['N']}-dt{row['dt_factor']:g}"
+                                      f"-damping{row['damping']:g}")
+                rows.append(row)
+    return rows
+
+
+def accuracy_setting(record):
+    """(name, value) of the setting a run varies from the reference, ('reference', None)
+    for the reference itself."""
+    for name in ACCURACY_SETTINGS:
+        if float(record[name]) != float(ACCURACY_REFERENCE[name]):
+            return name, record[name]
+    return "reference", None

@@ -55,13 +55,14 @@ demo-pair:
 bench-analysis:
 	$(YADE_ENV) python3 -m analysis.bench
 
-# Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2 thread counts.
+# Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2
+# thread counts in 3 rounds alternating the thread count (QUICK=1: N = 1000, short).
 bench-law:
-	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law
+	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law $(if $(QUICK),--quick)
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear:
-	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear
+	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
 
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
 servo-check:

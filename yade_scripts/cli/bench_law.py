@@ -4,8 +4,9 @@ A dense periodic assembly (N = 4000 by default, ``BENCH_N``) is sheared dry at
 I = 0.1 to steady state (strain ``BENCH_STRAIN`` = 2, flipped cell) once; its state
 (positions, velocities, cell) is cached. Each case rebuilds that same state with its
 own law, runs ``BENCH_WARMUP`` steps and times ``BENCH_STEPS`` more, for 1 and 2
-OpenMP threads (one child process per thread count, all cases timed in it, in
-``BENCH_ROUNDS`` interleaved rounds; the median is printed with the spread):
+OpenMP threads: ``BENCH_ROUNDS`` rounds of one child process per thread count, alternated
+(``bench_rounds``), every case timed once in each child; medians with their spreads, and
+ratios per round checked against their goals (``--quick``: N = 1000, short, for development):
 
 (a) Law2_ScGeom_MindlinPhys_Mindlin, dry (betan = 1.5, betas = 0: our damping);
 (b) this law dry (force model 'none');
@@ -20,11 +21,12 @@ step, and the goals of issue 2: (b) >= 0.95 (a) in steps/s, (c) >= 0.9 (a) in up
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 
 import numpy as np
+
+from yade_scripts.cli import bench_rounds
 
 OUT = os.environ.get("BENCH_OUT", os.path.join("results", "bench-law"))
 CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet")
@@ -116,69 +118,59 @@ def build_case(case, state):
     return O
 
 
-def time_cases(state, warmup, steps, rounds):
-    """Median over ``rounds`` interleaved rounds (a, b, c, d, a, b, ...): machine noise
-    hits every case alike."""
-    samples = {case: [] for case in CASES}
-    for _ in range(rounds):
-        for case in CASES:
-            O = build_case(case, state)
-            O.run(warmup, True)
-            collider = O.engines[1]
-            n0 = collider.numAction
-            t = time.time()
-            O.run(steps, True)
-            wall = time.time() - t
-            real = sum(1 for i in O.interactions if i.isReal)
-            samples[case].append((steps / wall, real, (collider.numAction - n0) / steps))
+def time_cases(state, warmup, steps):
+    """One timing of every case (a, b, c, d), in this process's thread count."""
     rows = []
-    for case, s in samples.items():
-        rate, real, coll = (float(np.median([x[k] for x in s])) for k in range(3))
-        rows.append(dict(case=case, threads=int(os.environ.get("OMP_NUM_THREADS", "0")), steps_per_s=rate,
-                         spread=(max(x[0] for x in s) - min(x[0] for x in s)) / rate, real=int(real),
-                         updates_per_s=rate * real, collider_fraction=coll))
-    return rows
-
-
-def per_thread_count(module, threads=(1, 2)):
-    """Rows of ``python3 -m module --child`` (JSON on its last stdout line), one child per
-    OpenMP thread count: YADE reads OMP_NUM_THREADS only at start-up."""
-    rows = []
-    for n in threads:
-        out = subprocess.run([sys.executable, "-m", module, "--child"], env=dict(os.environ, OMP_NUM_THREADS=str(n)),
-                             check=True, capture_output=True, text=True).stdout
-        rows += json.loads(out.strip().splitlines()[-1])
+    for case in CASES:
+        O = build_case(case, state)
+        O.run(warmup, True)
+        collider = O.engines[1]
+        n0 = collider.numAction
+        t = time.time()
+        O.run(steps, True)
+        rate = steps / (time.time() - t)
+        real = sum(1 for i in O.interactions if i.isReal)
+        rows.append(dict(case=case, steps_per_s=rate, real=real, updates_per_s=rate * real,
+                         collider_fraction=(collider.numAction - n0) / steps))
     return rows
 
 
 def main():
+    bench_rounds.quick_environment(sys.argv)
     N, strain = env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
     warmup, steps, rounds = env_int("BENCH_WARMUP", 200), env_int("BENCH_STEPS", 800), env_int("BENCH_ROUNDS", 3)
     os.makedirs(OUT, exist_ok=True)
     if "--child" in sys.argv:
-        json.dump(time_cases(sheared_state(N, strain), warmup, steps, rounds), sys.stdout)
+        json.dump(time_cases(sheared_state(N, strain), warmup, steps), sys.stdout)
         return
     t0 = time.time()
     sheared_state(N, strain)
     print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
-    report(per_thread_count("yade_scripts.cli.bench_law"), N)
+    report(bench_rounds.alternate("yade_scripts.cli.bench_law", rounds), N)
 
 
 def report(rows, N):
-    lines = [f"# bench-law: N = {N}, I = {I}, V = {V} a^3, P* = {P_STAR} (wet cases)", "",
+    lines = [f"# bench-law: N = {N}, I = {I}, V = {V} a^3, P* = {P_STAR} (wet cases); "
+             f"{len({r['round'] for r in rows})} alternated rounds", "",
              "| case | threads | steps/s (median) | spread | real interactions | updates/s | collider runs/step |",
              "|---|---|---|---|---|---|---|"]
+    rates = bench_rounds.summarise(rows, "case")
     for r in rows:
-        lines.append(f"| {r['case']} | {r['threads']} | {r['steps_per_s']:.1f} | {100 * r['spread']:.0f}% | {r['real']} | "
-                     f"{r['updates_per_s']:.3g} | {r['collider_fraction']:.3f} |")
+        if r["round"] == 0:
+            rate, spread = rates[(r["case"], r["threads"])]
+            lines.append(f"| {r['case']} | {r['threads']} | {rate:.1f} | {100 * spread:.0f}% | {r['real']} | "
+                         f"{rate * r['real']:.3g} | {r['collider_fraction']:.3f} |")
     lines.append("")
     for threads in (1, 2):
-        by = {r["case"][0]: r for r in rows if r["threads"] == threads}
-        goals = [("(b)/(a) steps/s", by["b"]["steps_per_s"] / by["a"]["steps_per_s"], 0.95),
-                 ("(c)/(a) updates/s", by["c"]["updates_per_s"] / by["a"]["updates_per_s"], 0.9),
-                 ("(c)/(d) steps/s", by["c"]["steps_per_s"] / by["d"]["steps_per_s"], 1.0)]
-        for name, ratio, goal in goals:
-            lines.append(f"- {threads} thread(s): {name} = {ratio:.2f} (goal >= {goal}): {'met' if ratio >= goal else 'NOT met'}")
+        case = lambda c: dict(case=next(x for x in CASES if x.startswith(c)), threads=threads)  # noqa: E731
+        goals = [("(b)/(a) steps/s", "b", "a", "steps_per_s", 0.95), ("(c)/(a) updates/s", "c", "a", "updates_per_s", 0.9),
+                 ("(c)/(d) steps/s", "c", "d", "steps_per_s", 1.0)]
+        for name, num, den, value, goal in goals:
+            lines.append(f"- {threads} thread(s): {name} = "
+                         + bench_rounds.verdict(bench_rounds.ratios(rows, "case", case(num), case(den), value), goal))
+    for c in CASES:
+        lines.append(f"- 2-thread speed-up, {c}: " + bench_rounds.verdict(
+            bench_rounds.ratios(rows, "case", dict(case=c, threads=2), dict(case=c, threads=1)), 1.7))
     publish(lines, os.path.join(OUT, "bench-law.md"))
 
 

@@ -19,7 +19,7 @@ import sysconfig
 import safe_launchers
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "ShearMeasurement.cpp",
+SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "PendularLoop.cpp", "ShearMeasurement.cpp",
            "SimpleShearServo.cpp"]
 HEADERS = ["BridgeModelRegistry.def", "BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PairSums.hpp",
            "PendularCapillary.hpp", "ShearMeasurement.hpp", "SimpleShearServo.hpp"]

@@ -5,7 +5,7 @@ import pytest
 from yade import wrapper
 
 from tests.pair import O, pair_scene, phys
-from yade_scripts.pendular import capillary_physics, check_materials
+from yade_scripts.pendular import capillary_physics, check_materials, functors
 from yade_scripts.common.timestep import time_step
 
 NAN = float("nan")
@@ -45,7 +45,7 @@ def test_bad_material_at_first_step_is_inert_and_stops_the_run():
     O.materials[0].frictionAngle = NAN
     O.run(100, True)
     assert O.iter == 1  # stopped after the step that met it
-    ip2 = O.engines[2].physDispatcher.functors[0]
+    ip2 = functors(O.engines[2])[1]
     assert "frictionAngle" in ip2.materialError
     assert phys().fElastic == 0.0 and all(math.isfinite(x) for x in O.forces.f(1))
 

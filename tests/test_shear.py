@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from yade import utils, wrapper
 
-from yade_scripts import shear
+from yade_scripts import pendular, shear
 from yade_scripts.common import runfolder, units
 from yade_scripts.common.params import ShearParams
 
@@ -75,12 +75,12 @@ def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star)
 
 def test_dry_scene_has_no_capillary_machinery(cache, tmp_path):
     _run(cache, tmp_path, strain=0.01)
-    loop = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop))
+    ig2, ip2, law = pendular.functors(pendular.interaction_loop(O.engines))
     collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
-    assert loop.physDispatcher.functors[0].forceModel == "none"
-    assert loop.geomDispatcher.functors[0].interactionDetectionFactor == 1
+    assert ip2.forceModel == "none"
+    assert ig2.interactionDetectionFactor == 1
     assert collider.boundDispatcher.functors[0].aabbEnlargeFactor <= 0  # unset: no enlargement
-    assert not loop.lawDispatcher.functors[0].recordEndings
+    assert not law.recordEndings
     assert [e.label for e in O.engines if isinstance(e, wrapper.PyRunner)] == ["recorder"]
     O.run(200, True)
     assert not any(i.phys.wet for i in O.interactions if i.isReal)
@@ -108,7 +108,7 @@ def test_an_old_folder_resumes_and_reports_with_the_law_it_ran(cache, tmp_path):
     # or reporting on it must keep the printed form, not switch to today's "maugis".
     run = _run(cache, tmp_path, N=64, P_star=1.0, force_model="maugis_printed", strain=0.1, checkpoint_every=0)
     run.run()
-    ip2 = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop)).physDispatcher.functors[0]
+    ip2 = pendular.functors(pendular.interaction_loop(O.engines))[1]
     ip2.forceModel = "maugis"  # what the old checkpoint holds: the old name, pairs with printed coefficients
     run.checkpoint()
     for name, key in (("checkpoint.json", "params"), ("params.json", None), ("summary.json", "params")):
@@ -119,7 +119,7 @@ def test_an_old_folder_resumes_and_reports_with_the_law_it_ran(cache, tmp_path):
         (tmp_path / name).write_text(json.dumps(d))
     with pytest.warns(UserWarning, match="'maugis_printed'"):
         run = shear.ShearRun.resume(str(tmp_path), strain=0.15, log=open(os.devnull, "w"))
-    ip2 = next(e for e in O.engines if isinstance(e, wrapper.InteractionLoop)).physDispatcher.functors[0]
+    ip2 = pendular.functors(pendular.interaction_loop(O.engines))[1]
     assert run.p.force_model == ip2.forceModel == "maugis_printed"
     wet = [i.phys for i in O.interactions if i.isReal and i.phys.wet]
     printed_s2 = 1e-3 / (2 * math.pi * 0.25)  # V/(2 pi R* h^2) times h^2, R* = a/4
@@ -188,7 +188,7 @@ def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     O.run(300, True)
     contacts = {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal and i.phys.isContact}
     ages = {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
-    dt_wet, ip2 = O.dt, O.engines[2].physDispatcher.functors[0]
+    dt_wet, ip2 = O.dt, pendular.functors(O.engines[2])[1]
     slope = ip2.contactSlope(0.5, 0.5)  # ~ Gamma; below the Hertz stiffness that sets dt at P* >= 0.01
     run.set_reduced_pressure(0.5)  # Gamma and F0 = pi Gamma a doubled
     np.testing.assert_allclose([i.phys.F0 for i in _wet_pairs()], 2 * units.PRESSURE * units.DIAMETER**2, rtol=1e-14)
@@ -230,7 +230,7 @@ def test_the_shell_helper_in_the_yade_launcher(cache, tmp_path):
     script = tmp_path / "shell.py"
     script.write_text(f"""
 from yade import plot
-from yade_scripts import shear
+from yade_scripts import pendular, shear
 run = shear.scene_for_shell({str(tmp_path / 'out')!r}, N=64, P_star=1.0, strain=0.05, record_every=0.005)
 O.run(1500, True)
 rows = len(plot.data["strain"])

@@ -8,6 +8,8 @@ form at a distance (no hysteresis).
 
 from yade import wrapper
 
+from .common.params import LOOPS
+
 
 def check_materials(materials):
     """Raise ValueError naming the parameter of the first invalid FrictMat (the plugin's rule,
@@ -34,30 +36,48 @@ def capillary_physics(**liquid):
     return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(**{_IP2_NAMES[k]: v for k, v in liquid.items()})
 
 
-def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=-0.5):
+def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=-0.5, loop="fast"):
     """[collider, interaction loop] for spheres of radius >= r_min with the law of ``ip2``.
 
-    ``verlet_dist`` is passed to InsertionSortCollider (negative: fraction of the
-    smallest radius). Returns the list and the Law2 functor.
+    ``loop``: ``fast``, the plugin's PendularLoop (the same functors called directly, for
+    scenes of spheres), or ``generic``, YADE's InteractionLoop. ``verlet_dist`` is passed to
+    InsertionSortCollider (negative: fraction of the smallest radius). Returns the list and
+    the Law2 functor.
     """
+    if loop not in LOOPS:
+        raise ValueError(f"loop must be one of {LOOPS}, got {loop!r}")
     check_materials(materials)
     factor = ip2.detectionFactor(r_min)
     bo1 = wrapper.Bo1_Sphere_Aabb(aabbEnlargeFactor=factor) if factor > 1 else wrapper.Bo1_Sphere_Aabb()
     ig2 = wrapper.Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=factor) if factor > 1 else wrapper.Ig2_Sphere_Sphere_ScGeom()
     law = wrapper.Law2_ScGeom_CapillaryHertzPhys_Pendular(recordEndings=record_endings)
     collider = wrapper.InsertionSortCollider([bo1], verletDist=verlet_dist)
+    if loop == "fast":
+        return [collider, wrapper.PendularLoop(geomFunctor=ig2, physFunctor=ip2, lawFunctor=law)], law
     return [collider, wrapper.InteractionLoop([ig2], [ip2], [law])], law
+
+
+def functors(loop):
+    """(geometry, physics, law) functors of an interaction loop, PendularLoop or InteractionLoop."""
+    if isinstance(loop, wrapper.PendularLoop):
+        return loop.geomFunctor, loop.physFunctor, loop.lawFunctor
+    return loop.geomDispatcher.functors[0], loop.physDispatcher.functors[0], loop.lawDispatcher.functors[0]
+
+
+def interaction_loop(engines):
+    """The scene's interaction loop (either kind) among ``engines``."""
+    return next(e for e in engines if isinstance(e, (wrapper.PendularLoop, wrapper.InteractionLoop)))
 
 
 def change_liquid(collider, loop, new, r_min):
     """Give a running scene the liquid of the Ip2 functor ``new``: its parameters are copied
     into the live functor, the detection range follows (enlarged only without hysteresis)
     and every existing pair is updated in place (contact state, forces and ages kept)."""
-    ip2 = loop.physDispatcher.functors[0]
+    ig2, ip2, _ = functors(loop)
     ip2.volume = ip2.volumeRatio = 0  # exclusive: clear both before setting either
     for name in _IP2_NAMES.values():
         setattr(ip2, name, getattr(new, name))
     factor = ip2.detectionFactor(r_min)
     collider.boundDispatcher.functors[0].aabbEnlargeFactor = factor if factor > 1 else -1
-    loop.geomDispatcher.functors[0].interactionDetectionFactor = factor
+    ig2.interactionDetectionFactor = factor
     ip2.updateLiquidAll()

@@ -59,10 +59,11 @@ def step_size(ip2, kappa, poisson, dt_factor):
                      capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
 
 
-def engines(ip2, servo, record_endings=False, verlet_dist=-0.5, extra=()):
-    """[ForceResetter, collider, InteractionLoop, servo, NewtonIntegrator, FiniteStateGuard, *extra]
-    and the Law2. The guard stops the run in the step its state stops being finite (before
-    the collider would abort YADE on it)."""
-    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings, verlet_dist=verlet_dist)
+def engines(ip2, servo, record_endings=False, verlet_dist=-0.5, extra=(), loop="fast"):
+    """[ForceResetter, collider, interaction loop (``loop``: PendularLoop or InteractionLoop),
+    servo, NewtonIntegrator, FiniteStateGuard, *extra] and the Law2. The guard stops the run
+    in the step its state stops being finite (before the collider would abort YADE on it)."""
+    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings, verlet_dist=verlet_dist,
+                                   loop=loop)
     newton = wrapper.NewtonIntegrator(damping=0, label="newton")
     return [wrapper.ForceResetter()] + contact + [servo, newton, wrapper.FiniteStateGuard(label="guard")] + list(extra), law

@@ -61,8 +61,7 @@ def _engine(cls):
 
 
 def _law():
-    loop = _engine(wrapper.InteractionLoop)
-    return loop.lawDispatcher.functors[0]
+    return pendular.functors(pendular.interaction_loop(O.engines))[2]
 
 
 class ShearRun:
@@ -108,7 +107,8 @@ class ShearRun:
         gdot = units.shear_rate(params.I)
         O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
         servo = scene.shear_servo(gdot, params.servo_factor)
-        O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot))
+        O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=cls._runners(params, gdot),
+                                     loop=params.loop)
         runfolder.RunFolder(out_dir).start(dict(
             params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER), dt=O.dt,
             servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
@@ -139,7 +139,7 @@ class ShearRun:
         runfolder.RunFolder(out_dir).truncate_from(meta["iter"])
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
-        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), _engine(wrapper.InteractionLoop),
+        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
                                scene.liquid_physics(params), scene.RADIUS)
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
@@ -185,7 +185,7 @@ class ShearRun:
 
     @staticmethod
     def _ip2():
-        return _engine(wrapper.InteractionLoop).physDispatcher.functors[0]
+        return pendular.functors(pendular.interaction_loop(O.engines))[1]
 
     def conserve_liquid(self):
         """The liquid-conserving variant (``liquid_every``): the bridge volume becomes
@@ -271,10 +271,10 @@ class ShearRun:
         contacts, tangential forces and ages, bridges form or break from the next step, and
         the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
-        loop = _engine(wrapper.InteractionLoop)
+        loop = pendular.interaction_loop(O.engines)
         pendular.change_liquid(_engine(wrapper.InsertionSortCollider), loop, scene.liquid_physics(self.p),
                                scene.RADIUS)
-        O.dt = scene.step_size(loop.physDispatcher.functors[0], self.p.kappa, self.p.poisson, self.p.dt_factor)
+        O.dt = scene.step_size(pendular.functors(loop)[1], self.p.kappa, self.p.poisson, self.p.dt_factor)
         self._retime()
 
     def _change(self, **values):

@@ -12,11 +12,14 @@ ratios per round checked against their goals (``--quick``: N = 1000, short, for 
 (b) this law dry (force model 'none');
 (c) this law, V = 1e-3 a^3, P* = 1, hysteresis (no enlarged detection range);
 (d) Law2_ScGeom_ViscElCapPhys_Basic, CapillarType 'Lambert', same V and P*, linear
-    springs with the Hertz contact time at the mean force and restitution 0.1.
+    springs with the Hertz contact time at the mean force and restitution 0.1;
+(e), (f) as (b), (c) through YADE's generic InteractionLoop ((b) and (c) use the plugin's
+    PendularLoop, the package's default).
 
 Printed: steps/s, real interactions, real-interaction updates/s, collider runs per
-step, and the goals of issue 2: (b) >= 0.95 (a) in steps/s, (c) >= 0.9 (a) in updates/s,
-(c) >= 1.0 (d) in steps/s.
+step, and the goals: (b) >= 0.95 (a) in steps/s, (c) >= 0.9 (a) in updates/s, (c) >= 1.0
+(d) in steps/s (issue 2); the fast path (c) >= 2 (f) and (b) >= 2 (a) in steps/s, and a
+2-thread speed-up >= 1.7 (issue 14).
 """
 import json
 import math
@@ -29,7 +32,8 @@ import numpy as np
 from yade_scripts.cli import bench_rounds
 
 OUT = os.environ.get("BENCH_OUT", os.path.join("results", "bench-law"))
-CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet")
+CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet", "e_pendular_dry_generic",
+         "f_pendular_wet_generic")
 V, P_STAR, I = 1e-3, 1.0, 0.1
 
 
@@ -108,9 +112,9 @@ def build_case(case, state):
         law = wrapper.Law2_ScGeom_ViscElCapPhys_Basic()
         engines = [wrapper.InsertionSortCollider([bo1], verletDist=-0.5), wrapper.InteractionLoop([ig2], [ip2], [law])]
     else:
-        wet = case.startswith("c")
+        wet = case[0] in "cf"
         p = ShearParams(N=len(state["pos"]), P_star=P_STAR if wet else math.inf, V=V)
-        engines, _ = scene.engines(scene.liquid_physics(p), servo)
+        engines, _ = scene.engines(scene.liquid_physics(p), servo, loop="generic" if case.endswith("generic") else "fast")
         engines = engines[1:3]
     O.engines = [wrapper.ForceResetter()] + engines + [servo, newton]
     O.cell.velGrad = Matrix3(*state["velgrad"].flatten())
@@ -164,7 +168,10 @@ def report(rows, N):
     for threads in (1, 2):
         case = lambda c: dict(case=next(x for x in CASES if x.startswith(c)), threads=threads)  # noqa: E731
         goals = [("(b)/(a) steps/s", "b", "a", "steps_per_s", 0.95), ("(c)/(a) updates/s", "c", "a", "updates_per_s", 0.9),
-                 ("(c)/(d) steps/s", "c", "d", "steps_per_s", 1.0)]
+                 ("(c)/(d) steps/s", "c", "d", "steps_per_s", 1.0),
+                 ("fast path wet (c)/(f) steps/s", "c", "f", "steps_per_s", 2.0),
+                 ("fast path dry (b)/(e) steps/s", "b", "e", "steps_per_s", 2.0),
+                 ("fast path dry (b)/(a) stock Mindlin", "b", "a", "steps_per_s", 2.0)]
         for name, num, den, value, goal in goals:
             lines.append(f"- {threads} thread(s): {name} = "
                          + bench_rounds.verdict(bench_rounds.ratios(rows, "case", case(num), case(den), value), goal))

@@ -18,14 +18,14 @@ import time
 
 from yade_scripts.cli import bench_law, bench_rounds
 
-CASES = [(wet, I) for wet in (False, True) for I in (0.1, 1e-3)]
+CASES = [(wet, I, loop) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
 
 
-def run_case(state, wet, I, warmup, steps):
+def run_case(state, wet, I, loop, warmup, steps):
     from yade import timing
     from yade_scripts import shear
     from yade_scripts.common.params import ShearParams
-    p = ShearParams(N=len(state["pos"]), I=I, P_star=1.0 if wet else math.inf, strain=1e3, checkpoint_every=0)
+    p = ShearParams(N=len(state["pos"]), I=I, P_star=1.0 if wet else math.inf, strain=1e3, checkpoint_every=0, loop=loop)
     start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
     run = shear.ShearRun.create(p, os.path.join(bench_law.OUT, "bench-shear-run"), log=open(os.devnull, "w"),
                                 start=start)
@@ -38,10 +38,10 @@ def run_case(state, wet, I, warmup, steps):
     O.run(steps, True)
     wall = time.time() - t
     O.timingEnabled = False
-    times = {(e.label or e.__class__.__name__): e.execTime for e in O.engines}
+    times = {(e.label or e.__class__.__name__): e.execTime for e in O.engines}  # the loop: PendularLoop or InteractionLoop
     total = sum(times.values())
     driver = times.get("servo", 0) + times.get("recorder", 0)
-    return dict(case=f"{'wet' if wet else 'dry'} I={I:g}", wet=wet, I=I, steps_per_s=steps / wall,
+    return dict(case=f"{'wet' if wet else 'dry'} I={I:g} {loop}", wet=wet, I=I, loop=loop, steps_per_s=steps / wall,
                 real=sum(1 for i in O.interactions if i.isReal), collider_fraction=(collider.numAction - n0) / steps,
                 shares={k: v / total for k, v in times.items()}, driver_cost=driver / (total - driver))
 
@@ -52,7 +52,7 @@ def main():
     warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
     state = bench_law.sheared_state(N, strain)
     if "--child" in sys.argv:
-        json.dump([run_case(state, wet, I, warmup, steps) for wet, I in CASES], sys.stdout)
+        json.dump([run_case(state, wet, I, loop, warmup, steps) for wet, I, loop in CASES], sys.stdout)
         return
     rows = bench_rounds.alternate("yade_scripts.cli.bench_shear", bench_law.env_int("BENCH_ROUNDS", 3))
     rates = bench_rounds.summarise(rows, "case")
@@ -69,6 +69,10 @@ def main():
     for c in dict.fromkeys(r["case"] for r in rows):
         lines.append(f"- 2-thread speed-up, {c}: " + bench_rounds.verdict(
             bench_rounds.ratios(rows, "case", dict(case=c, threads=2), dict(case=c, threads=1)), 1.7))
+    for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast"):
+        for n in (1, 2):
+            lines.append(f"- fast path / generic loop, {c[:-5]}, {n} thread(s): " + bench_rounds.verdict(
+                bench_rounds.ratios(rows, "case", dict(case=c, threads=n), dict(case=c[:-4] + "generic", threads=n)), 2.0))
     bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
 
 

@@ -4,7 +4,8 @@ packing with energy tracking, and a verdict per case (``analysis.stability``).
 Cases: kappa in {8400, 39000, 1e5} x P* in {0.1, inf} x V/a^3 in {1e-6, 1e-2} (wet only)
 x I in {1e-4, 0.562}: 18 runs of N = 256 (``STABILITY_N``), each warmed up for half of
 ``STABILITY_STEPS`` = 6000 steps or up to strain 2 (the start-up dilation at I = 0.562),
-whichever is longer, then measured over the other half: the largest overlap over a, the
+whichever is longer but at most 4 ``STABILITY_STEPS`` (strain 2 at I = 1e-4 would take 2e7
+steps), then measured over the other half: the largest overlap over a, the
 steps per oscillation period of the stiffest contact, the sigma_22 error, and the energy
 balance (``analysis.energy``). Resumable: a case already in ``results/stability/cases.csv`` is
 not run again. Writes that table and ``report.md``.
@@ -38,7 +39,8 @@ def run_case(case, N, steps):
     run = shear.ShearRun.create(p, os.path.join(OUT, name), log=open(os.devnull, "w"))
     next(e for e in shear.O.engines if getattr(e, "label", "") == "recorder").iterPeriod = max(1, steps // 100)
     O = shear.O
-    O.run(max(steps // 2, int(WARM_UP_STRAIN / (run.servo.shearRate * O.dt))), True)
+    to_strain = int(WARM_UP_STRAIN / (run.servo.shearRate * O.dt))
+    O.run(max(steps // 2, min(to_strain, 4 * steps)), True)
     O.trackEnergy = True
     O.step()
     start, probes, errors = dict(O.energy.items()), [], []

@@ -18,6 +18,7 @@ def _registry():
 
 
 FORCE_MODELS, RENAMED_MODELS = _registry()  # names; old name -> current name
+LOOPS = ("fast", "generic")  # the plugin's PendularLoop, or YADE's InteractionLoop
 # Version of the meaning of the force-model names, recorded with every run's parameters.
 # 1 (folders without `law_version`): "maugis" was Eq. 4 as printed in the study and
 # "maugis_radius" the sphere-sphere form. 2: "maugis" is the sphere-sphere form (the
@@ -38,6 +39,8 @@ class ShearParams:
     liquid-conserving variant, V rescaled every ``liquid_every`` of strain so that the total
     liquid z V stays at its value at the first rescaling (``V`` is then the initial volume;
     D0 follows V^(1/3), or stays put when ``D0`` is given); 0: V fixed per bridge.
+    ``loop``: ``fast`` (the plugin's PendularLoop) or ``generic`` (YADE's InteractionLoop),
+    the same physics to rounding.
     """
     N: int = 4000
     kappa: float = 8400.0
@@ -61,6 +64,7 @@ class ShearParams:
     checkpoint_every: float = 1.0
     servo_factor: float = 4.0
     liquid_every: float = 0.0
+    loop: str = "fast"
 
     def __post_init__(self):
         if self.force_model in RENAMED_MODELS:
@@ -97,6 +101,7 @@ class ShearParams:
             bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain, "0 <= steady_from < strain"),
             bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0, ">= 0"),
             bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1, ">= 1"),
+            bad("loop", self.loop in LOOPS, "one of " + ", ".join(LOOPS)),
             bad("liquid_every", finite["liquid_every"] and 0 <= self.liquid_every <= self.strain, "0 <= liquid_every <= strain"),
         ]
         yield from (c for c in checks if c)

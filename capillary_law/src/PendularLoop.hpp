@@ -1,0 +1,27 @@
+// The interaction loop of this package's scenes without the generic dispatch.
+#pragma once
+
+#include <core/GlobalEngine.hpp>
+#include <pkg/dem/Ig2_Sphere_Sphere_ScGeom.hpp>
+
+#include "PendularCapillary.hpp"
+
+namespace yade {
+
+class PendularLoop : public GlobalEngine {
+public:
+	void action() override;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(PendularLoop, GlobalEngine,
+		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, calling the three functors directly (no dispatch matrix, no virtual calls): the same :yref:`ScGeom` and :yref:`CapillaryHertzPhys` objects, the same order of operations per pair, the same OpenMP loop and force accumulation, so that forces agree with the generic loop to rounding.
+
+``yade_scripts.pendular.contact_engines`` builds it for the package's scenes (``loop='fast'``, the default) and the generic loop on request (``loop='generic'``). A body that is not a sphere, or a material the physics functor does not take, stops the step with an error naming it.)""",
+		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` applies)."))
+		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
+		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(PendularLoop);
+
+} // namespace yade

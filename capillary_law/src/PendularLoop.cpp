@@ -3,6 +3,7 @@
 #include <core/Scene.hpp>
 #include <pkg/common/Sphere.hpp>
 
+#include <chrono>
 #include <stdexcept>
 
 namespace yade {
@@ -23,8 +24,18 @@ void PendularLoop::action()
 	const long  size         = scene->interactions->size();
 	const auto  sphereIndex  = Sphere::getClassIndexStatic();
 	std::string badBody;
+	using Clock = std::chrono::steady_clock;
+	const bool timed = timeFunctors;
+	const auto loopStart = Clock::now();
+	Real       tGeom = 0, tPhys = 0, tLaw = 0;
+	const auto since = [](Clock::time_point& t) {
+		const auto now = Clock::now();
+		const Real s   = std::chrono::duration<Real>(now - t).count();
+		t              = now;
+		return s;
+	};
 #ifdef YADE_OPENMP
-#pragma omp parallel for schedule(guided)
+#pragma omp parallel for schedule(guided) reduction(+ : tGeom, tPhys, tLaw)
 #endif
 	for (long i = 0; i < size; i++) {
 		const shared_ptr<Interaction>& I = intrs[i];
@@ -45,16 +56,25 @@ void PendularLoop::action()
 			        + " (use the generic InteractionLoop)";
 			continue;
 		}
+		Clock::time_point t;
+		if (timed) t = Clock::now();
 		const bool wasReal = I->isReal();
 		const bool made    = geom.Ig2_Sphere_Sphere_ScGeom::go(
                         b1->shape, b2->shape, *b1->state, *b2->state, cellHsize * I->cellDist.cast<Real>(), /*force*/ false, I);
+		if (timed) tGeom += since(t);
 		if (!made) {
 			if (wasReal) scene->interactions->requestErase(I);
 			continue;
 		}
 		phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
+		if (timed) tPhys += since(t);
 		if (!wasReal) I->iterMadeReal = scene->iter;
 		if (!law.Law2_ScGeom_CapillaryHertzPhys_Pendular::go(I->geom, I->phys, I.get())) scene->interactions->requestErase(I);
+		if (timed) tLaw += since(t);
+	}
+	if (timed) {
+		functorTime += Vector3r(tGeom, tPhys, tLaw);
+		loopTime += std::chrono::duration<Real>(Clock::now() - loopStart).count();
 	}
 	if (!badBody.empty()) throw std::invalid_argument(badBody);
 }

@@ -19,6 +19,9 @@ public:
 		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` applies)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
 		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
+		((bool,timeFunctors,false,,"Measure the time spent in each functor (``functorTime``); costs two clock reads per functor call, so only for profiles."))
+		((Vector3r,functorTime,Vector3r::Zero(),,"Seconds spent in the geometry, physics and law functors (summed over threads) while ``timeFunctors`` was on; set it to zero to restart."))
+		((Real,loopTime,0,,"Seconds spent in the whole loop (wall) while ``timeFunctors`` was on."))
 	);
 	// clang-format on
 };

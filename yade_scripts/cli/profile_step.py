@@ -1,4 +1,5 @@
-"""``make profile``: where a wet N = 4000 step goes (one thread).
+"""``make profile``: where a wet N = 4000 step goes (one thread). (Not named profile.py: that
+name would shadow the standard library's profile module for scripts run from this folder.)
 
 From bench-law's sheared state (``bench_law.sheared_state``), a wet ShearRun (P* = 1,
 I = 0.1) runs ``PROFILE_STEPS`` = 1000 steps with YADE's per-engine timing

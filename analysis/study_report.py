@@ -106,8 +106,9 @@ def _effective(rows):
         return md + ["*Skipped: no wet main runs.*", ""]
     md += _table(["P*", "I", "beta = -sigma_22^cap/sigma_22", "Rumpf bounds", "(1 + beta) mu_0(inf)", "fitted mu_0(P*)"],
                  [(f"{r.p_star:g}", f"{r.inertial_number:g}", _pm(r.beta, r.beta_error, 3),
-                   f"{r.rumpf_low:.3g} ... {r.rumpf_high:.3g}", _pm(r.predicted, r.predicted_error, 3),
-                   _pm(r.fitted, r.fitted_error, 3)) for r in rows])
+                   f"{r.rumpf_low:.3g} ... {r.rumpf_high:.3g}",
+                   _pm(r.predicted, r.predicted_error, 3) if np.isfinite(r.predicted) else "no dry fit",
+                   _pm(r.fitted, r.fitted_error, 3) if np.isfinite(r.fitted) else "no fit") for r in rows])
     return md + ["beta from the run at the smallest I of each P*; Eq. 17 predicts the wet mu_0 from the dry one.", ""]
 
 

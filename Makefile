@@ -98,8 +98,8 @@ study:
 
 # Systematic error against cost: mu*, Phi, z_c against the time-step factor, N and the damping
 # ratio at P* = 1 and dry, I = 0.1 and 0.01 (44 runs, N up to 8000: a cluster's job, e.g.
-# SWEEP_ARGS="--cluster slurm --jobs 44"); QUICK=1: the 16 runs at I = 0.1, N <= 1000 this
-# machine does in about 20 minutes. Resumable (the sweep); report in OUT/report/report.md.
+# SWEEP_ARGS="--cluster slurm --jobs 44"); QUICK=1: the 16 runs at I = 0.1, N <= 1000 (0.26 CPU
+# hours: about 10 minutes on two idle cores; 41 minutes here with one worker beside other runs). Resumable (the sweep); report in OUT/report/report.md.
 ACCURACY_TABLE = yade_scripts/tables/accuracy$(if $(QUICK),_quick).table
 ACCURACY_OUT = results/accuracy$(if $(QUICK),-quick)
 accuracy:

@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 
-QUICK = dict(BENCH_N="1000", BENCH_WARMUP="50", BENCH_STEPS="200", BENCH_ROUNDS="2")
+QUICK = dict(BENCH_N="1000", BENCH_WARMUP="100", BENCH_STEPS="1500", BENCH_ROUNDS="2")  # >= 1 s per timing: O.run(wait) has coarse granularity
 
 
 def quick_environment(argv):

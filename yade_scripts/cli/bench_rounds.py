@@ -13,7 +13,8 @@ import sys
 
 import numpy as np
 
-QUICK = dict(BENCH_N="1000", BENCH_WARMUP="100", BENCH_STEPS="1500", BENCH_ROUNDS="2")  # >= 1 s per timing: O.run(wait) has coarse granularity
+# At least a second per timing: O.run(n, True) returns with a coarse granularity.
+QUICK = dict(BENCH_N="1000", BENCH_WARMUP="100", BENCH_STEPS="1500", BENCH_ROUNDS="2")
 
 
 def quick_environment(argv):

@@ -36,15 +36,21 @@ namespace pendular {
 	// Tangent normal stiffness at force F: K_N = 3/2 k^(2/3) F^(1/3).
 	inline Real hertzStiffnessAtForce(Real k, Real F) { return 1.5 * math::pow(k, 2. / 3.) * math::cbrt(F); }
 
-	// Energy one tangential update loses: to the stiffness change (the spring's energy
-	// |ft|^2/(2K_T) lost to the rescaling, or to a stiffer spring at the same force) and to
-	// sliding (the Coulomb force times the plastic slip (|trial| - limit)/K_T: the work the
-	// grains do against friction, which the spring's energy would overstate by K_T du^2/2
-	// where one step's increment K_T du is not small against the limit).
+	// Elastic energy of the tangential spring ft lost when its stiffness goes from kOld to
+	// kNew (before updateTangentialForce rescales it): by the rescaling when the stiffness drops, by a
+	// stiffer spring at the same force when it rises. Only needed for energy tracking.
+	inline Real stiffnessChangeLoss(const Vector3r& ft, Real kOld, Real kNew)
+	{
+		const Real before = tangentialEnergy(ft, kOld);
+		return kNew < kOld ? before * (1 - kNew / kOld) : before - tangentialEnergy(ft, kNew);
+	}
+
+	// Sliding dissipates the Coulomb force times the plastic slip (|trial| - limit)/K_T, the
+	// work the grains do against friction (the spring's energy would overstate it by
+	// K_T du^2/2 where one step's K_T du is not small against the limit).
 	struct TangentialUpdate {
-		bool sliding       = false;
-		Real stiffnessLoss = 0;
-		Real slipLoss      = 0;
+		bool sliding  = false;
+		Real slipLoss = 0;
 	};
 
 	// Incremental tangential force. ft is the previous force already carried with the
@@ -53,17 +59,13 @@ namespace pendular {
 	// then the elastic increment -kNew du; then the Coulomb limit |ft| <= limit.
 	inline TangentialUpdate updateTangentialForce(Vector3r& ft, Real kOld, Real kNew, const Vector3r& du, Real limit)
 	{
-		TangentialUpdate u;
-		const Real       before = tangentialEnergy(ft, kOld);
 		if (kNew < kOld) ft *= kNew / kOld;
-		u.stiffnessLoss = before - tangentialEnergy(ft, kNew);
 		ft -= kNew * du;
 		const Real f2 = ft.squaredNorm();
-		if (f2 <= limit * limit) return u;
-		u.sliding  = true;
-		u.slipLoss = kNew > 0 ? (math::sqrt(f2) - limit) * limit / kNew : 0; // force times plastic slip
-		ft *= limit / math::sqrt(f2);
-		return u;
+		if (f2 <= limit * limit) return {};
+		const Real f = math::sqrt(f2);
+		ft *= limit / f;
+		return { true, kNew > 0 ? (f - limit) * limit / kNew : 0 };
 	}
 
 	// Normal viscous force (positive = repulsive) for an approach velocity vApproach,

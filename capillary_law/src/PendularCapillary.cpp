@@ -214,6 +214,7 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 		p->kn           = pendular::hertzStiffness(p->kno, pen);
 		const Real ksNew = p->kso * math::sqrt(pen);
 		Vector3r&  ft    = geom->rotate(p->shearForce);
+		if (energy) lost = pendular::stiffnessChangeLoss(ft, p->ks, ksNew);
 		const auto u     = pendular::updateTangentialForce(ft, p->ks, ksNew, geom->shearIncrement(), p->tangensOfFrictionAngle * p->fElastic);
 		p->isSliding     = u.sliding;
 		p->ks            = ksNew;
@@ -227,7 +228,6 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 			p->fViscous = math::max(pendular::viscousForce(p->dampingRatio, p->reducedMass, p->kn, vApproach), -p->fElastic);
 		}
 		if (energy) {
-			lost = u.stiffnessLoss;
 			scene->energy->add(u.slipLoss, "plastDissip", plastDissipIx, /*reset*/ false);
 			scene->energy->add(p->fViscous * vApproach * scene->dt, "viscDissip", viscDissipIx, false);
 			scene->energy->add(pendular::hertzEnergy(p->kno, pen) + pendular::tangentialEnergy(p->shearForce, p->ks), "elastPotential",

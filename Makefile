@@ -64,10 +64,11 @@ bench-law:
 bench-shear:
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
 
-# Where a wet N = 4000 step goes, per engine and per functor, one thread (PROFILE_N, PROFILE_STEPS):
-# results/profile/profile.md.
+# Where a wet N = 4000 step goes, one thread: perf samples sorted into the parts of a step, and
+# YADE's engine timing (PROFILE_N, PROFILE_STEPS): results/profile/profile.md. Installs linux-perf
+# into the YADE root on first use.
 profile:
-	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.profile_step
+	OMP_NUM_THREADS=1 $(YADE_ENV) --with linux-perf python3 -m yade_scripts.cli.profile_step
 
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
 servo-check:

@@ -10,6 +10,13 @@ from yade import wrapper
 
 from .common.params import LOOPS
 
+# The collider's Verlet distance (negative: a fraction of the smallest radius). Every step the
+# interaction loop checks each potential pair the enlarged bounds admit; the collider reruns
+# when a grain has moved that far. Measured on a sheared wet N = 4000 packing (I = 0.1, one
+# thread): -0.5 gives 37k pairs (8k real) and the collider on 1% of steps, -0.2 gives 29k
+# and 2.5%, for 1.13x the steps/s; -0.1 gains no more (the collider on 5%).
+VERLET_DIST = -0.2
+
 
 def check_materials(materials):
     """Raise ValueError naming the parameter of the first invalid FrictMat (the plugin's rule,
@@ -36,7 +43,7 @@ def capillary_physics(**liquid):
     return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(**{_IP2_NAMES[k]: v for k, v in liquid.items()})
 
 
-def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=-0.5, loop="fast"):
+def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=VERLET_DIST, loop="fast"):
     """[collider, interaction loop] for spheres of radius >= r_min with the law of ``ip2``.
 
     ``loop``: ``fast``, the plugin's PendularLoop (the same functors called directly, for

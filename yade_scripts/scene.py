@@ -6,7 +6,7 @@ from yade.wrapper import Omega
 
 from .common import units
 from .common.timestep import time_step
-from .pendular import capillary_physics, contact_engines
+from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
 O = Omega()
 RADIUS = units.DIAMETER / 2
@@ -59,11 +59,11 @@ def step_size(ip2, kappa, poisson, dt_factor):
                      capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
 
 
-def engines(ip2, servo, record_endings=False, verlet_dist=-0.5, extra=(), loop="fast"):
+def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):
     """[ForceResetter, collider, interaction loop (``loop``: PendularLoop or InteractionLoop),
     servo, NewtonIntegrator, FiniteStateGuard, *extra] and the Law2. The guard stops the run
     in the step its state stops being finite (before the collider would abort YADE on it)."""
-    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings, verlet_dist=verlet_dist,
-                                   loop=loop)
+    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings,
+                                   verlet_dist=verlet_dist, loop=loop)
     newton = wrapper.NewtonIntegrator(damping=0, label="newton")
     return [wrapper.ForceResetter()] + contact + [servo, newton, wrapper.FiniteStateGuard(label="guard")] + list(extra), law

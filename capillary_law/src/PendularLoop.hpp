@@ -9,19 +9,25 @@
 namespace yade {
 
 class PendularLoop : public GlobalEngine {
+	// What the loop needs of a body for the distance check of a potential pair, by body id.
+	struct SphereSlot {
+		enum Kind : char { sphere, missing, shapeless, other } kind = missing;
+		Vector3r position;
+		Real     radius = 0;
+	};
+	std::vector<SphereSlot> spheres;
+	void                    gatherSpheres();
+
 public:
 	void action() override;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(PendularLoop, GlobalEngine,
-		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, calling the three functors directly (no dispatch matrix, no virtual calls): the same :yref:`ScGeom` and :yref:`CapillaryHertzPhys` objects, the same order of operations per pair, the same OpenMP loop and force accumulation, so that forces agree with the generic loop to rounding.
+		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, calling the three functors directly (no dispatch matrix, no virtual calls) and checking the distance of potential pairs from positions and radii gathered once per step: the same :yref:`ScGeom` and :yref:`CapillaryHertzPhys` objects, the same order of operations per pair, the same OpenMP loop and force accumulation, so that forces agree with the generic loop to rounding.
 
 ``yade_scripts.pendular.contact_engines`` builds it for the package's scenes (``loop='fast'``, the default) and the generic loop on request (``loop='generic'``). A body that is not a sphere, or a material the physics functor does not take, stops the step with an error naming it.)""",
 		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` applies)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
 		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
-		((bool,timeFunctors,false,,"Measure the time spent in each functor (``functorTime``); costs two clock reads per functor call, so only for profiles."))
-		((Vector3r,functorTime,Vector3r::Zero(),,"Seconds spent in the geometry, physics and law functors (summed over threads) while ``timeFunctors`` was on; set it to zero to restart."))
-		((Real,loopTime,0,,"Seconds spent in the whole loop (wall) while ``timeFunctors`` was on."))
 	);
 	// clang-format on
 };

@@ -71,9 +71,19 @@ def sheared_state(N, strain):
     return state
 
 
+def shear_run(state, out, **params):
+    """A ShearRun (``ShearParams(**params)``, no checkpoints, endless) started from a cached
+    ``sheared_state``, its folder ``out``, its log discarded."""
+    from yade_scripts import shear
+    from yade_scripts.common.params import ShearParams
+    p = ShearParams(N=len(state["pos"]), strain=1e3, checkpoint_every=0, **params)
+    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
+    return shear.ShearRun.create(p, out, log=open(os.devnull, "w"), start=start)
+
+
 def build_case(case, state):
     from yade import Matrix3, Vector3, utils, wrapper
-    from yade_scripts import scene
+    from yade_scripts import pendular, scene
     from yade_scripts.common import units
     from yade_scripts.common.params import ShearParams
     from yade_scripts.common.model import hertz_prefactor
@@ -106,11 +116,11 @@ def build_case(case, state):
         ip2 = wrapper.Ip2_FrictMat_FrictMat_MindlinPhys(betan=wrapper.MatchMaker(algo="val", val=1.5),
                                                         betas=wrapper.MatchMaker(algo="val", val=0.0))
         law = wrapper.Law2_ScGeom_MindlinPhys_Mindlin()
-        engines = [wrapper.InsertionSortCollider([bo1], verletDist=-0.5), wrapper.InteractionLoop([ig2], [ip2], [law])]
+        engines = [wrapper.InsertionSortCollider([bo1], verletDist=pendular.VERLET_DIST), wrapper.InteractionLoop([ig2], [ip2], [law])]
     elif case.startswith("d"):
         ip2 = wrapper.Ip2_ViscElCapMat_ViscElCapMat_ViscElCapPhys()
         law = wrapper.Law2_ScGeom_ViscElCapPhys_Basic()
-        engines = [wrapper.InsertionSortCollider([bo1], verletDist=-0.5), wrapper.InteractionLoop([ig2], [ip2], [law])]
+        engines = [wrapper.InsertionSortCollider([bo1], verletDist=pendular.VERLET_DIST), wrapper.InteractionLoop([ig2], [ip2], [law])]
     else:
         wet = case[0] in "cf"
         p = ShearParams(N=len(state["pos"]), P_star=P_STAR if wet else math.inf, V=V)

@@ -24,11 +24,7 @@ CASES = [(wet, I, loop) for wet in (False, True) for I in (0.1, 1e-3) for loop i
 def run_case(state, wet, I, loop, warmup, steps):
     from yade import timing
     from yade_scripts import shear
-    from yade_scripts.common.params import ShearParams
-    p = ShearParams(N=len(state["pos"]), I=I, P_star=1.0 if wet else math.inf, strain=1e3, checkpoint_every=0, loop=loop)
-    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
-    run = shear.ShearRun.create(p, os.path.join(bench_law.OUT, "bench-shear-run"), log=open(os.devnull, "w"),
-                                start=start)
+    bench_law.shear_run(state, os.path.join(bench_law.OUT, "bench-shear-run"), I=I, P_star=1.0 if wet else math.inf, loop=loop)
     O = shear.O
     O.run(warmup, True)
     O.timingEnabled = True

@@ -2,69 +2,96 @@
 name would shadow the standard library's profile module for scripts run from this folder.)
 
 From bench-law's sheared state (``bench_law.sheared_state``), a wet ShearRun (P* = 1,
-I = 0.1) runs ``PROFILE_STEPS`` = 1000 steps with YADE's per-engine timing
-(``O.timingEnabled``) and the fast loop's per-functor timing (``PendularLoop.timeFunctors``:
-geometry = Ig2_Sphere_Sphere_ScGeom with ScGeom.precompute, physics = the Ip2's check of an
-existing pair, law = forces, energy terms and their accumulation into the force
-container); the same steps through the generic InteractionLoop give the dispatch's cost.
-Writes ``results/profile/profile.md``.
+I = 0.1, the default PendularLoop) runs ``PROFILE_WARMUP`` = 300 steps, then
+``PROFILE_STEPS`` = 2000 more under ``perf record`` (sampling this process only, so no
+timer sits in the loop), with YADE's per-engine timing (``O.timingEnabled``) beside it.
+The samples are sorted into the parts of a step by ``PARTS``. Writes
+``results/profile/profile.md`` and keeps ``perf.data`` for ``perf report``. Needs
+``perf`` (``make profile`` installs Debian's linux-perf into the YADE root).
 """
 import os
+import re
+import signal
+import subprocess
 import time
 
 from yade_scripts.cli import bench_law
 
 OUT = os.path.join("results", "profile")
 
+# Part of a step -> pattern on "library symbol" of a sample; the first match wins.
+PARTS = [
+    ("geometry (Ig2_Sphere_Sphere_ScGeom, ScGeom.precompute)", r"Ig2_Sphere_Sphere_ScGeom|ScGeom::"),
+    ("law (Law2 forces, bridge models)", r"Law2_ScGeom_CapillaryHertzPhys|pendular::"),
+    ("physics (Ip2, an existing pair's check)", r"Ip2_FrictMat_FrictMat_CapillaryHertzPhys"),
+    ("force accumulation (ForceContainer)", r"ForceContainer::|omp_get_thread_num"),
+    ("loop: iteration, pair check, body look-up, shared_ptr counts",
+     r"PendularLoop::|InteractionLoop::|Body::byId|BodyContainer::|sp_counted_base|getClassIndex"),
+    ("Newton (NewtonIntegrator)", r"NewtonIntegrator"),
+    ("collider (InsertionSortCollider, bounds)", r"InsertionSortCollider|Bo1_|Aabb"),
+    ("servo and its pair sums (SimpleShearServo)", r"SimpleShearServo|ServoSums|pairsums::"),
+    ("finite-state guard", r"FiniteStateGuard"),
+    ("recorder, measurements (ShearMeasurement)", r"ShearMeasurement|PartSums"),
+    ("kernel", r"^\[kernel"),
+    ("Python", r"^libpython|^python"),
+    ("libm, libc, OpenMP runtime", r"^(libm|libc|libgomp|ld-linux)"),
+]
+SAMPLE = re.compile(r"^\s*([\d.]+)%\s+(\S+)\s+\[.\]\s+(.*)$")
 
-def timed_run(state, loop, warmup, steps):
-    from yade_scripts import pendular, shear
-    from yade_scripts.common.params import ShearParams
-    p = ShearParams(N=len(state["pos"]), I=0.1, P_star=1.0, strain=1e3, checkpoint_every=0, loop=loop)
-    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
-    shear.ShearRun.create(p, os.path.join(OUT, f"run-{loop}"), log=open(os.devnull, "w"), start=start)
+
+def parts(report):
+    """{part: percent} of ``perf report --sort dso,sym`` lines; unmatched ones go to 'other'."""
+    shares = {name: 0.0 for name, _ in PARTS}
+    shares["other"] = 0.0
+    for line in report.splitlines():
+        m = SAMPLE.match(line)
+        if not m:
+            continue
+        key = f"{m.group(2)} {m.group(3)}"
+        name = next((n for n, pattern in PARTS if re.search(pattern, key)), "other")
+        shares[name] += float(m.group(1))
+    return shares
+
+
+def main():
+    N = bench_law.env_int("PROFILE_N", 4000)
+    warmup, steps = bench_law.env_int("PROFILE_WARMUP", 300), bench_law.env_int("PROFILE_STEPS", 2000)
+    state = bench_law.sheared_state(N, 2.0)
+    os.makedirs(OUT, exist_ok=True)
+    from yade_scripts import shear
+    bench_law.shear_run(state, os.path.join(OUT, "run"), I=0.1, P_star=1.0)
     O = shear.O
     O.run(warmup, True)
-    engine = pendular.interaction_loop(O.engines)
+    data = os.path.join(OUT, "perf.data")
+    perf = subprocess.Popen(["perf", "record", "-q", "-F", "1999", "-o", data, "-p", str(os.getpid())])
+    time.sleep(1)  # perf attaches
+    if perf.poll() is not None:
+        raise SystemExit(f"perf record failed (exit {perf.returncode}); see its message above")
     O.timingEnabled = True
-    if loop == "fast":
-        engine.timeFunctors = True
     for e in O.engines:
         e.execTime = 0
     t = time.time()
     O.run(steps, True)
     wall = time.time() - t
+    perf.send_signal(signal.SIGINT)
+    perf.wait()
     O.timingEnabled = False
     engines = {(e.label or e.__class__.__name__): e.execTime * 1e-9 for e in O.engines}
-    functors = dict(zip(("geometry", "physics", "law"), engine.functorTime)) if loop == "fast" else {}
-    return wall, engines, functors, (engine.loopTime if loop == "fast" else None)
-
-
-def main():
-    N, steps = bench_law.env_int("PROFILE_N", 4000), bench_law.env_int("PROFILE_STEPS", 1000)
-    state = bench_law.sheared_state(N, 2.0)
-    os.makedirs(OUT, exist_ok=True)
-    fast_wall, engines, functors, loop_time = timed_run(state, "fast", 100, steps)
-    generic_wall, generic_engines, _, _ = timed_run(state, "generic", 100, steps)
+    report = subprocess.run(["perf", "report", "-i", data, "--no-children", "--sort", "dso,sym", "--stdio", "-q"],
+                            check=True, capture_output=True, text=True).stdout
+    real = sum(1 for i in O.interactions if i.isReal)
     total = sum(engines.values())
-    lines = [f"# Profile of a wet step: N = {N}, P* = 1, I = 0.1, {steps} steps, "
-             f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'default')}", "",
-             f"{fast_wall / steps * 1e3:.2f} ms per step, {fast_wall / steps / N * 1e6:.2f} us per grain-step "
-             f"(generic loop: {generic_wall / steps * 1e3:.2f} ms).", "", "| part | share of the step | ms per step |",
-             "|---|---|---|"]
-    for name, t in sorted(engines.items(), key=lambda kv: -kv[1]):
-        lines.append(f"| engine {name} | {100 * t / total:.1f}% | {t / steps * 1e3:.3f} |")
-    for name, t in functors.items():
-        lines.append(f"| - in the loop: {name} | {100 * t / total:.1f}% | {t / steps * 1e3:.3f} |")
-    if loop_time:
-        rest = loop_time - sum(functors.values())
-        lines.append(f"| - in the loop: iteration, body look-up, timing itself | {100 * rest / total:.1f}% | "
-                     f"{rest / steps * 1e3:.3f} |")
-    loop_name = "PendularLoop"
-    dispatch = generic_engines.get("InteractionLoop", 0) - engines.get(loop_name, 0)
-    lines += ["", f"Dispatch (InteractionLoop minus PendularLoop over the same steps): {dispatch / steps * 1e3:+.3f} ms per "
-              f"step ({100 * dispatch / total:+.1f}% of a step); the functor timing adds two clock reads per call to "
-              f"the PendularLoop figures."]
+    lines = [f"# Profile of a wet step: N = {N}, P* = 1, I = 0.1, {steps} steps, one thread", "",
+             f"{wall / steps * 1e3:.2f} ms per step, {wall / steps / N * 1e6:.2f} us per grain-step; "
+             f"{len(O.interactions)} pairs, {real} of them real.", "",
+             "Samples of `perf record` (the whole process during the timed steps):", "",
+             "| part | share of the samples |", "|---|---|"]
+    lines += [f"| {name} | {share:.1f}% |" for name, share in sorted(parts(report).items(), key=lambda kv: -kv[1])]
+    lines += ["", "YADE's engine timing (`O.timingEnabled`) over the same steps:", "", "| engine | share | ms per step |",
+              "|---|---|---|"]
+    lines += [f"| {name} | {100 * t / total:.1f}% | {t / steps * 1e3:.3f} |"
+              for name, t in sorted(engines.items(), key=lambda kv: -kv[1])]
+    lines += ["", f"`perf report -i {data}` shows the symbols."]
     bench_law.publish(lines, os.path.join(OUT, "profile.md"))
 
 

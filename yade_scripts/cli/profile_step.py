@@ -39,15 +39,42 @@ PARTS = [
 SAMPLE = re.compile(r"^\s*([\d.]+)%\s+(\S+)\s+\[.\]\s+(.*)$")
 
 
-def parts(report):
-    """{part: percent} of ``perf report --sort dso,sym`` lines; unmatched ones go to 'other'."""
+def loaded_libraries():
+    """{file name: path} of the shared libraries this process has mapped."""
+    with open("/proc/self/maps") as fh:
+        paths = {line.split()[-1] for line in fh if ".so" in line and "/" in line}
+    return {os.path.basename(path): path for path in paths}
+
+
+def exported_symbols(path):
+    """Sorted [(address, name)] of the dynamic symbols a library defines."""
+    out = subprocess.run(["nm", "-D", "--defined-only", "-C", path], capture_output=True, text=True).stdout
+    rows = [line.split(" ", 2) for line in out.splitlines()]
+    return sorted((int(r[0], 16), r[2]) for r in rows if len(r) == 3)
+
+
+def symbol_name(library, symbol, libraries, cache):
+    """``symbol``, or for an address perf could not name (a local function, e.g. an OpenMP
+    region) the exported symbol just before it."""
+    if not re.fullmatch(r"0x[0-9a-f]+", symbol) or library not in libraries:
+        return symbol
+    if library not in cache:
+        cache[library] = exported_symbols(libraries[library])
+    before = [name for address, name in cache[library] if address <= int(symbol, 16)]
+    return f"code after {before[-1]}" if before else symbol
+
+
+def parts(report, libraries=None):
+    """{part: percent} of ``perf report --sort dso,sym`` lines; unmatched ones go to 'other'.
+    ``libraries`` ({file name: path}) lets unnamed addresses be placed by the symbol before them."""
     shares = {name: 0.0 for name, _ in PARTS}
     shares["other"] = 0.0
+    cache = {}
     for line in report.splitlines():
         m = SAMPLE.match(line)
         if not m:
             continue
-        key = f"{m.group(2)} {m.group(3)}"
+        key = f"{m.group(2)} {symbol_name(m.group(2), m.group(3), libraries or {}, cache)}"
         name = next((n for n, pattern in PARTS if re.search(pattern, key)), "other")
         shares[name] += float(m.group(1))
     return shares
@@ -86,7 +113,7 @@ def main():
              f"{len(O.interactions)} pairs, {real} of them real.", "",
              "Samples of `perf record` (the whole process during the timed steps):", "",
              "| part | share of the samples |", "|---|---|"]
-    lines += [f"| {name} | {share:.1f}% |" for name, share in sorted(parts(report).items(), key=lambda kv: -kv[1])]
+    lines += [f"| {name} | {share:.1f}% |" for name, share in sorted(parts(report, loaded_libraries()).items(), key=lambda kv: -kv[1])]
     lines += ["", "YADE's engine timing (`O.timingEnabled`) over the same steps:", "", "| engine | share | ms per step |",
               "|---|---|---|"]
     lines += [f"| {name} | {100 * t / total:.1f}% | {t / steps * 1e3:.3f} |"

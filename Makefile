@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo batch sweep study study-local stability accuracy profile bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
@@ -63,6 +63,11 @@ bench-law:
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear:
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
+
+# The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
+# interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.
+bench-lammps:
+	$(YADE_ENV) --with lammps python3 -m yade_scripts.cli.bench_lammps $(if $(QUICK),--quick)
 
 # Where a wet N = 4000 step goes, one thread: perf samples sorted into the parts of a step, and
 # YADE's engine timing (PROFILE_N, PROFILE_STEPS): results/profile/profile.md. Installs linux-perf

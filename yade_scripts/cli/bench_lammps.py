@@ -1,0 +1,165 @@
+"""``make bench-lammps``: the peer, side by side. One dry sheared N = 4000 packing, one
+thread, in LAMMPS and in this package, interleaved over rounds; microseconds per grain-step.
+
+Both start from bench-law's sheared dry state (strain 2 at I = 0.1: positions,
+velocities, spins, cell, time step) and run ``BENCH_WARMUP`` steps, then time
+``BENCH_STEPS`` more (``--quick``: N = 1000, short).
+
+- This package: ``bench_shear.run_case`` (dry, I = 0.1, the default PendularLoop), the
+  whole ShearRun step: servo, Newton, guard and recorder included.
+- LAMMPS (Debian 13's ``lmp``, GRANULAR package; ``make bench-lammps`` installs it into
+  the YADE root): ``pair_style granular`` with ``hertz/material`` (the same E and nu),
+  ``tangential mindlin_rescale`` (K_T from the material, 8 G* a, as ours; no tangential
+  damping; mu = 0.3) and ``damping tsuji`` at restitution 0 (the closest LAMMPS has to our
+  damping ratio 1.5: Tsuji's form, sqrt(m* F_N/h), is ours up to a constant, and its
+  largest constant is about half ours); ``fix nve/sphere``; ``fix deform xy erate`` with
+  ``remap v`` (the cell sheared at constant volume: LAMMPS has no stress feedback here);
+  neighbour skin 0.1 a, as our Verlet range (0.2 of the radius).
+
+Printed per round: steps/s and microseconds per grain-step of both, the ratio, LAMMPS's
+own time breakdown, and as a check that both integrate the same packing, the mean
+contact normal stress and stress ratio of each over the timed steps.
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+
+from yade_scripts.cli import bench_law, bench_rounds, bench_shear
+
+OUT = os.path.join("results", "bench-lammps")
+SKIN = 0.1  # grain diameters
+
+
+def num(value):
+    """A float as LAMMPS reads it, to full precision."""
+    return f"{float(value):.17g}"
+
+
+def wrapped(state):
+    """Positions wrapped into the cell (fractional coordinates in [0, 1)) and velocities
+    shifted by the mean flow across each wrap, so that the streaming profile stays whole."""
+    h, L = state["hsize"], state["velgrad"]
+    frac = np.linalg.solve(h, state["pos"].T).T
+    shift = np.floor(frac) @ h.T
+    return state["pos"] - shift, state["vel"] - shift @ L.T
+
+
+def write_data(state, path):
+    """A LAMMPS data file (atom_style sphere, triclinic cell from the YADE hSize)."""
+    from yade_scripts.common import units
+    h = state["hsize"]
+    if np.abs(h[1:, 0]).max() > 0 or abs(h[2, 1]) > 0:
+        raise ValueError("LAMMPS takes cells with upper-triangular hSize only")
+    pos, vel = wrapped(state)
+    lines = ["wetgran bench-lammps: a sheared dry packing", "", f"{len(pos)} atoms", "1 atom types", "",
+             f"0 {num(h[0, 0])} xlo xhi", f"0 {num(h[1, 1])} ylo yhi", f"0 {num(h[2, 2])} zlo zhi",
+             f"{num(h[0, 1])} {num(h[0, 2])} {num(h[1, 2])} xy xz yz", "", "Atoms # sphere", ""]
+    lines += [f"{i + 1} 1 {num(units.DIAMETER)} {num(units.DENSITY)} {num(x)} {num(y)} {num(z)}" for i, (x, y, z) in enumerate(pos)]
+    lines += ["", "Velocities", ""]
+    lines += [f"{i + 1} {num(v[0])} {num(v[1])} {num(v[2])} {num(w[0])} {num(w[1])} {num(w[2])}"
+              for i, (v, w) in enumerate(zip(vel, state["angvel"]))]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def input_deck(state, data, warmup, steps):
+    """The LAMMPS input: the same grains, law parameters, time step and shear rate."""
+    from yade_scripts.common import units
+    from yade_scripts.common.params import ShearParams
+    p = ShearParams()
+    young = units.young_modulus(p.kappa, p.poisson)
+    return f"""units lj
+atom_style sphere
+boundary p p p
+newton off
+comm_modify vel yes
+read_data {data}
+pair_style granular
+pair_coeff * * hertz/material {num(young)} 0.0 {num(p.poisson)} tangential mindlin_rescale NULL 0.0 {num(p.mu)} damping tsuji
+neighbor {num(SKIN)} bin
+neigh_modify delay 0 every 1 check yes
+timestep {num(state["dt"])}
+fix integrate all nve/sphere
+fix shear all deform 1 xy erate {num(state["velgrad"][0, 1])} remap v flip yes
+compute virial all pressure NULL virial
+thermo_style custom step c_virial[2] c_virial[4]
+thermo 50
+run {warmup}
+run {steps}
+"""
+
+
+def lammps_case(state, warmup, steps):
+    """Steps/s, LAMMPS's timing breakdown and mean stresses of one LAMMPS run."""
+    os.makedirs(OUT, exist_ok=True)
+    data, deck, log = (os.path.join(OUT, name) for name in ("packing.data", "shear.in", "log.lammps"))
+    write_data(state, data)
+    with open(deck, "w") as fh:
+        fh.write(input_deck(state, data, warmup, steps))
+    subprocess.run(["lmp", "-in", deck, "-log", log, "-screen", "none"], check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+    return parse_log(open(log).read(), steps)
+
+
+def parse_log(text, steps):
+    """From a LAMMPS log of two runs: the second run's steps/s (its 'Loop time'), the shares
+    of its timing breakdown and the mean of its thermo columns (virial p_yy and p_xy)."""
+    loops = re.findall(r"Loop time of ([\d.eE+-]+) on \d+ procs for (\d+) steps", text)
+    if len(loops) < 2 or int(loops[-1][1]) != steps:
+        raise ValueError("the LAMMPS log has no timed second run")
+    timed = text[text.rindex("run ", 0, text.rindex("Loop time")):]
+    shares = {m.group(1): float(m.group(2)) for m in re.finditer(r"^(Pair|Neigh|Comm|Modify|Output|Other)\s*\|.*\|\s*([\d.]+)\s*$", timed, re.M)}
+    rows = np.array([[float(v) for v in line.split()] for line in re.findall(r"^\s*\d+\s+[-\d.eE+]+\s+[-\d.eE+]+\s*$", timed, re.M)])
+    return dict(steps_per_s=steps / float(loops[-1][0]), shares=shares, p22=float(rows[:, 1].mean()),
+                mu=float(abs(rows[:, 2]).mean() / rows[:, 1].mean()))
+
+
+def ours_case(state, warmup, steps):
+    """bench_shear's dry I = 0.1 case, then the mean contact sigma_22 and |sigma_12|/sigma_22
+    over 20 samples 10 steps apart (untimed)."""
+    from yade import wrapper
+    from yade_scripts import shear
+    row = bench_shear.run_case(state, False, 0.1, "fast", warmup, steps)
+    samples = []
+    for _ in range(20):
+        shear.O.run(10, True)
+        s = -np.array(wrapper.ShearMeasurement().stressParts()["contact"])  # compression positive
+        samples.append((s[1, 1], abs(s[0, 1])))
+    s22, s12 = np.mean(samples, axis=0)
+    return dict(row, sigma22=float(s22), mu=float(s12 / s22))
+
+
+def main():
+    bench_rounds.quick_environment(sys.argv)
+    N = bench_law.env_int("BENCH_N", 4000)
+    warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
+    state = bench_law.sheared_state(N, 2.0)
+    if "--child" in sys.argv:
+        json.dump(ours_case(state, warmup, steps), sys.stdout)
+        return
+    rounds = []
+    for k in range(bench_law.env_int("BENCH_ROUNDS", 3)):
+        out = subprocess.run([sys.executable, "-m", "yade_scripts.cli.bench_lammps", "--child"], check=True,
+                             capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1")).stdout
+        rounds.append(dict(ours=json.loads(out.strip().splitlines()[-1]), lammps=lammps_case(state, warmup, steps)))
+    us = lambda rate: 1e6 / (rate * N)  # noqa: E731
+    lines = [f"# bench-lammps: dry N = {N}, I = 0.1, one thread, {len(rounds)} interleaved rounds of {steps} steps", "",
+             "| round | ours steps/s | ours us per grain-step | LAMMPS steps/s | LAMMPS us per grain-step | LAMMPS/ours time "
+             "| LAMMPS Pair / Neigh / Modify | ours sigma22, mu* | LAMMPS p22 (virial), mu* |", "|---|---|---|---|---|---|---|---|---|"]
+    for k, r in enumerate(rounds):
+        o, m = r["ours"], r["lammps"]
+        lines.append(f"| {k} | {o['steps_per_s']:.1f} | {us(o['steps_per_s']):.3f} | {m['steps_per_s']:.1f} | "
+                     f"{us(m['steps_per_s']):.3f} | {o['steps_per_s'] / m['steps_per_s']:.2f} | "
+                     + " / ".join(f"{m['shares'].get(part, 0):.0f}%" for part in ("Pair", "Neigh", "Modify"))
+                     + f" | {o['sigma22']:.3f}, {o['mu']:.3f} | {m['p22']:.3f}, {m['mu']:.3f} |")
+    ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in rounds]
+    lines += ["", "- ours within 3x of LAMMPS per grain-step (ours steps/s over LAMMPS's, goal >= 1/3): "
+              + bench_rounds.verdict(ratio, round(1 / 3, 3))]
+    bench_law.publish(lines, os.path.join(OUT, "bench-lammps.md"))
+
+
+if __name__ == "__main__":
+    main()

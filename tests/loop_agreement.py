@@ -24,7 +24,8 @@ def sheared_start(cache, out):
                                 cache=cache, log=open(os.devnull, "w"))
     O.run(int(0.3 / (run.servo.shearRate * O.dt)), True)
     return dict(positions=[tuple(b.state.pos) for b in O.bodies], velocities=[tuple(b.state.vel) for b in O.bodies],
-                angular_velocities=[tuple(b.state.angVel) for b in O.bodies], hsize=np.array(O.cell.hSize))
+                angular_velocities=[tuple(b.state.angVel) for b in O.bodies], hsize=np.array(O.cell.hSize),
+                velgrad=np.array(O.cell.velGrad))
 
 
 def _nan_none(t):

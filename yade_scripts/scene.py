@@ -1,6 +1,8 @@
 """Scene pieces shared by preparation, shear and benchmarks: cell, grains, servo, engines, time step."""
 import math
 
+import numpy as np
+
 from yade import utils, wrapper
 from yade.wrapper import Omega
 
@@ -24,6 +26,22 @@ def new_periodic_scene(hsize, positions, material):
     O.cell.hSize = hsize
     O.materials.append(material)
     O.bodies.append([utils.sphere(tuple(c), RADIUS, material=material) for c in positions])
+
+
+def set_flowing_state(velocities, angular_velocities, velgrad):
+    """Give the bodies of a new periodic scene the velocities and spins of a sheared state,
+    which include the mean flow ``velgrad . x`` and its spin (YADE's are absolute). YADE's
+    Newton (``Cell.homoDeform``) adds the change of ``velGrad . x`` since its previous step,
+    and of the spin, every step, and a new scene's previous velGrad is 0: the first step
+    adds the whole mean flow of the new cell. So the bodies get the fluctuations, and the
+    mean flow comes back once, at the new cell's rate."""
+    from yade import Vector3
+    L = np.asarray(velgrad, dtype=float).reshape(3, 3)
+    R = 0.5 * (L - L.T)
+    spin = np.array([-R[1, 2], R[0, 2], -R[0, 1]])  # as Cell.getSpin
+    for b, v, w in zip(O.bodies, velocities, angular_velocities):
+        b.state.vel = Vector3(*(np.asarray(v, dtype=float) - L @ np.asarray(b.state.pos)))
+        b.state.angVel = Vector3(*(np.asarray(w, dtype=float) - spin))
 
 
 def liquid_physics(p):

@@ -60,8 +60,9 @@ def _engine(cls):
     return next(e for e in O.engines if isinstance(e, cls))
 
 
-def _law():
-    return pendular.functors(pendular.interaction_loop(O.engines))[2]
+def _functors():
+    """(geometry, physics, law) functors of the scene's interaction loop."""
+    return pendular.functors(pendular.interaction_loop(O.engines))
 
 
 class ShearRun:
@@ -72,7 +73,7 @@ class ShearRun:
         self.servo = _engine(wrapper.SimpleShearServo)
         self.guard = _guard()
         self.measure = wrapper.ShearMeasurement()  # what is recorded; the servo only controls
-        self.law = _law()
+        self.law = _functors()[2]
         self.N = len(O.bodies)
         self.wall_before = self.cpu_before = 0.0  # time spent before this process (resumed runs)
         self._t0, self._c0 = time.time(), _cpu()
@@ -91,17 +92,19 @@ class ShearRun:
     def create(cls, params, out_dir, cache=None, log=sys.stderr, live_plot=False, start=None):
         """A new scene sheared from the cached dense packing of (N, seed, kappa, nu, aspect),
         or from ``start`` (a dict with ``positions``, ``hsize`` and optionally ``velocities``,
-        ``angular_velocities``: e.g. a state sheared before, as the benchmarks use)."""
-        from yade import Matrix3, Vector3
+        ``angular_velocities`` and ``velgrad``, the velocity gradient whose mean flow the
+        velocities include: e.g. a state sheared before, as the benchmarks use)."""
+        from yade import Matrix3
         if start is None:
             cache = cache or os.environ.get("WETGRAN_PACKINGS", os.path.join("results", "packings"))
             start = packing.load_or_prepare(cache, params.N, params.seed, params.kappa, params.poisson, params.aspect,
                                             params.dt_factor, log=log)
         scene.new_periodic_scene(Matrix3(*np.asarray(start["hsize"]).flatten()), start["positions"],
                                  scene.grain_material(params.kappa, params.poisson, params.mu))
-        for key, attr in (("velocities", "vel"), ("angular_velocities", "angVel")):
-            for b, v in zip(O.bodies, start.get(key, ())):
-                setattr(b.state, attr, Vector3(*v))
+        if "velocities" in start:
+            if "velgrad" not in start or "angular_velocities" not in start:
+                raise ValueError("a start with velocities needs angular_velocities and velgrad (the mean flow they include)")
+            scene.set_flowing_state(start["velocities"], start["angular_velocities"], start["velgrad"])
         O.cell.flipFlippable = True
         ip2 = scene.liquid_physics(params)
         gdot = units.shear_rate(params.I)
@@ -168,7 +171,7 @@ class ShearRun:
             row.update(runfolder.stress_columns(f"{part}_", runfolder.compression(parts[part])))
         profile = self.measure.velocityProfile(runfolder.PROFILE_SLICES)
         row.update(z_c=2.0 * parts["nContacts"] / self.N, z_d=2.0 * parts["nDistant"] / self.N, n_real=parts["nReal"],
-                   z_b=2.0 * parts["nBridges"] / self.N, V=self._ip2().volumeRatio,
+                   z_b=2.0 * parts["nBridges"] / self.N, V=_functors()[1].volumeRatio,
                    Delta=model.deviation_from_linear(profile, self.servo.shearRate * O.cell.hSize[1, 1]),
                    err22=total[1, 1] / self.servo.pressure - 1, D22=self.servo.strainRate)
         self.series.write(row)
@@ -183,10 +186,6 @@ class ShearRun:
             self.failure = f"diverged at strain {row['strain']:.4g} (iteration {O.iter}, time {O.time:.6g}): {problem}"
             print(f"shear: {self.failure}; the run stops (last row of timeseries.csv)", file=self.log, flush=True)
 
-    @staticmethod
-    def _ip2():
-        return pendular.functors(pendular.interaction_loop(O.engines))[1]
-
     def conserve_liquid(self):
         """The liquid-conserving variant (``liquid_every``): the bridge volume becomes
         ``liquid N / (2 n)`` for the ``n`` bridges now, so that z V keeps its value at the
@@ -195,7 +194,7 @@ class ShearRun:
         n = self.measure.bridgeCount()
         if n == 0:
             return
-        ip2 = self._ip2()
+        ip2 = _functors()[1]
         if self.liquid is None:
             self.liquid = 2.0 * n * ip2.volumeRatio / self.N
         volume = self.liquid * self.N / (2.0 * n)
@@ -271,10 +270,9 @@ class ShearRun:
         contacts, tangential forces and ages, bridges form or break from the next step, and
         the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
-        loop = pendular.interaction_loop(O.engines)
-        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), loop, scene.liquid_physics(self.p),
-                               scene.RADIUS)
-        O.dt = scene.step_size(pendular.functors(loop)[1], self.p.kappa, self.p.poisson, self.p.dt_factor)
+        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
+                               scene.liquid_physics(self.p), scene.RADIUS)
+        O.dt = scene.step_size(_functors()[1], self.p.kappa, self.p.poisson, self.p.dt_factor)
         self._retime()
 
     def _change(self, **values):
@@ -283,6 +281,11 @@ class ShearRun:
         for name, value in values.items():
             self.changes.append(dict(iter=O.iter, strain=self.servo.strain, name=name, value=value))
             print(f"shear: {name} = {value:g} from strain {self.servo.strain:.3f}", file=self.log, flush=True)
+
+    def record_every_steps(self, steps):
+        """Record every ``steps`` steps instead of every ``record_every`` of strain: for short
+        diagnostic stretches, too short in strain for a strain period."""
+        _named("recorder").iterPeriod = max(1, int(steps))
 
     def _retime(self):
         """Runner periods (set in strain) for the current shear rate and time step."""

@@ -77,12 +77,13 @@ def shear_run(state, out, **params):
     from yade_scripts import shear
     from yade_scripts.common.params import ShearParams
     p = ShearParams(N=len(state["pos"]), strain=1e3, checkpoint_every=0, **params)
-    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"])
+    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"],
+                 velgrad=state["velgrad"])
     return shear.ShearRun.create(p, out, log=open(os.devnull, "w"), start=start)
 
 
 def build_case(case, state):
-    from yade import Matrix3, Vector3, utils, wrapper
+    from yade import Matrix3, utils, wrapper
     from yade_scripts import pendular, scene
     from yade_scripts.common import units
     from yade_scripts.common.params import ShearParams
@@ -105,8 +106,7 @@ def build_case(case, state):
         mat = scene.grain_material(kappa, nu, mu)
     O.materials.append(mat)
     O.bodies.append([utils.sphere(tuple(c), scene.RADIUS, material=mat) for c in state["pos"]])
-    for b, v, w in zip(O.bodies, state["vel"], state["angvel"]):
-        b.state.vel, b.state.angVel = Vector3(*v), Vector3(*w)
+    scene.set_flowing_state(state["vel"], state["angvel"], state["velgrad"])
     gdot = state["velgrad"][0, 1]
     servo = scene.shear_servo(gdot, ShearParams.servo_factor)
     newton = wrapper.NewtonIntegrator(damping=0)

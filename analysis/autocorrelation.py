@@ -56,6 +56,7 @@ def predicted_error(sigma, tau, n):
 
 
 def records_for(relative_error, mean, sigma, tau):
-    """Records needed for a relative error bar ``relative_error`` on the mean:
+    """Records needed for a relative error bar ``relative_error`` on the mean (strain, when
+    ``tau`` is in strain):
     ``2 tau (sigma / (relative_error |mean|))^2``."""
     return 2 * tau * (sigma / (relative_error * abs(mean))) ** 2

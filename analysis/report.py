@@ -16,7 +16,7 @@ import pandas as pd
 
 from yade_scripts.common import model, runfolder, units
 
-from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure, summary
+from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure, study, summary
 from .blocking import blocking
 
 RADIUS = units.DIAMETER / 2
@@ -407,21 +407,20 @@ def _groups(table, name):
 def _fit_section(table, out):
     md, fitted, rows = ["## Constitutive fits (Eq. 10)", ""], {"mu": {}, "phi": {}}, []
     mu0 = {}
-    for label, (i, mu, mu_e) in _groups(table, "mu_star").items():
-        _, phi, phi_e = _groups(table, "Phi")[label]
-        ok = np.isfinite(mu_e) & (mu_e > 0) & np.isfinite(phi_e) & (phi_e > 0)
-        if ok.sum() < 4:
+    valued = table[table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
+    for f in study.fits_by_p_star(valued):
+        label = f"P* = {f.p_star:g}"
+        if f.friction is None:
             rows.append((label, "fewer than 4 runs with error bars", "", ""))
             continue
-        fm = fits.friction_law(i[ok], mu[ok], mu_e[ok])
-        fp = fits.dilatancy_law(i[ok], phi[ok], phi_e[ok])
-        grid = np.geomspace(i[ok].min(), i[ok].max(), 50)
-        fitted["mu"][label] = (grid, fits.friction_curve(fm, grid))
-        fitted["phi"][label] = (grid, fits.dilatancy_curve(fp, grid))
-        mu0[label] = fm
-        rows.append((label, ", ".join(_pm(v, e, 3) for v, e in zip(fm.values, fm.errors)),
-                     ", ".join(_pm(v, e, 3) for v, e in zip(fp.values, fp.errors)),
-                     f"{fm.p_value:.2g} / {fp.p_value:.2g}"))
+        i = valued.loc[valued["P_star"] == f.p_star, "I"]
+        grid = np.geomspace(i.min(), i.max(), 50)
+        fitted["mu"][label] = (grid, fits.friction_curve(f.friction, grid))
+        fitted["phi"][label] = (grid, fits.dilatancy_curve(f.dilatancy, grid))
+        mu0[label] = f.friction
+        rows.append((label, ", ".join(_pm(v, e, 3) for v, e in zip(f.friction.values, f.friction.errors)),
+                     ", ".join(_pm(v, e, 3) for v, e in zip(f.dilatancy.values, f.dilatancy.errors)),
+                     f"{f.friction.p_value:.2g} / {f.dilatancy.p_value:.2g}"))
     md += _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
     return md, fitted, mu0
 

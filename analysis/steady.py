@@ -23,6 +23,7 @@ class Estimate(NamedTuple):
     error: float
     converged: bool  # the blocking reached its plateau (False: the error bar is a lower bound)
     tau_int: float = np.nan  # integrated autocorrelation time over the window, in strain
+    sigma: float = np.nan  # standard deviation of the records
 
 
 def derived_series(ts):
@@ -43,14 +44,15 @@ def derived_series(ts):
 
 def average(x, min_blocks=8, spacing=np.nan):
     """Mean and blocking error bar of a series, with the plateau flag (NaN error and not
-    converged when too short to block) and the integrated autocorrelation time in units of
-    ``spacing`` (the strain between records; NaN if not given)."""
+    converged when too short to block), the integrated autocorrelation time in units of
+    ``spacing`` (the strain between records; NaN if not given) and the records' standard
+    deviation."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     if len(x) < 2 * min_blocks:
         return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan, False)
-    r = blocking(x, min_blocks=min_blocks)
-    return Estimate(r.mean, r.error, r.converged, autocorrelation.integrated_time(x).tau * spacing)
+    r, t = blocking(x, min_blocks=min_blocks), autocorrelation.integrated_time(x)
+    return Estimate(r.mean, r.error, r.converged, t.tau * spacing, t.sigma)
 
 
 def record_spacing(strain):
@@ -89,24 +91,20 @@ def steady_state_summary(ts, start):
     d, spacing = derived_series(w), record_spacing(w["strain"])
     values = {name: average(col, spacing=spacing) for name, col in d.items()}
     return dict(window=(float(w["strain"].iloc[0]), float(w["strain"].iloc[-1]), len(w)),
-                values=values, homogeneous=is_homogeneous(values["Delta"].mean), targets=run_time_for(w, d))
+                values=values, homogeneous=is_homogeneous(values["Delta"].mean), targets=run_time_for(w, values))
 
 
-def run_time_for(window, derived, targets=TARGETS):
+def run_time_for(window, values, targets=TARGETS):
     """The averaging window (strain, and CPU seconds at the window's cost per strain) that
     gives each relative error bar of ``targets`` (name -> e.g. 0.01), predicted from the
-    window's sigma and tau_int: ``{name: {target, strain, cpu}}`` (NaN below 16 records)."""
-    out = {}
-    spacing = record_spacing(window["strain"])
+    window's estimates (``values``: name -> Estimate) as ``2 tau_int (sigma/(target mean))^2``
+    with tau_int in strain: ``{name: {target, strain, cpu}}`` (NaN below 16 records)."""
     span = float(window["strain"].iloc[-1] - window["strain"].iloc[0])
     cpu_per_strain = float(window["cpu"].iloc[-1] - window["cpu"].iloc[0]) / span if span > 0 else np.nan
+    out = {}
     for name, target in targets.items():
-        x = derived[name].to_numpy(dtype=float)
-        x = x[np.isfinite(x)]
-        strain = np.nan
-        if len(x) >= 16:
-            t = autocorrelation.integrated_time(x)
-            strain = float(autocorrelation.records_for(target, np.mean(x), t.sigma, t.tau) * spacing)
+        e = values[name]
+        strain = float(autocorrelation.records_for(target, e.mean, e.sigma, e.tau_int))
         out[name] = dict(target=target, strain=strain, cpu=strain * cpu_per_strain)
     return out
 

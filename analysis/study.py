@@ -41,14 +41,14 @@ def main_runs(table):
     return t.sort_values(["P_star", "I"])
 
 
-def constitutive_fits(table):
-    """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over the
-    main runs: weighted least squares with the blocking error bars (``analysis.fits``);
-    needs 4 runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
+def fits_by_p_star(runs):
+    """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over
+    ``runs``: weighted least squares with the blocking error bars (``analysis.fits``); needs
+    4 runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
     out = []
-    for ps, rows in main_runs(table).groupby("P_star"):
+    for ps, rows in runs.groupby("P_star"):
         use = _usable(rows, ("mu_star", "Phi"))
-        cpu = float(rows["cpu"].sum())
+        cpu = float(rows["cpu"].sum()) if "cpu" in rows else math.nan
         if len(use) < 4:
             out.append(SeriesFit(float(ps), len(use), cpu, None, None,
                                  f"{len(use)} run(s) with error bars: Eq. 10 has 3 parameters, a fit needs 4"))
@@ -58,6 +58,11 @@ def constitutive_fits(table):
                              fits.friction_law(i, use["mu_star"], use["mu_star_error"]),
                              fits.dilatancy_law(i, use["Phi"], use["Phi_error"]), ""))
     return out
+
+
+def constitutive_fits(table):
+    """``fits_by_p_star`` over the main runs (``main_runs``) of a study table."""
+    return fits_by_p_star(main_runs(table))
 
 
 class CriticalStates(NamedTuple):

@@ -16,7 +16,7 @@ from yade_scripts.common import study as grid
 from yade_scripts.common import units
 
 from . import ages, figures, fits, geomechanics, liquid, structure, study
-from .report import _figure, _pm, _table, batch_table, load_run, read_snapshot, run_lifetimes, window_snapshots
+from .report import _figure, _groups, _pm, _table, batch_table, load_run, read_snapshot, run_lifetimes, window_snapshots
 
 AGE_FIT_STARTS = {"contact": (0.5, 1.0, 2.0), "bridge": (1.0, 2.0, 3.0)}  # MODEL.md's first, then later starts
 MAX_SNAPSHOTS = 20  # per run, for z(D0): evenly spread over the window
@@ -71,9 +71,7 @@ def _fits(table, series, out):
     runs = study.main_runs(table)
     for name, key, label, curve in (("mu_star", "friction", r"$\mu^*$", fits.friction_curve),
                                     ("Phi", "dilatancy", r"$\Phi$", fits.dilatancy_curve)):
-        groups, fitted = {}, {}
-        for ps, g in runs.groupby("P_star"):
-            groups[_label(ps)] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
+        groups, fitted = _groups(runs, name), {}
         for f in series:
             if getattr(f, key) is not None:
                 i = runs.loc[runs["P_star"] == f.p_star, "I"]

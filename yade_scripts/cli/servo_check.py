@@ -21,10 +21,10 @@ OUT = os.path.join("results", "servo-check")
 def check(I, p_star, N, steps):
     out = os.path.join(OUT, f"I{I:g}-P{p_star:g}")
     # About 200 records over the stretch.
-    run = shear.ShearRun.create(ShearParams(N=N, I=I, P_star=p_star, strain=1e3, record_every=1e-9, checkpoint_every=0),
-                                out, log=open(os.devnull, "w"))
+    run = shear.ShearRun.create(ShearParams(N=N, I=I, P_star=p_star, strain=1e3, checkpoint_every=0), out,
+                                log=open(os.devnull, "w"))
     gdot, h0 = run.servo.shearRate, shear.O.cell.hSize[1, 1]
-    next(e for e in shear.O.engines if getattr(e, "label", "") == "recorder").iterPeriod = max(1, steps // 200)
+    run.record_every_steps(steps // 200)
     shear.O.run(steps, True)
     run.series.close()
     ts = pd.read_csv(os.path.join(out, "timeseries.csv"))

@@ -33,11 +33,15 @@ def _probe(O):
     return (max(p for p, _ in pen), max(k for _, k in pen)) if pen else (0.0, 0.0)
 
 
+def case_name(case):
+    return "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+
+
 def run_case(case, N, steps):
-    name = "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
-    p = ShearParams(N=N, strain=1e3, checkpoint_every=0, record_every=1e-9, **case)
+    name = case_name(case)
+    p = ShearParams(N=N, strain=1e3, checkpoint_every=0, **case)
     run = shear.ShearRun.create(p, os.path.join(OUT, name), log=open(os.devnull, "w"))
-    next(e for e in shear.O.engines if getattr(e, "label", "") == "recorder").iterPeriod = max(1, steps // 100)
+    run.record_every_steps(steps // 100)
     O = shear.O
     to_strain = int(WARM_UP_STRAIN / (run.servo.shearRate * O.dt))
     O.run(max(steps // 2, min(to_strain, 4 * steps)), True)
@@ -67,7 +71,7 @@ def main():
     path = os.path.join(OUT, "cases.csv")
     done = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame(columns=["case"])
     for k, case in enumerate(CASES):
-        name = "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+        name = case_name(case)
         if name in set(done["case"]):
             continue
         row = run_case(case, N, steps)

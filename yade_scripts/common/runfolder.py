@@ -101,9 +101,10 @@ class CsvLog:
     def _widen(self):
         with open(self.path, newline="") as fh:
             reader = csv.DictReader(fh)
-            rows, header = list(reader), reader.fieldnames
-        if header == self.columns:
-            return
+            header = reader.fieldnames
+            if header == self.columns:
+                return  # the usual reopening: only the header is read
+            rows = list(reader)
         extra = [c for c in header if c not in self.columns]
         if extra:
             raise ValueError(f"{self.path} has columns {extra} this package does not write")

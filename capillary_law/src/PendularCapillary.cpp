@@ -194,8 +194,21 @@ boost::python::list Law2_ScGeom_CapillaryHertzPhys_Pendular::takeEndings()
 
 bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
-	auto*          geom     = static_cast<ScGeom*>(ig.get());
-	auto*          p        = static_cast<CapillaryHertzPhys*>(ip.get());
+	PairForces out;
+	if (!pairForces(*static_cast<ScGeom*>(ig.get()), *static_cast<CapillaryHertzPhys*>(ip.get()), I, out)) return false;
+	scene->forces.addForce(I->getId1(), out.force);
+	scene->forces.addForce(I->getId2(), -out.force);
+	if (out.torques) {
+		scene->forces.addTorque(I->getId1(), out.torque1);
+		scene->forces.addTorque(I->getId2(), out.torque2);
+	}
+	return true;
+}
+
+bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairForces(ScGeom& geomRef, CapillaryHertzPhys& pRef, const Interaction* I, PairForces& out)
+{
+	auto*          geom     = &geomRef;
+	auto*          p        = &pRef;
 	const Real     pen      = geom->penetrationDepth; // = -h
 	const bool     touching = pen >= 0;
 	const Vector3r n        = geom->normal;
@@ -266,12 +279,11 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 
 	p->normalForce = (p->fElastic + p->fViscous + p->fCap) * n;
 	// Force on body 1; torque arms to the contact point, normal parts give none.
-	const Vector3r f = -p->normalForce - p->shearForce;
-	scene->forces.addForce(I->getId1(), f);
-	scene->forces.addForce(I->getId2(), -f);
+	out.force   = -p->normalForce - p->shearForce;
+	out.torques = touching;
 	if (touching) {
-		scene->forces.addTorque(I->getId1(), (geom->radius1 - 0.5 * pen) * n.cross(f));
-		scene->forces.addTorque(I->getId2(), (geom->radius2 - 0.5 * pen) * n.cross(f));
+		out.torque1 = (geom->radius1 - 0.5 * pen) * n.cross(out.force);
+		out.torque2 = (geom->radius2 - 0.5 * pen) * n.cross(out.force);
 	}
 	return true;
 }

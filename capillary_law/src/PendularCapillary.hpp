@@ -118,6 +118,14 @@ REGISTER_SERIALIZABLE(Ip2_FrictMat_FrictMat_CapillaryHertzPhys);
 
 class Law2_ScGeom_CapillaryHertzPhys_Pendular : public LawFunctor {
 public:
+	// What one pair exerts: force on body 1 (body 2 gets -force) and, in contact, the torques.
+	struct PairForces {
+		Vector3r force, torque1, torque2;
+		bool     torques = false;
+	};
+	// The law for one pair: updates its phys (energies and endings too) and fills out; false
+	// when neither contact nor bridge remains (the pair is then to be erased).
+	bool pairForces(ScGeom& geom, CapillaryHertzPhys& p, const Interaction* I, PairForces& out);
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	boost::python::list takeEndings();
 	FUNCTOR2D(ScGeom, CapillaryHertzPhys);

@@ -5,6 +5,10 @@
 
 #include <stdexcept>
 
+#ifdef YADE_OPENMP
+#include <omp.h>
+#endif
+
 namespace yade {
 
 YADE_PLUGIN((PendularLoop));
@@ -13,14 +17,50 @@ void PendularLoop::gatherSpheres()
 {
 	const auto& bodies = *scene->bodies;
 	const auto  sphere = Sphere::getClassIndexStatic();
-	spheres.resize(bodies.size());
-	for (size_t id = 0; id < bodies.size(); id++) {
+	const long  n      = bodies.size();
+	spheres.resize(n);
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long id = 0; id < n; id++) {
 		const Body* b = bodies[id].get();
 		SphereSlot& s = spheres[id];
 		s.kind        = !b ? SphereSlot::missing : !b->shape ? SphereSlot::shapeless : b->shape->getClassIndex() != sphere ? SphereSlot::other : SphereSlot::sphere;
 		if (s.kind != SphereSlot::sphere) continue;
 		s.position = b->state->se3.position;
 		s.radius   = static_cast<const Sphere*>(b->shape.get())->radius;
+	}
+}
+
+void PendularLoop::prepareSums(size_t bodies)
+{
+#ifdef YADE_OPENMP
+	sums.resize(omp_get_max_threads());
+#else
+	sums.resize(1);
+#endif
+	for (auto& t : sums) {
+		t.force.assign(bodies, Vector3r::Zero());
+		t.torque.assign(bodies, Vector3r::Zero());
+		t.touched.assign(bodies, 0);
+	}
+}
+
+void PendularLoop::handOverSums()
+{
+	const size_t bodies = spheres.size();
+	for (size_t id = 0; id < bodies; id++) {
+		bool     any = false;
+		Vector3r f   = Vector3r::Zero(), t = Vector3r::Zero();
+		for (const auto& s : sums) {
+			if (!s.touched[id]) continue;
+			f += s.force[id];
+			t += s.torque[id];
+			any = true;
+		}
+		if (!any) continue;
+		scene->forces.addForce(id, f);
+		scene->forces.addTorque(id, t);
 	}
 }
 
@@ -40,6 +80,7 @@ void PendularLoop::action()
 	// Most pairs are potential ones (the collider's Verlet range): their distance check reads
 	// positions and radii from one compact array instead of four objects per body.
 	gatherSpheres();
+	prepareSums(spheres.size());
 	std::string badBody;
 	constexpr long prefetchAhead = 16;
 #ifdef YADE_OPENMP
@@ -82,9 +123,26 @@ void PendularLoop::action()
 		}
 		phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
 		if (!wasReal) I->iterMadeReal = scene->iter;
-		if (!law.Law2_ScGeom_CapillaryHertzPhys_Pendular::go(I->geom, I->phys, I.get())) scene->interactions->requestErase(I);
+		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
+		if (!law.pairForces(*static_cast<ScGeom*>(I->geom.get()), *static_cast<CapillaryHertzPhys*>(I->phys.get()), I.get(), out)) {
+			scene->interactions->requestErase(I);
+			continue;
+		}
+#ifdef YADE_OPENMP
+		ThreadSums& mine = sums[omp_get_thread_num()];
+#else
+		ThreadSums& mine = sums[0];
+#endif
+		mine.force[id1] += out.force;
+		mine.force[id2] -= out.force;
+		mine.touched[id1] = mine.touched[id2] = 1;
+		if (out.torques) {
+			mine.torque[id1] += out.torque1;
+			mine.torque[id2] += out.torque2;
+		}
 	}
 	if (!badBody.empty()) throw std::invalid_argument(badBody);
+	handOverSums();
 }
 
 } // namespace yade

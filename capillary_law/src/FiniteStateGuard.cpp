@@ -3,6 +3,7 @@
 #include <core/Scene.hpp>
 #include <core/State.hpp>
 
+#include <algorithm>
 #include <sstream>
 
 namespace yade {
@@ -22,12 +23,23 @@ void FiniteStateGuard::action()
 			if (!(finite(h.col(0)) && finite(h.col(1)) && finite(h.col(2)) && h.determinant() > 0))
 				what << "periodic cell hSize = " << h.row(0) << "; " << h.row(1) << "; " << h.row(2);
 		}
-		for (const auto& b : *scene->bodies) {
-			if (!what.str().empty()) break;
+		// Every step, so in parallel: the first body (by id) whose state is not finite.
+		const auto& bodies   = *scene->bodies;
+		const long  n        = bodies.size();
+		long        firstBad = n;
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static) reduction(min : firstBad)
+#endif
+		for (long i = 0; i < n; i++) {
+			const auto& b = bodies[i];
 			if (!b) continue;
 			const State& s = *b->state;
-			const char*  bad = !finite(s.pos) ? "position" : !finite(s.vel) ? "velocity" : !finite(s.angVel) ? "angular velocity" : nullptr;
-			if (bad) what << "body " << b->id << " " << bad << " (" << s.pos.transpose() << " / " << s.vel.transpose() << ")";
+			if (!(finite(s.pos) && finite(s.vel) && finite(s.angVel))) firstBad = std::min(firstBad, i);
+		}
+		if (what.str().empty() && firstBad < n) {
+			const State& s   = *bodies[firstBad]->state;
+			const char*  bad = !finite(s.pos) ? "position" : !finite(s.vel) ? "velocity" : "angular velocity";
+			what << "body " << bodies[firstBad]->id << " " << bad << " (" << s.pos.transpose() << " / " << s.vel.transpose() << ")";
 		}
 		if (what.str().empty()) return;
 		diverged = true;

@@ -47,6 +47,17 @@ def test_the_fast_path_refuses_other_shapes():
         O.run(1, True)
 
 
+def test_a_scene_with_other_shapes_gets_the_generic_loop():
+    O.reset()
+    O.bodies.append([utils.sphere((0, 0, 0), 0.5), utils.box((0.9, 0, 0), (0.5, 0.5, 0.5))])
+    engines, _ = pendular.contact_engines(pendular.capillary_physics(force_model="none"), 0.5)
+    assert isinstance(engines[1], wrapper.InteractionLoop)
+    O.reset()
+    O.bodies.append([utils.sphere((0, 0, 0), 0.5)])
+    engines, _ = pendular.contact_engines(pendular.capillary_physics(force_model="none"), 0.5)
+    assert isinstance(engines[1], wrapper.PendularLoop)
+
+
 def test_an_unknown_loop_is_refused():
     with pytest.raises(ValueError, match="loop"):
         pendular.contact_engines(pendular.capillary_physics(), 0.5, loop="turbo")

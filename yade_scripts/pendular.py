@@ -47,12 +47,16 @@ def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=
     """[collider, interaction loop] for spheres of radius >= r_min with the law of ``ip2``.
 
     ``loop``: ``fast``, the plugin's PendularLoop (the same functors called directly, for
-    scenes of spheres), or ``generic``, YADE's InteractionLoop. ``verlet_dist`` is passed to
+    scenes of spheres), or ``generic``, YADE's InteractionLoop. ``fast`` falls back to the
+    generic loop when the scene already holds a body that is not a sphere (one added later
+    stops the step with an error naming it). ``verlet_dist`` is passed to
     InsertionSortCollider (negative: fraction of the smallest radius). Returns the list and
     the Law2 functor.
     """
     if loop not in LOOPS:
         raise ValueError(f"loop must be one of {LOOPS}, got {loop!r}")
+    if loop == "fast" and any(b.shape is not None and not isinstance(b.shape, wrapper.Sphere) for b in wrapper.Omega().bodies):
+        loop = "generic"
     check_materials(materials)
     factor = ip2.detectionFactor(r_min)
     bo1 = wrapper.Bo1_Sphere_Aabb(aabbEnlargeFactor=factor) if factor > 1 else wrapper.Bo1_Sphere_Aabb()

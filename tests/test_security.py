@@ -90,12 +90,16 @@ def test_opt_in_console_is_loopback_only_and_needs_its_token(tmp_path):
         assert len(bytes.fromhex(token)) * 8 >= 128
         ports = sorted(port for *_, port in found)
         console = ports[0]  # from 9000; the info server's from 21000
-        done["wrong"] = _converse(console, "0" * len(token), "print(6 * 7)")
-        done["right"] = _converse(console, token, "print(6 * 7)")
+        done["wrong"] = _converse(console, "0" * len(token), RAN_LINE)
+        done["right"] = _converse(console, token, RAN_LINE)
 
     _sockets_while_running(["yade-double", "-n", "-x", "SCRIPT"], tmp_path,
                            env={remote_console.OPT_IN: "1"}, inspect=talk)
-    assert "42" not in done["wrong"] and "42" in done["right"]
+    assert RAN not in done["wrong"] and RAN in done["right"]
+
+
+# A line whose output can only come from running it (not from an echo, a port or an address).
+RAN_LINE, RAN = "print('ran-' + str(6 * 7))", "ran-42"
 
 
 def _converse(port, token, line):
@@ -106,7 +110,7 @@ def _converse(port, token, line):
         s.sendall(line.encode() + b"\n")
         got = b""
         try:
-            while b"42" not in got:
+            while RAN.encode() not in got:
                 chunk = s.recv(4096)
                 if not chunk:
                     break  # closed: a refused token

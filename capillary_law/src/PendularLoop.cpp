@@ -83,6 +83,7 @@ void PendularLoop::action()
 	prepareSums(spheres.size());
 	std::string badBody;
 	constexpr long prefetchAhead = 16;
+	const long     known         = spheres.size();
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(guided)
 #endif
@@ -95,7 +96,11 @@ void PendularLoop::action()
 		}
 		const shared_ptr<Interaction>& I = intrs[i];
 		if (removeUnseen && !I->isReal() && I->iterLastSeen < scene->iter) continue;
-		const Body::id_t  id1 = I->getId1(), id2 = I->getId2();
+		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
+		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known) {
+			scene->interactions->requestErase(I);
+			continue;
+		}
 		const SphereSlot &s1 = spheres[id1], &s2 = spheres[id2];
 		if (s1.kind == SphereSlot::missing || s2.kind == SphereSlot::missing) {
 			scene->interactions->requestErase(I);

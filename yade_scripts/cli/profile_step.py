@@ -25,7 +25,7 @@ PARTS = [
     ("law (Law2 forces, bridge models)", r"Law2_ScGeom_CapillaryHertzPhys|pendular::"),
     ("physics (Ip2, an existing pair's check)", r"Ip2_FrictMat_FrictMat_CapillaryHertzPhys"),
     ("force accumulation (ForceContainer)", r"ForceContainer::|omp_get_thread_num"),
-    ("loop: iteration, pair check, body look-up, shared_ptr counts",
+    ("loop: iteration, pair check, body look-up, per-body force sums, shared_ptr counts",
      r"PendularLoop::|InteractionLoop::|Body::byId|BodyContainer::|sp_counted_base|getClassIndex"),
     ("Newton (NewtonIntegrator)", r"NewtonIntegrator"),
     ("collider (InsertionSortCollider, bounds)", r"InsertionSortCollider|Bo1_|Aabb"),

@@ -19,10 +19,10 @@ import sysconfig
 import safe_launchers
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCES = ["BridgeForceModels.cpp", "FiniteStateGuard.cpp", "PendularCapillary.cpp", "PendularLoop.cpp", "ShearMeasurement.cpp",
-           "SimpleShearServo.cpp"]
-HEADERS = ["BridgeModelRegistry.def", "BridgeForceModels.hpp", "FiniteStateGuard.hpp", "HertzMindlinForces.hpp", "PairSums.hpp",
-           "PendularCapillary.hpp", "ShearMeasurement.hpp", "SimpleShearServo.hpp"]
+# Every source and header in src/: a header missing from the fingerprint would not rebuild
+# the plugin when it changes (the hand-kept list had missed PendularLoop.hpp).
+SOURCES = sorted(f for f in os.listdir(os.path.join(HERE, "src")) if f.endswith(".cpp"))
+HEADERS = sorted(f for f in os.listdir(os.path.join(HERE, "src")) if f.endswith((".hpp", ".def")))
 LIBNAME = "libPendularCapillary.so"
 SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
 

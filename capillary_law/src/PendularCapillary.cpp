@@ -195,7 +195,7 @@ boost::python::list Law2_ScGeom_CapillaryHertzPhys_Pendular::takeEndings()
 bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I)
 {
 	PairForces out;
-	if (!pairForces(*static_cast<ScGeom*>(ig.get()), *static_cast<CapillaryHertzPhys*>(ip.get()), I, out)) return false;
+	if (!pairForces(static_cast<ScGeom*>(ig.get()), static_cast<CapillaryHertzPhys*>(ip.get()), I, out)) return false;
 	scene->forces.addForce(I->getId1(), out.force);
 	scene->forces.addForce(I->getId2(), -out.force);
 	if (out.torques) {
@@ -205,10 +205,8 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 	return true;
 }
 
-bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairForces(ScGeom& geomRef, CapillaryHertzPhys& pRef, const Interaction* I, PairForces& out)
+bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairForces(ScGeom* geom, CapillaryHertzPhys* p, const Interaction* I, PairForces& out)
 {
-	auto*          geom     = &geomRef;
-	auto*          p        = &pRef;
 	const Real     pen      = geom->penetrationDepth; // = -h
 	const bool     touching = pen >= 0;
 	const Vector3r n        = geom->normal;

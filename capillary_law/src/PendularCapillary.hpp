@@ -125,7 +125,7 @@ public:
 	};
 	// The law for one pair: updates its phys (energies and endings too) and fills out; false
 	// when neither contact nor bridge remains (the pair is then to be erased).
-	bool pairForces(ScGeom& geom, CapillaryHertzPhys& p, const Interaction* I, PairForces& out);
+	bool pairForces(ScGeom* geom, CapillaryHertzPhys* p, const Interaction* I, PairForces& out);
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	boost::python::list takeEndings();
 	FUNCTOR2D(ScGeom, CapillaryHertzPhys);
@@ -153,7 +153,7 @@ Energy (with ``O.trackEnergy = True``, YADE's :yref:`O.energy<Scene.energy>` con
 
 * ``elastPotential``: Hertz ``2/5 kno h^2.5`` plus the tangential spring's ``|F_T|^2 / (2 K_T)``;
 * ``capPotential``: each bridge's integral of its force from h to D0 (<= 0), continued linearly in overlap (where the force keeps its contact value);
-* ``plastDissip``: spring energy removed by the Coulomb cap (sliding);
+* ``plastDissip``: work against Coulomb friction, the limit force times the plastic slip (sliding);
 * ``viscDissip``: work of the normal viscous force;
 * ``tangStiffDissip``: spring energy lost to stiffness changes (the Agnolin-Roux rescaling, a stiffer spring at the same force) and released when a contact opens with a tangential force;
 * ``capFormation``: the surface energy a bridge releases when it forms (minus its potential then): the capillary hysteresis.)""",

@@ -129,7 +129,7 @@ void PendularLoop::action()
 		phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
 		if (!wasReal) I->iterMadeReal = scene->iter;
 		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
-		if (!law.pairForces(*static_cast<ScGeom*>(I->geom.get()), *static_cast<CapillaryHertzPhys*>(I->phys.get()), I.get(), out)) {
+		if (!law.pairForces(static_cast<ScGeom*>(I->geom.get()), static_cast<CapillaryHertzPhys*>(I->phys.get()), I.get(), out)) {
 			scene->interactions->requestErase(I);
 			continue;
 		}

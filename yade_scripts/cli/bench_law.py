@@ -116,10 +116,10 @@ def build_case(case, state):
         ip2 = wrapper.Ip2_FrictMat_FrictMat_MindlinPhys(betan=wrapper.MatchMaker(algo="val", val=1.5),
                                                         betas=wrapper.MatchMaker(algo="val", val=0.0))
         law = wrapper.Law2_ScGeom_MindlinPhys_Mindlin()
-        engines = [wrapper.InsertionSortCollider([bo1], verletDist=pendular.VERLET_DIST), wrapper.InteractionLoop([ig2], [ip2], [law])]
     elif case.startswith("d"):
         ip2 = wrapper.Ip2_ViscElCapMat_ViscElCapMat_ViscElCapPhys()
         law = wrapper.Law2_ScGeom_ViscElCapPhys_Basic()
+    if case[0] in "ad":  # YADE's stock laws, through its generic loop
         engines = [wrapper.InsertionSortCollider([bo1], verletDist=pendular.VERLET_DIST), wrapper.InteractionLoop([ig2], [ip2], [law])]
     else:
         wet = case[0] in "cf"
@@ -185,9 +185,7 @@ def report(rows, N):
         for name, num, den, value, goal in goals:
             lines.append(f"- {threads} thread(s): {name} = "
                          + bench_rounds.verdict(bench_rounds.ratios(rows, "case", case(num), case(den), value), goal))
-    for c in CASES:
-        lines.append(f"- 2-thread speed-up, {c}: " + bench_rounds.verdict(
-            bench_rounds.ratios(rows, "case", dict(case=c, threads=2), dict(case=c, threads=1)), 1.7))
+    lines += bench_rounds.speedup_lines(rows, "case")
     publish(lines, os.path.join(OUT, "bench-law.md"))
 
 

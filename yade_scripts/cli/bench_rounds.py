@@ -63,3 +63,10 @@ def verdict(samples, goal):
     s = np.asarray(samples, dtype=float)
     word = "met" if (s >= goal).all() else "NOT met" if (s < goal).all() else "undecided (spread)"
     return f"{np.median(s):.2f} (rounds {s.min():.2f}-{s.max():.2f}; goal >= {goal}): {word}"
+
+
+def speedup_lines(rows, key, goal=1.7):
+    """One line per value of ``key``: its 2-thread over 1-thread ``steps_per_s``, per round,
+    with the verdict against ``goal``."""
+    return [f"- 2-thread speed-up, {c}: " + verdict(ratios(rows, key, {key: c, "threads": 2}, {key: c, "threads": 1}), goal)
+            for c in dict.fromkeys(r[key] for r in rows)]

@@ -62,9 +62,7 @@ def main():
             lines.append(f"| {r['case']} | {r['threads']} | {rate:.1f} | {100 * spread:.0f}% | {1e6 / (rate * N):.3g} | "
                          f"{r['real']} | {r['collider_fraction']:.3f} | {100 * r['driver_cost']:.1f}% | {top} |")
     lines.append("")
-    for c in dict.fromkeys(r["case"] for r in rows):
-        lines.append(f"- 2-thread speed-up, {c}: " + bench_rounds.verdict(
-            bench_rounds.ratios(rows, "case", dict(case=c, threads=2), dict(case=c, threads=1)), 1.7))
+    lines += bench_rounds.speedup_lines(rows, "case")
     for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast"):
         for n in (1, 2):
             lines.append(f"- fast path / generic loop, {c[:-5]}, {n} thread(s): " + bench_rounds.verdict(

@@ -65,6 +65,12 @@ def _functors():
     return pendular.functors(pendular.interaction_loop(O.engines))
 
 
+def _apply_liquid(params):
+    """The liquid of ``params`` given to the running scene's functor and pairs."""
+    pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
+                           scene.liquid_physics(params), scene.RADIUS)
+
+
 class ShearRun:
     """A shear run bound to the current scene and its output folder."""
 
@@ -142,8 +148,7 @@ class ShearRun:
         runfolder.RunFolder(out_dir).truncate_from(meta["iter"])
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
-        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
-                               scene.liquid_physics(params), scene.RADIUS)
+        _apply_liquid(params)
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
         run.changes = meta.get("changes", [])
@@ -270,8 +275,7 @@ class ShearRun:
         contacts, tangential forces and ages, bridges form or break from the next step, and
         the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
-        pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
-                               scene.liquid_physics(self.p), scene.RADIUS)
+        _apply_liquid(self.p)
         O.dt = scene.step_size(_functors()[1], self.p.kappa, self.p.poisson, self.p.dt_factor)
         self._retime()
 

@@ -51,8 +51,10 @@ def test_volume_follows_the_bridge_count(conserving):
     at = ts[ts["rescaled"]]
     assert at["V"].iloc[0] == pytest.approx(1e-3, rel=1e-12)  # the first rescaling keeps V
     # Bridges formed at contact outlive it (they break beyond D0), so the first strains add
-    # bridges and V shrinks with 1/z (measured here: z 5.93 -> 6.15 by strain 0.6).
-    assert abs(at["V"].iloc[-1] / at["V"].iloc[0] - 1) > 0.02
+    # bridges and V shrinks with 1/z: z rises from 5.9-6.05 to 6.55-6.71 within strain 0.6
+    # (four runs; two threads make each trajectory differ). Where z ends is a fluctuation
+    # (0 to +4.5% over the start in those runs), so the bound is on the smallest V.
+    assert at["V"].min() < 0.98 * at["V"].iloc[0]
     np.testing.assert_allclose(at["V"] / at["V"].iloc[0], at["z_b"].iloc[0] / at["z_b"], rtol=1e-12)
 
 

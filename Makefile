@@ -3,10 +3,22 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
+# Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
+# daily work; the YADE-free ones run under the host's python3 when it has the analysis
+# packages, the rest (and all of them otherwise) inside the YADE environment.
+HOST_PYTHON_OK := $(shell python3 -c 'import numpy, pandas, scipy, matplotlib, h5py' 2>/dev/null && echo yes)
 test:
 	$(YADE_ENV) python3 -m pytest -q tests $(PYTEST_ARGS)
+
+test-fast:
+ifeq ($(HOST_PYTHON_OK),yes)
+	python3 -m pytest -q -m "not slow and not yade" tests $(PYTEST_ARGS)
+	$(YADE_ENV) python3 -m pytest -q -m "not slow and yade" tests $(PYTEST_ARGS)
+else
+	$(YADE_ENV) python3 -m pytest -q -m "not slow" tests $(PYTEST_ARGS)
+endif
 
 demo:
 	$(YADE_ENV) python3 -m yade_scripts.cli.demo_shear
@@ -85,7 +97,7 @@ servo-check:
 servo-steady:
 	$(MAKE) batch TABLE=yade_scripts/tables/servo_steady.table OUT=results/servo-steady
 
-# The study (yade_scripts/common/study.py): study-local runs 16 of its points here through the
+# The study (yade_scripts/core/study.py): study-local runs 16 of its points here through the
 # sweep (N = 4000, I = 0.1 ... 0.562, P* = 1, 2, 5, inf; about an hour on two cores;
 # stop it with Ctrl-C, start it again to go on), then its report. make study TABLE=... OUT=...
 # SWEEP_ARGS="--cluster slurm --jobs 40" runs the whole grid (or any table) on a cluster.

@@ -1,7 +1,9 @@
-"""``python -m analysis report RUN_OR_BATCH_DIR [--out DIR]``: a Markdown report with tables
-and PNG figures (default ``DIR/report/report.md``). ``python -m analysis study DIR [--out DIR]
-[--diameter M --surface-tension N/M --young PA ...]``: the study's tables from a sweep folder,
-and in geomechanics units when a grain and a liquid are given. ``python -m analysis accuracy
+"""``python -m analysis report RUN_OR_BATCH_DIR [--out DIR] [--mc-min-p-star X]``: a Markdown
+report with tables and PNG figures (default ``DIR/report/report.md``). ``python -m analysis
+study DIR [--out DIR] [--mc-min-p-star X] [--diameter M --surface-tension N/M --young PA ...]``:
+the study's tables from a sweep folder, and in geomechanics units when a grain and a liquid
+are given. Both draw the Mohr-Coulomb line by one rule (``analysis.study``: through the Eq. 10
+limits of the finite P* >= X, default 1). ``python -m analysis accuracy
 DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on mu*. ``python -m analysis
 export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``)."""
 import argparse
@@ -10,6 +12,7 @@ import sys
 from .accuracy import accuracy_report
 from .geomechanics import Material
 from .report import report
+from .study import MOHR_COULOMB_MIN_P_STAR
 from .study_report import study_report
 from .vtk_export import export
 
@@ -23,6 +26,10 @@ def main(argv=None):
     st = sub.add_parser("study", help="the study's tables and figures from a sweep folder")
     st.add_argument("path", help="a folder of run folders (e.g. make study-local's results/study-local)")
     st.add_argument("--out", help="where report.md and the figures go (default PATH/report)")
+    for p in (rep, st):
+        p.add_argument("--mc-min-p-star", type=float, default=MOHR_COULOMB_MIN_P_STAR,
+                       help="the Mohr-Coulomb line goes through the fits of the finite P* >= this "
+                            f"(default {MOHR_COULOMB_MIN_P_STAR:g}, the study's)")
     units = st.add_argument_group("geomechanics units (all SI; --diameter, --surface-tension and --young together)")
     units.add_argument("--diameter", type=float, help="grain diameter a, m (e.g. 1e-4)")
     units.add_argument("--surface-tension", type=float, help="Gamma, N/m (water: 0.073)")
@@ -39,11 +46,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         if args.command == "study":
-            target = study_report(args.path, args.out, _material(parser, args))
+            target = study_report(args.path, args.out, _material(parser, args), args.mc_min_p_star)
+        elif args.command == "report":
+            target = report(args.path, args.out, args.mc_min_p_star)
         elif args.command == "accuracy":
             target = accuracy_report(args.path, args.out)
         else:
-            target = (report if args.command == "report" else export)(args.path, args.out)
+            target = export(args.path, args.out)
     except FileNotFoundError as e:
         parser.exit(2, f"python -m analysis {args.command}: {e}\n")
     print(target)

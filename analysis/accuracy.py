@@ -1,17 +1,18 @@
 """Systematic error against cost (``make accuracy``): how mu*, Phi and z_c move with the
 time-step factor, N and the damping ratio, each varied alone from the reference setting of
-``yade_scripts.common.study.ACCURACY_REFERENCE``, and what 1% on mu* costs with each.
+``yade_scripts.core.study.ACCURACY_REFERENCE``, and what 1% on mu* costs with each.
 
-Plain functions on a table of runs (``report.batch_table``); ``accuracy_report`` writes it.
+Plain functions on a table of runs (``core.collect.batch_table``); ``accuracy_report`` writes it.
 """
 import os
 
 import numpy as np
 
-from yade_scripts.common import study as grid
+from yade_scripts.core import collect, runfolder
+from yade_scripts.core import study as grid
 
 from . import figures
-from .report import _figure, _pm, _table, batch_table
+from .markdown import figure as _figure, pm as _pm, table as _table, write
 
 QUANTITIES = ("mu_star", "Phi", "z_c")
 TARGET = 0.01  # relative error on mu* the cost table aims at
@@ -65,13 +66,13 @@ def cheapest(costs):
 def accuracy_report(path, out=None):
     """``report.md`` with one table per state point and figures of each quantity against
     each setting, and the cost table; ``accuracy.csv``."""
-    table = batch_table(path)
+    table = collect.batch_table(path)
     if table.empty or "mu_star" not in table:
         raise FileNotFoundError(f"no runs with steady-state values under {path}")
-    out = out or os.path.join(path, "report")
+    out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
     t = cost_for_target(settings_table(table))
-    t.to_csv(os.path.join(out, "accuracy.csv"), index=False)
+    runfolder.write_csv(os.path.join(out, "accuracy.csv"), t)
     md = [f"# Accuracy against cost: {len(t)} runs, {t['cpu'].sum() / 3600:.2f} CPU hours", "",
           f"Reference: {grid.ACCURACY_REFERENCE}; each setting varied alone. Shift: value minus the reference's at "
           f"the same state point, error bars combined; (n sigma) its significance.", ""]
@@ -103,7 +104,4 @@ def accuracy_report(path, out=None):
     md += ["Cost of the target: the transient (steady_from) plus the window that brings the run's error bar to 1% "
            "(window (error / (0.01 mu*))^2), at the run's CPU per unit strain; a setting qualifies when its shift of mu* from the reference is below 1% of mu* "
            "or within 2 error bars of zero.", ""]
-    target = os.path.join(out, "report.md")
-    with open(target, "w") as fh:
-        fh.write("\n".join(md))
-    return target
+    return write(out, md)

@@ -9,7 +9,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-TAIL_FROM = {"contact": 0.5, "bridge": 1.0}  # MODEL.md: tails fitted beyond tau gdot = 0.5, 1
+TAIL_FROM = {"contact": 0.5, "bridge": 1.0}  # the study's: tails fitted beyond tau gdot = 0.5, 1
+KINDS = {"contact": ("is_contact", "contact_start"), "bridge": ("bridge", "bridge_start")}  # state and start columns
+
+
+def alive_starts(pairs, kind):
+    """Start times of the contacts or bridges (``kind``) alive in a snapshot's pair table."""
+    state, start = KINDS[kind]
+    return pairs.loc[pairs[state] == 1, start]
 
 
 class Lifetimes(NamedTuple):

@@ -11,8 +11,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from yade_scripts.common import runfolder
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import runfolder
+from yade_scripts.core.params import ShearParams
 
 from . import clusters, profiles, report, stress, structure
 
@@ -52,7 +52,7 @@ def synthetic_run(path, version, frames=100, n=N_GRAINS, seed=1):
     ts.update(iter=np.arange(rows) * 100, strain=np.linspace(0, 10, rows), time=np.arange(rows) * 1.0,
               wall=np.arange(rows) * 0.1, cpu=np.arange(rows) * 0.1, Phi=0.55 + ts["Phi"], s22=1 + ts["s22"],
               s12=-0.6 + ts["s12"], z_c=4.3 + ts["z_c"], z_d=1.8 + ts["z_d"], Delta=0.03 + ts["Delta"])
-    pd.DataFrame(ts)[list(runfolder.TS_COLUMNS)].to_csv(folder.file(runfolder.TIMESERIES), index=False)
+    runfolder.write_csv(folder.file(runfolder.TIMESERIES), pd.DataFrame(ts)[list(runfolder.TS_COLUMNS)])
     pos, h, pairs = synthetic_snapshot(rng, n)
     pairs = pairs.drop(columns="bridge_age").assign(nx=pairs.bx, ny=pairs.by, nz=pairs.bz, contact_start=0.0,
                                                     bridge_start=0.0)
@@ -65,14 +65,14 @@ def synthetic_run(path, version, frames=100, n=N_GRAINS, seed=1):
                      **{f"h{i}{j}": h[i, j] for i in range(3) for j in range(3)})
         if version == 1:
             d = folder.file(runfolder.V1_SNAPSHOTS)
-            grains.to_csv(os.path.join(d, f"grains-{frame['iter']}.csv"), index=False)
-            pairs[list(runfolder.PAIR_COLUMNS)].to_csv(os.path.join(d, f"pairs-{frame['iter']}.csv"), index=False)
+            runfolder.write_csv(os.path.join(d, f"grains-{frame['iter']}.csv"), grains)
+            runfolder.write_csv(os.path.join(d, f"pairs-{frame['iter']}.csv"), pairs[list(runfolder.PAIR_COLUMNS)])
             index.append(frame)
         else:
             folder.snapshots.append(frame, grains, pairs)
     folder.snapshots.close()
     if version == 1:
-        pd.DataFrame(index).to_csv(os.path.join(folder.file(runfolder.V1_SNAPSHOTS), "index.csv"), index=False)
+        runfolder.write_csv(os.path.join(folder.file(runfolder.V1_SNAPSHOTS), "index.csv"), pd.DataFrame(index))
     return path
 
 

@@ -5,14 +5,14 @@ modulus, Poisson ratio, density), all in SI units; stresses come out in Pa.
 The stress unit of a wet state is ``F0/a^2 = pi Gamma / a`` (``P* = a sigma_22/(pi Gamma)``,
 MODEL.md), so a state at reduced pressure P* is at ``sigma_22 = P* pi Gamma / a``; the
 stiffness number that grain material has there, ``kappa = (Et/sigma_22)^(2/3)``, is
-``yade_scripts.common.units.from_physical``'s (the simulations hold kappa fixed instead).
+``yade_scripts.core.units.from_physical``'s (the simulations hold kappa fixed instead).
 """
 import math
 from typing import NamedTuple
 
 import numpy as np
 
-from yade_scripts.common import units
+from yade_scripts.core import units
 
 
 class Material(NamedTuple):

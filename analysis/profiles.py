@@ -9,9 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from yade_scripts.common.model import deviation_from_linear  # noqa: F401 - Eq. 8, owned there
-
-HOMOGENEOUS_DELTA = 0.1  # MODEL.md: flow counted homogeneous when Delta <= 0.1
+from yade_scripts.core.model import HOMOGENEOUS_DELTA, deviation_from_linear, is_homogeneous  # noqa: F401 - owned there
 
 
 def _volume_below(t, radius):
@@ -76,8 +74,3 @@ def band_thickness(delta, length):
     if not 0 <= delta <= 1:
         raise ValueError(f"Delta must lie in [0, 1] for a band, got {delta}")
     return length * (1 - np.sqrt(delta))
-
-
-def is_homogeneous(delta):
-    """The study's verdict: homogeneous flow when ``Delta <= 0.1``."""
-    return bool(delta <= HOMOGENEOUS_DELTA)

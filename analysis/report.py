@@ -1,75 +1,29 @@
 """Markdown reports with tables and PNG figures, from a run folder or a batch folder.
 
-This module is the I/O layer: it reads what a shear run wrote through
-``yade_scripts.common.runfolder`` (parameters, time series, summary, snapshots, endings),
-calls the measurement functions and writes ``report.md`` and its figures. A missing input skips
-its section with a note. Units: lengths in grain diameters a, stresses in units of the
-imposed sigma_22 = P, forces in a^2 P (so F0 = 1/P*), ages and lifetimes in strain.
+This module lays reports out: it reads a run through ``analysis.runs`` (and so
+``runfolder``), calls the measurement functions, and writes ``report.md`` and its figures
+through ``runfolder`` (by default into the run's ``report/``). A batch folder's numbers (Eq.
+10 fits, the Mohr-Coulomb line, Eq. 17) come from ``analysis.study``, the same as the study
+report's. A missing input skips its section with a note. Units: lengths in grain
+diameters a, stresses in units of the imposed sigma_22 = P, forces in a^2 P (so F0 = 1/P*),
+ages and lifetimes in strain.
 """
-import glob
 import math
 import os
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
 
-from yade_scripts.common import model, runfolder, units
+from yade_scripts.core import collect, model, runfolder, steady, summary, units
+from yade_scripts.core.blocking import MIN_RECORDS, blocking
+from yade_scripts.core.registry import STRESS_PARTS
 
-from . import ages, clusters, figures, fits, liquid, profiles, steady, stress, structure, study, summary
-from .blocking import blocking
+from . import ages, clusters, figures, liquid, profiles, stress, structure, study, study_report
+from .markdown import figure as _figure, pm as _pm, table as _table, write
+from .runs import averaging_start as _start, is_wet, load_run, read_snapshot, run_lifetimes, window_snapshots
 
 RADIUS = units.DIAMETER / 2
 CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
-
-
-class Run(NamedTuple):
-    path: str
-    params: dict
-    ts: pd.DataFrame
-    endings: object    # DataFrame or None
-    snapshots: object  # DataFrame (the snapshot index) or None
-    folder: runfolder.RunFolder
-
-
-def load_run(path):
-    """Read a run folder (any format version ``runfolder`` reads); ``timeseries.csv`` and
-    ``params.json`` are required."""
-    folder = runfolder.RunFolder(path)
-    for f in (runfolder.PARAMS, runfolder.TIMESERIES):
-        if not folder.exists(f):
-            raise FileNotFoundError(f"{path} is not a run folder: {f} is missing")
-    return Run(path, folder.params(), folder.timeseries(), folder.endings(), folder.snapshot_index(), folder)
-
-
-def read_snapshot(run, row):
-    """(grains, pairs, hsize) of one row of the snapshot index."""
-    return run.folder.snapshot(row)
-
-
-def _pm(v, e, digits=4, converged=True):
-    """``v ± e``; ``(no plateau)`` marks an error bar whose blocking did not converge."""
-    if e is None or not np.isfinite(e):
-        return f"{v:.{digits}g}"
-    return f"{v:.{digits}g} ± {e:.2g}" + ("" if converged else " (no plateau)")
-
-
-def _table(headers, rows):
-    out = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return out + [""]
-
-
-def _figure(path, caption):
-    return [f"![{caption}]({os.path.basename(path)})", "", f"Figure: {caption}.", ""]
-
-
-def _p_star(p):
-    return float(p["P_star"])
-
-
-def _start(run):
-    return run.params["averaging_start"]  # written by the shear run, from ShearParams
 
 
 # ---- run sections ----------------------------------------------------------------------
@@ -91,8 +45,8 @@ def _parameters(run, out, ctx):
 def _steady(run, out, ctx):
     ts, start = run.ts, _start(run)
     md = ["## Steady state", ""]
-    if (ts["strain"] >= start).sum() < 16:
-        return md + [f"*Skipped: fewer than 16 records after strain {start:g}.*", ""]
+    if (ts["strain"] >= start).sum() < MIN_RECORDS:
+        return md + [f"*Skipped: fewer than {MIN_RECORDS} records after strain {start:g}.*", ""]
     s, cost = summary.steady_summary(ts, start, out)  # the numbers and figures of the run's summary.json
     ctx["summary"] = s
     d = steady.derived_series(ts)
@@ -112,7 +66,7 @@ def _steady(run, out, ctx):
     md += _figure(os.path.join(out, "timeseries.png"), "mu*, Phi and the sigma_22 error against strain; "
                   "grey: averaging window")
     w = d[ts["strain"] >= start]
-    curves = {n: blocking(w[n].to_numpy()) for n in ("mu_star", "Phi") if len(w) >= 16}
+    curves = {n: blocking(w[n].to_numpy()) for n in ("mu_star", "Phi") if len(w) >= MIN_RECORDS}
     md += _figure(figures.blocking_curves(curves, os.path.join(out, "blocking.png")),
                   "Blocking analysis (Flyvbjerg-Petersen): filled, the level the plateau criterion of "
                   "Lee et al. (2011) picks for the error bar")
@@ -138,7 +92,7 @@ def _partitions(run, out, ctx):
     if "summary" not in ctx:
         return md + ["*Skipped: no steady-state window.*", ""]
     v = ctx["summary"]["values"]
-    parts = [p for p in steady.PARTS if f"{p}_22" in v]
+    parts = [p for p in STRESS_PARTS if f"{p}_22" in v]
     md += _table(["part", "share of sigma_22", "share of sigma_12"],
                  [(p, _pm(v[f"{p}_22"].mean, v[f"{p}_22"].error, 3), _pm(v[f"{p}_12"].mean, v[f"{p}_12"].error, 3))
                   for p in parts])
@@ -146,8 +100,8 @@ def _partitions(run, out, ctx):
     md += _figure(figures.bars({p: v[f"{p}_22"].mean for p in parts}, {p: v[f"{p}_22"].error for p in parts},
                                r"share of $\sigma_{22}$", os.path.join(out, "partitions.png")),
                   "Stress parts as fractions of sigma_22")
-    ps = _p_star(run.params)
-    if math.isfinite(ps):
+    if is_wet(run):
+        ps = float(run.params["P_star"])
         beta = -v["capillary_22"].mean
         low, high = stress.rumpf_bounds(v["Phi"].mean, v["z_c"].mean, v["z_c"].mean + v["z_d"].mean, ps)
         md += [f"beta = -sigma_22^cap/sigma_22 = {_pm(beta, v['capillary_22'].error, 3)}; Rumpf bounds (Eq. 16): "
@@ -158,7 +112,7 @@ def _partitions(run, out, ctx):
 def _liquid(run, out, ctx):
     p = run.params
     md = ["## Liquid", ""]
-    if not math.isfinite(_p_star(p)) or "summary" not in ctx:
+    if not is_wet(run) or "summary" not in ctx:
         return md + ["*Skipped: dry grains or no steady state.*", ""]
     v = ctx["summary"]["values"]
     z = v["z_c"].mean + v["z_d"].mean  # with hysteresis every contact holds a bridge
@@ -170,14 +124,6 @@ def _liquid(run, out, ctx):
 def _standard_error(samples):
     """Standard error of the mean over the first axis (None with fewer than 2 samples)."""
     return np.nanstd(samples, axis=0, ddof=1) / np.sqrt(len(samples)) if len(samples) > 1 else None
-
-
-def window_snapshots(run):
-    """The rows of the snapshot index in the averaging window, or None."""
-    if run.snapshots is None:
-        return None
-    idx = run.snapshots[run.snapshots["strain"] >= _start(run)]
-    return idx if len(idx) else None
 
 
 def _snapshot_section(title, run):
@@ -210,7 +156,7 @@ def _structure(run, out, ctx):
     md, idx = _snapshot_section("Structure: coordination, pressure check, fabric", run)
     if idx is None:
         return md
-    n, wet = int(run.params["N"]), math.isfinite(_p_star(run.params))
+    n, wet = int(run.params["N"]), is_wet(run)
     d0 = run.params["rupture_distance"] if wet else None
     rows, zh, fabrics = [], [], []
     h_grid = np.linspace(0, 2 * d0 if wet else 0.1, 41)
@@ -258,8 +204,8 @@ def _forces(run, out, ctx):
     md += [f"<F_N> = {mean_all:.4g} a^2 P over {len(pooled['all'])} pair forces (positive repulsive).", ""]
     md += _figure(figures.distributions(dists, r"$F_N/\langle F_N\rangle$", os.path.join(out, "forces_mean.png")),
                   "Normal forces over their mean: contacts, distant bridges, elastic forces of contacts")
-    ps = _p_star(run.params)
-    if math.isfinite(ps):
+    if is_wet(run):
+        ps = float(run.params["P_star"])
         f0 = model.tensile_strength(units.surface_tension(ps), units.DIAMETER)  # 1/P* in a^2 P
         dists = {k: structure.force_distribution(pooled[k], scale=f0, bins=40) for k in ("contact", "distant")
                  if len(pooled[k])}
@@ -297,27 +243,6 @@ def _profiles(run, out, ctx):
     return md
 
 
-def run_lifetimes(run):
-    """Lifetimes of the contacts and (wet runs) bridges born in the averaging window, from
-    the endings log, the pairs alive at the last snapshot kept as censored:
-    ``{kind: (ages.Lifetimes, ages of the pairs alive then)}`` and whether a snapshot was
-    there (without one, pairs alive at the end are missing and lifetimes come out short)."""
-    ts, start = run.ts, _start(run)
-    gdot = (ts["strain"].iloc[-1] - ts["strain"].iloc[0]) / (ts["time"].iloc[-1] - ts["time"].iloc[0])
-    since = float(np.interp(start, ts["strain"], ts["time"]))
-    last = run.snapshots.iloc[-1] if run.snapshots is not None else None
-    pairs = read_snapshot(run, last)[1] if last is not None else None
-    out = {}
-    for kind in ["contact"] + (["bridge"] if math.isfinite(_p_star(run.params)) else []):
-        if pairs is not None:
-            alive = pairs.loc[pairs["is_contact" if kind == "contact" else "bridge"] == 1, f"{kind}_start"]
-            out[kind] = (ages.lifetimes(run.endings, kind, gdot, alive, float(last["time"]), since=since),
-                         ages.ages(alive, float(last["time"]), gdot))
-        else:
-            out[kind] = (ages.lifetimes(run.endings, kind, gdot, since=since), np.zeros(0))
-    return out, pairs is not None
-
-
 def _ages(run, out, ctx):
     md = ["## Contact and bridge lifetimes", ""]
     if run.endings is None:
@@ -345,7 +270,7 @@ def _clusters(run, out, ctx):
     md, idx = _snapshot_section("Clusters of old bridges (Eq. 19)", run)
     if idx is None:
         return md
-    if not math.isfinite(_p_star(run.params)):
+    if not is_wet(run):
         return md + ["*Skipped: dry grains.*", ""]
     n, sizes = int(run.params["N"]), []
     for _, r in idx.iterrows():
@@ -369,75 +294,51 @@ RUN_SECTIONS = (_parameters, _steady, _partitions, _liquid, _structure, _forces,
 def run_report(path, out=None):
     """Write ``report.md`` and its figures for one run folder (default: ``<run>/report``)."""
     run = load_run(path)
-    out = out or os.path.join(path, "report")
+    out = out or run.folder.report_dir()
     os.makedirs(out, exist_ok=True)
     md, ctx = [f"# Simple shear run `{os.path.basename(os.path.abspath(path))}`", ""], {}
     for section in RUN_SECTIONS:
         md += section(run, out, ctx)
-    target = os.path.join(out, "report.md")
-    with open(target, "w") as fh:
-        fh.write("\n".join(md))
-    return target
+    return write(out, md)
 
 
 # ---- batch -----------------------------------------------------------------------------
-def batch_table(path):
-    """One row per run folder under ``path``, as ``steady.summary_table``: from its
-    ``summary.json``, or, for a folder with ``params.json`` and no summary (a run that
-    crashed or is still going), a row of its parameters with status ``no summary``."""
-    summaries = []
-    found = {os.path.dirname(f) for name in (runfolder.SUMMARY, runfolder.PARAMS)
-             for f in glob.glob(os.path.join(path, "*", name))}
-    for path_ in sorted(found):
-        folder = runfolder.RunFolder(path_)
-        s = folder.summary() or dict(params=folder.params(), status="no summary")
-        summaries.append(dict(s, run=os.path.basename(path_)))
-    return steady.summary_table(summaries)
+def _label(ps):
+    return f"P* = {ps:g}"
 
 
-def _groups(table, name):
-    out = {}
-    for ps, g in table.groupby("P_star"):
-        g = g[g[name].notna()].sort_values("I")
-        if len(g):
-            out[f"P* = {ps:g}"] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
-    return out
+def _labelled(by_p_star):
+    return {_label(ps): v for ps, v in by_p_star.items()}
 
 
-def _fit_section(table, out):
-    md, fitted, rows = ["## Constitutive fits (Eq. 10)", ""], {"mu": {}, "phi": {}}, []
-    mu0 = {}
-    valued = table[table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
-    for f in study.fits_by_p_star(valued):
-        label = f"P* = {f.p_star:g}"
+def _fit_section(series):
+    md, rows = ["## Constitutive fits (Eq. 10)", "",
+                "Main runs only (`analysis.study.main_runs`); variants are left out of every fit.", ""], []
+    for f in series:
         if f.friction is None:
-            rows.append((label, "fewer than 4 runs with error bars", "", ""))
+            rows.append((_label(f.p_star), f.note, "", ""))
             continue
-        i = valued.loc[valued["P_star"] == f.p_star, "I"]
-        grid = np.geomspace(i.min(), i.max(), 50)
-        fitted["mu"][label] = (grid, fits.friction_curve(f.friction, grid))
-        fitted["phi"][label] = (grid, fits.dilatancy_curve(f.dilatancy, grid))
-        mu0[label] = f.friction
-        rows.append((label, ", ".join(_pm(v, e, 3) for v, e in zip(f.friction.values, f.friction.errors)),
+        rows.append((_label(f.p_star), ", ".join(_pm(v, e, 3) for v, e in zip(f.friction.values, f.friction.errors)),
                      ", ".join(_pm(v, e, 3) for v, e in zip(f.dilatancy.values, f.dilatancy.errors)),
                      f"{f.friction.p_value:.2g} / {f.dilatancy.p_value:.2g}"))
-    md += _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
-    return md, fitted, mu0
+    return md + _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
 
 
-def batch_report(path, out=None):
+def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     """Write ``report.md`` for a batch folder (one run per sub-folder): the table of runs,
     mu*(I), Phi(I) per P* with the fits of Eq. 10, N1, N2, coordination, stress parts,
-    the yield locus with its Mohr-Coulomb fit and the effective-pressure test of Eq. 17."""
-    table = batch_table(path)
+    the yield locus with its Mohr-Coulomb line and the effective-pressure test of Eq. 17,
+    all from ``analysis.study`` (its rules: main runs, the line through the fits of
+    ``P* >= min_p_star``)."""
+    table = collect.batch_table(path)
     if table.empty:
         raise FileNotFoundError(f"no */summary.json under {path}")
-    out = out or os.path.join(path, "report")
+    out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
     unusable = table[table["mu_star"].isna()] if "mu_star" in table else table
     table = table[table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
     table = _with_fabrics(table.sort_values(["P_star", "I"]).reset_index(drop=True), path)
-    table.to_csv(os.path.join(out, "runs.csv"), index=False)
+    runfolder.write_csv(os.path.join(out, "runs.csv"), table)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
     md = [f"# Batch `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs", ""]
     md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r)
@@ -447,24 +348,25 @@ def batch_report(path, out=None):
         md += _table(["run", "I", "P_star", "status", "why"],
                      [(r["run"], r["I"], r["P_star"], r.get("status"), r.get("failure") or r.get("problem") or "")
                       for _, r in unusable.iterrows()])
-    fit_md, fitted, mu0 = _fit_section(table, out)
-    md += fit_md
+    runs = study.main_runs(table)
+    series = study.fits_by_p_star(runs)
+    md += _fit_section(series)
+    curves = study.fit_curves(runs, series)
+    fitted = {"mu": {_label(ps): (g, mu) for ps, (g, mu, _) in curves.items()},
+              "phi": {_label(ps): (g, phi) for ps, (g, _, phi) in curves.items()}}
     for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),
                              ("N2", r"$N_2/P$", None), ("z_c", r"$z_c$", None), ("z_d", r"$z_d$", None),
                              ("capillary_22", r"$\sigma_{22}^{cap}/\sigma_{22}$", None),
                              ("kinetic_22", r"$\sigma_{22}^{kin}/\sigma_{22}$", None),
                              ("F12_contact", r"$F_{12}$ of contacts", None),
                              ("F12_distant", r"$F_{12}$ of distant bridges", None)):
-        if name in table and table[name].notna().any():
-            f = figures.against_inertial_number(_groups(table, name), ylabel=label,
+        if name in runs and runs[name].notna().any():
+            f = figures.against_inertial_number(_labelled(study.series_by_p_star(runs, name)), ylabel=label,
                                                 path=os.path.join(out, f"{name}_vs_I.png"),
                                                 fitted=fitted.get(key) if key else None)
             md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
-    md += _critical_states(table, out, mu0)
-    target = os.path.join(out, "report.md")
-    with open(target, "w") as fh:
-        fh.write("\n".join(md))
-    return target
+    md += _critical_states(study.critical_states(series, min_p_star), study.effective_pressure(table, series), out)
+    return write(out, md)
 
 
 def _with_fabrics(table, path):
@@ -485,42 +387,24 @@ def _with_fabrics(table, path):
     return table
 
 
-def _critical_states(table, out, mu0):
-    """Yield locus in units of F0/a^2 (sigma_22 = P*, |sigma_12| = mu* P*): the I -> 0 limits
-    mu_0(P*) of the fits when 3 finite P* have one, else the runs at the smallest I."""
+def _critical_states(crit, effective, out):
+    """Yield locus in units of F0/a^2 (sigma_22 = P*, |sigma_12| = mu_0 P*) with the
+    Mohr-Coulomb line, and Eq. 17 (``analysis.study``)."""
     md = ["## Yield locus and effective pressure", ""]
-    wet = table[np.isfinite(table["P_star"].astype(float))]
-    crit = wet.loc[wet.groupby("P_star")["I"].idxmin()] if len(wet) else wet
-    limits = {float(k.split("= ")[1]): f for k, f in mu0.items() if k != "P* = inf"}
-    if len(limits) >= 3:
-        ps = np.array(sorted(limits))
-        mu, err = np.array([limits[p].values[0] for p in ps]), np.array([limits[p].errors[0] for p in ps])
-        source = "the I -> 0 limits mu_0(P*) of the Eq. 10 fits"
-    elif len(crit) >= 3:
-        ps, mu, err = crit["P_star"].to_numpy(dtype=float), crit["mu_star"].to_numpy(), crit["mu_star_error"].to_numpy()
-        source = "the runs at the smallest I of each P* (fewer than 3 P* with fits)"
-    else:
-        return md + ["*Skipped: fewer than 3 finite P* values.*", ""]
-    mc = stress.mohr_coulomb_fit(ps, mu * ps, err * ps)
-    md += [f"Mohr-Coulomb (Eq. 1) through {source}: c = {_pm(mc.cohesion, mc.cohesion_error, 3)} F0/a^2, "
-           f"mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; chi2 = {mc.chi2:.3g} for {mc.dof} degrees of "
-           f"freedom, p = {mc.p_value:.2g}: the line is {'acceptable' if mc.acceptable else 'rejected'}.", ""]
-    md += _figure(figures.yield_locus(ps, mu * ps, err * ps, mc, os.path.join(out, "yield_locus.png")),
-                  "Critical states in units of F0/a^2 and the Mohr-Coulomb line")
-    if "P* = inf" in mu0 and "capillary_22" in crit:
-        rows = []
-        for r in crit.itertuples():
-            label = f"P* = {r.P_star:g}"
-            pred = stress.effective_pressure_friction(-r.capillary_22, mu0["P* = inf"].values[0])
-            rows.append((label, f"{-r.capillary_22:.3g}", f"{pred:.3g}",
-                         _pm(mu0[label].values[0], mu0[label].errors[0], 3) if label in mu0 else "no fit"))
+    if crit.line is not None:
+        md += [f"Mohr-Coulomb (Eq. 1) through {crit.note}:", ""]
+    md += study_report.mohr_coulomb(crit, out)
+    if effective:
         md += ["Effective pressure (Eq. 17): mu_0*(P*) against (1 + beta) mu_0*(inf), beta at the smallest I:", ""]
-        md += _table(["series", "beta", "(1 + beta) mu_0(inf)", "fitted mu_0(P*)"], rows)
+        md += _table(["series", "beta", "(1 + beta) mu_0(inf)", "fitted mu_0(P*)"],
+                     [(_label(r.p_star), _pm(r.beta, r.beta_error, 3),
+                       _pm(r.predicted, r.predicted_error, 3) if np.isfinite(r.predicted) else "no dry fit",
+                       _pm(r.fitted, r.fitted_error, 3) if np.isfinite(r.fitted) else "no fit") for r in effective])
     return md
 
 
-def report(path, out=None):
+def report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     """A run folder (has ``timeseries.csv``) or a batch folder (sub-folders with summaries)."""
-    if os.path.exists(os.path.join(path, "timeseries.csv")):
+    if os.path.exists(os.path.join(path, runfolder.TIMESERIES)):
         return run_report(path, out)
-    return batch_report(path, out)
+    return batch_report(path, out, min_p_star)

@@ -15,18 +15,6 @@ from scipy import stats
 
 from .structure import branch_and_normal, solid_fraction
 
-PAIR_PARTS = ("capillary", "elastic", "viscous", "tangential")
-
-
-def mu_star(s12, s22):
-    """``mu* = |sigma_12| / sigma_22``."""
-    return np.abs(s12) / s22
-
-
-def normal_stress_differences(s11, s22, s33):
-    """``(N1, N2) = (sigma_11 - sigma_22, sigma_22 - sigma_33)`` (Eq. 11)."""
-    return s11 - s22, s22 - s33
-
 
 def pair_stresses(pairs, volume):
     """Eq. 7 without its kinetic term, ``(1/Omega) sum F_ij (x) r_ij``, split every way the

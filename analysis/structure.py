@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from yade_scripts.common.model import solid_fraction  # noqa: F401 - owned there
+from yade_scripts.core.model import solid_fraction  # noqa: F401 - owned there
 
 
 def branch_and_normal(pairs):

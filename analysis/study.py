@@ -1,10 +1,24 @@
-"""The study's results from a table of runs (one row per run, as ``report.batch_table``
-gives: parameters, steady-state values ``<name>`` with absolute errors ``<name>_error``,
-``cpu`` seconds, and ``family`` from ``yade_scripts.common.study.family``).
+"""The study's results from a table of runs (one row per run, as
+``yade_scripts.core.collect.batch_table`` gives: parameters, steady-state values ``<name>``
+with absolute errors ``<name>_error``, ``cpu`` seconds, and ``family`` from
+``yade_scripts.core.study.family``): the one home of every number both reports show.
 
-Plain functions, one result each, no I/O; ``analysis.study_report`` lays them out as the
-study's tables. Units: stresses in units of the imposed sigma_22 = P, or of F0/a^2 where
-said (then sigma_22 = P*).
+Plain functions, one result each, no I/O, keyed by float P*; ``analysis.study_report``
+(``python -m analysis study``) and the batch report (``python -m analysis report``) lay
+them out. The rules they follow, each stated once here:
+
+* which runs count: the main runs (``main_runs``: the standard model, family ``main``),
+  variants never (they are compared with the main run at their state point instead);
+* Eq. 10 per P*: needs 4 main runs with error bars (``MIN_FIT_RUNS``);
+* the Mohr-Coulomb line: through the fitted mu_0(P*) of the finite P* >=
+  ``MOHR_COULOMB_MIN_P_STAR`` (the study's choice: below P* = 1 the flow localises and the
+  yield locus bends), and only with 3 such fits; with fewer there is no line, and the
+  reports say why (no fall-back to other runs). Change the bound with
+  ``min_p_star`` (the reports' ``--mc-min-p-star``);
+* Eq. 17 and beta: beta of the main run at the smallest I of each P*.
+
+Units: stresses in units of the imposed sigma_22 = P, or of F0/a^2 where said (then
+sigma_22 = P*).
 
 References: Khamseh, Roux & Chevoir, Phys. Rev. E 92, 022201 (2015), Eq. 1, 5, 10, 16, 17.
 """
@@ -41,17 +55,23 @@ def main_runs(table):
     return t.sort_values(["P_star", "I"])
 
 
+MIN_FIT_RUNS = 4  # Eq. 10 has 3 parameters: a fit with a goodness-of-fit test needs 4 runs
+MOHR_COULOMB_MIN_P_STAR = 1.0
+MOHR_COULOMB_MIN_STATES = 3  # a line with a goodness-of-fit test needs 3 points
+
+
 def fits_by_p_star(runs):
     """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over
     ``runs``: weighted least squares with the blocking error bars (``analysis.fits``); needs
-    4 runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
+    ``MIN_FIT_RUNS`` runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
     out = []
     for ps, rows in runs.groupby("P_star"):
         use = _usable(rows, ("mu_star", "Phi"))
         cpu = float(rows["cpu"].sum()) if "cpu" in rows else math.nan
-        if len(use) < 4:
+        if len(use) < MIN_FIT_RUNS:
             out.append(SeriesFit(float(ps), len(use), cpu, None, None,
-                                 f"{len(use)} run(s) with error bars: Eq. 10 has 3 parameters, a fit needs 4"))
+                                 f"{len(use)} run(s) with error bars: Eq. 10 has 3 parameters, a fit needs "
+                                 f"{MIN_FIT_RUNS}"))
             continue
         i = use["I"].to_numpy(dtype=float)
         out.append(SeriesFit(float(ps), len(use), cpu,
@@ -65,27 +85,54 @@ def constitutive_fits(table):
     return fits_by_p_star(main_runs(table))
 
 
+def fit_curves(runs, series, points=50):
+    """Eq. 10's curves over each fitted P*'s range of I: ``{p_star: (I grid, mu*, Phi)}``."""
+    out = {}
+    for f in series:
+        if f.friction is None:
+            continue
+        i = runs.loc[runs["P_star"] == f.p_star, "I"]
+        grid = np.geomspace(i.min(), i.max(), points)
+        out[f.p_star] = (grid, fits.friction_curve(f.friction, grid), fits.dilatancy_curve(f.dilatancy, grid))
+    return out
+
+
+def series_by_p_star(runs, name):
+    """``{p_star: (I, value, error)}`` of the runs with a value of ``name``, sorted by I."""
+    out = {}
+    for ps, g in runs.groupby("P_star"):
+        g = g[g[name].notna()].sort_values("I")
+        if len(g):
+            out[float(ps)] = (g["I"].to_numpy(), g[name].to_numpy(), g[f"{name}_error"].to_numpy())
+    return out
+
+
 class CriticalStates(NamedTuple):
     """Critical states (the I -> 0 limits of Eq. 10) in units of F0/a^2 and the Mohr-Coulomb
-    line through them (Eq. 1), None with fewer than 3 states."""
+    line through them (Eq. 1), None with fewer than ``MOHR_COULOMB_MIN_STATES`` states."""
     p_star: np.ndarray
     s22: np.ndarray       # = P*
     s12: np.ndarray       # = mu_0(P*) P*
     s12_error: np.ndarray
     cpu: float
     line: object          # stress.MohrCoulomb or None
+    min_p_star: float     # the rule's bound: fits of P* >= min_p_star count
+    note: str             # the fits the line goes through (or would, with enough of them)
 
 
-def critical_states(series, min_p_star=1.0):
+def critical_states(series, min_p_star=MOHR_COULOMB_MIN_P_STAR):
     """Mohr-Coulomb ``|sigma_12| = c + mu_1 sigma_22`` through the fitted mu_0(P*) of the
-    finite ``P* >= min_p_star`` (the study's choice: below, the flow localises and the
-    yield locus bends), with its chi-square verdict."""
+    finite ``P* >= min_p_star`` (default ``MOHR_COULOMB_MIN_P_STAR``, the study's choice:
+    below, the flow localises and the yield locus bends), with its chi-square verdict;
+    no line with fewer than ``MOHR_COULOMB_MIN_STATES`` such fits."""
     fitted = [f for f in series if f.friction is not None and math.isfinite(f.p_star) and f.p_star >= min_p_star]
     ps = np.array([f.p_star for f in fitted])
     mu = np.array([f.friction.values[0] for f in fitted])
     err = np.array([f.friction.errors[0] for f in fitted])
-    line = stress.mohr_coulomb_fit(ps, mu * ps, err * ps) if len(fitted) >= 3 else None
-    return CriticalStates(ps, ps, mu * ps, err * ps, float(sum(f.cpu for f in fitted)), line)
+    enough = len(fitted) >= MOHR_COULOMB_MIN_STATES
+    line = stress.mohr_coulomb_fit(ps, mu * ps, err * ps) if enough else None
+    note = f"the Eq. 10 limits mu_0(P*) of the {len(fitted)} finite P* >= {min_p_star:g} with a fit"
+    return CriticalStates(ps, ps, mu * ps, err * ps, float(sum(f.cpu for f in fitted)), line, float(min_p_star), note)
 
 
 class EffectivePressure(NamedTuple):

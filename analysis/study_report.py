@@ -3,27 +3,24 @@
 theirs, each value with its error bar and the CPU time behind it; with ``--diameter``,
 ``--surface-tension`` and ``--young`` the same results in geomechanics units.
 
-This module reads and writes (``report.md``, ``study.csv``, PNG figures); the numbers come
-from ``analysis.study``, ``analysis.ages``, ``analysis.structure`` and
-``analysis.geomechanics``.
+This module lays the report out (``report.md``, ``study.csv``, PNG figures, written
+through ``runfolder``); the numbers come from ``analysis.study`` (the same as the batch
+report's), ``analysis.ages``, ``analysis.structure`` and ``analysis.geomechanics``.
 """
 import math
 import os
 
 import numpy as np
 
-from yade_scripts.common import study as grid
-from yade_scripts.common import units
+from yade_scripts.core import collect, model, runfolder, units
+from yade_scripts.core import study as grid
 
-from . import ages, figures, fits, geomechanics, liquid, structure, study
-from .report import _figure, _groups, _pm, _table, batch_table, load_run, read_snapshot, run_lifetimes, window_snapshots
+from . import ages, figures, geomechanics, liquid, structure, study
+from .markdown import figure as _figure, hours as _hours, pm as _pm, table as _table, write
+from .runs import load_run, read_snapshot, run_lifetimes, window_snapshots
 
 AGE_FIT_STARTS = {"contact": (0.5, 1.0, 2.0), "bridge": (1.0, 2.0, 3.0)}  # MODEL.md's first, then later starts
 MAX_SNAPSHOTS = 20  # per run, for z(D0): evenly spread over the window
-
-
-def _hours(seconds):
-    return f"{seconds / 3600:.2f}"
 
 
 def _label(ps):
@@ -31,10 +28,9 @@ def _label(ps):
 
 
 def _runs(path):
-    table = batch_table(path)
+    table = collect.batch_table(path)
     if table.empty:
         raise FileNotFoundError(f"no run folders (*/params.json) under {path}")
-    table["family"] = [grid.family(r) for r in table.to_dict("records")]
     return table
 
 
@@ -45,7 +41,7 @@ def _overview(table, path):
                      if "mu_star" in g else 0, _hours(g["cpu"].fillna(0).sum())))
     md = [f"# The study from `{os.path.basename(os.path.abspath(path))}`: {len(table)} runs, "
           f"{_hours(table['cpu'].fillna(0).sum())} CPU hours", ""]
-    md += ["Runs by part of the study (`yade_scripts.common.study.family`):", ""]
+    md += ["Runs by part of the study (`yade_scripts.core.study.family`):", ""]
     md += _table(["part", "runs", "complete", "with steady-state values", "CPU hours"], rows)
     bad = table[table["status"] != "complete"]
     if len(bad):
@@ -69,14 +65,10 @@ def _fits(table, series, out):
     md += ["Weighted least squares with the runs' blocking error bars (`analysis.fits`); a p-value below 0.05 "
            "says the form or the error bars do not fit.", ""]
     runs = study.main_runs(table)
-    for name, key, label, curve in (("mu_star", "friction", r"$\mu^*$", fits.friction_curve),
-                                    ("Phi", "dilatancy", r"$\Phi$", fits.dilatancy_curve)):
-        groups, fitted = _groups(runs, name), {}
-        for f in series:
-            if getattr(f, key) is not None:
-                i = runs.loc[runs["P_star"] == f.p_star, "I"]
-                grid_i = np.geomspace(i.min(), i.max(), 50)
-                fitted[_label(f.p_star)] = (grid_i, curve(getattr(f, key), grid_i))
+    curves = study.fit_curves(runs, series)
+    for name, k, label in (("mu_star", 1, r"$\mu^*$"), ("Phi", 2, r"$\Phi$")):
+        groups = {_label(ps): v for ps, v in study.series_by_p_star(runs, name).items()}
+        fitted = {_label(ps): (c[0], c[k]) for ps, c in curves.items()}
         if groups:
             md += _figure(figures.against_inertial_number(groups, label, os.path.join(out, f"{name}_of_I.png"), fitted),
                           f"{name} against I per P*, lines: Eq. 10")
@@ -87,15 +79,20 @@ def _critical(crit, out):
     md = ["## Critical states and the Mohr-Coulomb line (Eq. 1)", ""]
     md += _table(["P*", "sigma_22 a^2/F0", "|sigma_12| a^2/F0 = mu_0 P*"],
                  [(f"{p:g}", f"{s:g}", _pm(t, e, 3)) for p, s, t, e in zip(crit.p_star, crit.s22, crit.s12, crit.s12_error)])
+    return md + mohr_coulomb(crit, out)
+
+
+def mohr_coulomb(crit, out):
+    """The Mohr-Coulomb line of ``study.critical_states`` with its verdict and figure, or why
+    there is none: what both reports print."""
     if crit.line is None:
-        return md + [f"*No line: {len(crit.p_star)} fitted P* >= 1 (a line with a goodness-of-fit test needs 3).*", ""]
+        return [f"*No line: {crit.note}; a line with a goodness-of-fit test needs {study.MOHR_COULOMB_MIN_STATES}.*", ""]
     mc = crit.line
-    md += [f"c = {_pm(mc.cohesion, mc.cohesion_error, 3)} F0/a^2, mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; "
-           f"chi2 = {mc.chi2:.3g} for {mc.dof} degree(s) of freedom, p = {mc.p_value:.2g}: the line is "
-           f"**{'acceptable' if mc.acceptable else 'rejected'}** (CPU behind it: {_hours(crit.cpu)} h).", ""]
-    md += _figure(figures.yield_locus(crit.s22, crit.s12, crit.s12_error, mc, os.path.join(out, "yield_locus.png")),
-                  "Critical states in units of F0/a^2 and the Mohr-Coulomb line")
-    return md
+    md = [f"c = {_pm(mc.cohesion, mc.cohesion_error, 3)} F0/a^2, mu_1 = {_pm(mc.friction, mc.friction_error, 3)}; "
+          f"chi2 = {mc.chi2:.3g} for {mc.dof} degree(s) of freedom, p = {mc.p_value:.2g}: the line is "
+          f"**{'acceptable' if mc.acceptable else 'rejected'}** (CPU behind it: {_hours(crit.cpu)} h).", ""]
+    return md + _figure(figures.yield_locus(crit.s22, crit.s12, crit.s12_error, mc, os.path.join(out, "yield_locus.png")),
+                        "Critical states in units of F0/a^2 and the Mohr-Coulomb line")
 
 
 def _effective(rows):
@@ -153,7 +150,7 @@ def _coordination(table, path):
         return md + ["*Skipped: no wet main runs.*", ""]
     rows = []
     for r in t.itertuples():
-        d0 = float(r.V) ** (1 / 3)
+        d0 = model.rupture_distance(float(r.V))  # main runs: the default D0
         z_d0 = _z_at_rupture(os.path.join(path, r.run), d0)
         ratio = structure.distant_bridge_ratio(r.z_d, z_d0, r.z_c) if z_d0 > r.z_c else np.nan
         rows.append((f"{r.P_star:g}", f"{r.I:g}", _pm(r.z_c, r.z_c_error, 4), _pm(r.z_d, r.z_d_error, 3),
@@ -177,8 +174,7 @@ def _ages(table, path):
         for _, s in idx.iterrows():
             pairs = read_snapshot(run, s)[1]
             for k in kinds:
-                alive = pairs.loc[pairs["is_contact" if k == "contact" else "bridge"] == 1, f"{k}_start"]
-                snap[k].append(ages.ages(alive, float(s["time"]), float(s["shear_rate"])))
+                snap[k].append(ages.ages(ages.alive_starts(pairs, k), float(s["time"]), float(s["shear_rate"])))
         for k in kinds:
             starts = AGE_FIT_STARTS[k]
             tails = [ages.age_tail(snap[k], x) for x in starts]
@@ -269,21 +265,19 @@ def _angle(f):
     return _pm(geomechanics.friction_angle(mu), math.degrees(e / (1 + mu**2)), 3)
 
 
-def study_report(path, out=None, material=None):
+def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     """Write ``report.md`` (and ``study.csv``, the figures) for the study folder ``path``;
-    ``material`` (a ``geomechanics.Material``) adds the section in physical units."""
+    ``material`` (a ``geomechanics.Material``) adds the section in physical units;
+    ``min_p_star`` is the Mohr-Coulomb line's bound (``study.critical_states``)."""
     table = _runs(path)
-    out = out or os.path.join(path, "report")
+    out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
-    table.to_csv(os.path.join(out, "study.csv"), index=False)
+    runfolder.write_csv(os.path.join(out, "study.csv"), table)
     series = study.constitutive_fits(table)
-    crit = study.critical_states(series)
+    crit = study.critical_states(series, min_p_star)
     md = _overview(table, path) + _fits(table, series, out) + _critical(crit, out)
     md += _effective(study.effective_pressure(table, series)) + _volume(table) + _coordination(table, path)
     md += _ages(table, path) + _variants(table)
     if material is not None:
         md += _geomechanics(table, series, crit, material, out)
-    target = os.path.join(out, "report.md")
-    with open(target, "w") as fh:
-        fh.write("\n".join(md))
-    return target
+    return write(out, md)

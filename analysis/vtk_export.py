@@ -14,14 +14,14 @@ needed to write them):
 
 and ``snapshots.pvd``, the collection ParaView opens as a time series (time = strain; part 0
 the grains, part 1 the pairs). Units and signs are those of the run folder
-(``yade_scripts.common.runfolder``).
+(``yade_scripts.core.runfolder``).
 """
 import base64
 import os
 
 import numpy as np
 
-from yade_scripts.common import runfolder
+from yade_scripts.core import runfolder
 
 _TYPES = {np.dtype("float64"): "Float64", np.dtype("int64"): "Int64", np.dtype("uint8"): "UInt8",
           np.dtype("int32"): "Int32"}
@@ -95,7 +95,7 @@ def export(run_path, out=None):
     index = folder.snapshot_index()
     if index is None or not len(index):
         raise FileNotFoundError(f"{run_path} has no snapshots (run with snapshot_every > 0)")
-    out = out or os.path.join(run_path, "vtk")
+    out = out or folder.vtk_dir()
     os.makedirs(out, exist_ok=True)
     entries = []
     for _, row in index.iterrows():
@@ -103,11 +103,9 @@ def export(run_path, out=None):
         it = int(row["iter"])
         for part, name, text in ((0, f"grains-{it}.vtu", grains_grid(grains, row["shear_rate"])),
                                  (1, f"pairs-{it}.vtu", pairs_grid(grains, pairs, row["time"], row["shear_rate"]))):
-            with open(os.path.join(out, name), "w") as fh:
-                fh.write(text)
+            runfolder.write_text(os.path.join(out, name), text)
             entries.append(f'<DataSet timestep="{row["strain"]:.10g}" part="{part}" file="{name}"/>')
     target = os.path.join(out, "snapshots.pvd")
-    with open(target, "w") as fh:
-        fh.write('<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0" byte_order="LittleEndian">\n'
-                 "<Collection>\n" + "\n".join(entries) + "\n</Collection>\n</VTKFile>\n")
+    runfolder.write_text(target, '<?xml version="1.0"?>\n<VTKFile type="Collection" version="1.0" byte_order="LittleEndian">\n'
+                         "<Collection>\n" + "\n".join(entries) + "\n</Collection>\n</VTKFile>\n")
     return target

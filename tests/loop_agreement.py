@@ -12,7 +12,7 @@ import numpy as np
 from yade import wrapper
 
 from yade_scripts import pendular, shear
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core.params import ShearParams
 
 O = shear.O
 STEPS = 1000

@@ -7,10 +7,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import accuracy, report
-from yade_scripts.common import runfolder
-from yade_scripts.common import study as grid
-from yade_scripts.common.params import ShearParams
+from analysis import accuracy
+from yade_scripts.core import collect, runfolder
+from yade_scripts.core import study as grid
+from yade_scripts.core.params import ShearParams
 
 CPU_PER_STRAIN_AT_N1000_DT01 = 100.0
 
@@ -34,7 +34,7 @@ def folder(tmp_path_factory):
 
 
 def test_shifts_and_the_cheapest_setting(folder):
-    t = accuracy.cost_for_target(accuracy.settings_table(report.batch_table(folder)))
+    t = accuracy.cost_for_target(accuracy.settings_table(collect.batch_table(folder)))
     dt = t[(t["setting"] == "dt_factor") & (t["P_star"] == 1.0)].set_index("value")
     assert dt.loc[0.3, "mu_star_shift"] == pytest.approx(0.05)
     assert dt.loc[0.3, "mu_star_significance"] == pytest.approx(0.05 / (math.sqrt(2) * 0.0025))

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from yade_scripts.common import model
-from analysis.blocking import blocking
+from yade_scripts.core import model
+from yade_scripts.core.blocking import blocking
 
 
 def ar1(n, r, seed=7):

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import autocorrelation, steady
+from yade_scripts.core import autocorrelation, steady
 
 
 def _ar1(phi, n, rng, count=None):

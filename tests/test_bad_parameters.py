@@ -6,7 +6,9 @@ from yade import wrapper
 
 from tests.pair import O, pair_scene, phys
 from yade_scripts.pendular import capillary_physics, check_materials, functors
-from yade_scripts.common.timestep import time_step
+from yade_scripts.core.timestep import time_step
+
+pytestmark = pytest.mark.yade
 
 NAN = float("nan")
 

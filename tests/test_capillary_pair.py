@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 from yade import Vector3
 
-from yade_scripts.common import model
+from yade_scripts.core import model
 from tests.pair import O, RADIUS, gap, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
+
+pytestmark = pytest.mark.yade
 
 GAMMA, V = 1.0, 1e-3  # a = 1
 D0 = V ** (1 / 3)
@@ -172,7 +174,7 @@ def test_dry_pair_has_no_capillary_work():
 
 
 def test_python_and_the_plugin_share_one_list_of_force_models():
-    from yade_scripts.common.params import FORCE_MODELS, RENAMED_MODELS
+    from yade_scripts.core.registry import FORCE_MODELS, RENAMED_MODELS
     assert FORCE_MODELS == ("none", "maugis", "maugis_printed", "soulie") and RENAMED_MODELS == {"maugis_radius": "maugis"}
     for name in FORCE_MODELS:
         assert capillary_physics(force_model=name).forceModel == name

@@ -9,8 +9,10 @@ from yade import Vector3
 from analysis import energy
 from tests import pair
 from yade_scripts import shear
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core.params import ShearParams
 from yade_scripts.pendular import capillary_physics
+
+pytestmark = pytest.mark.yade
 
 O = pair.O
 
@@ -50,6 +52,7 @@ def test_sliding_collision_balance_closes(liquid):
     assert drift < 1.5e-3
 
 
+@pytest.mark.slow
 def test_stiff_sheared_packing_balance_within_the_stated_tolerance(tmp_path):
     p = ShearParams(N=256, kappa=1e5, I=0.1, P_star=1.0, strain=1.0, checkpoint_every=0)
     run = shear.ShearRun.create(p, str(tmp_path / "run"), cache=str(tmp_path / "packings"), log=open(os.devnull, "w"))

@@ -14,18 +14,14 @@ import pandas as pd
 import pytest
 from yade import Vector3
 
-from analysis import report
 from yade_scripts import packing, shear
-from yade_scripts.common import runfolder
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import collect, runfolder
+from yade_scripts.core.params import ShearParams
+
+pytestmark = pytest.mark.yade
 
 O = shear.O
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("packings"))
 
 
 def _run(cache, out, **kw):
@@ -40,9 +36,10 @@ def _wait_for(condition, proc, timeout=300):
         time.sleep(0.05)
 
 
+@pytest.mark.slow
 def test_kill_9_then_resume_loses_and_repeats_nothing(cache, tmp_path):
     out = tmp_path / "run"
-    code = (f"from yade_scripts.shear import ShearRun\nfrom yade_scripts.common.params import ShearParams\n"
+    code = (f"from yade_scripts.shear import ShearRun\nfrom yade_scripts.core.params import ShearParams\n"
             f"ShearRun.create(ShearParams(N=200, P_star=1.0, strain=1.5, record_every=0.01, checkpoint_every=0.2, "
             f"snapshot_every=0.1, endings=True), {str(out)!r}, cache={cache!r}).run()\n")
     proc = subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -81,6 +78,7 @@ def test_kill_9_then_resume_loses_and_repeats_nothing(cache, tmp_path):
     assert (ends["end_iter"] < summary["steps"]).all() and summary["status"] == "complete"
 
 
+@pytest.mark.slow
 def test_a_checkpoint_holds_every_ending_so_far(cache, tmp_path):
     run = _run(cache, tmp_path, N=64, P_star=1.0, strain=1.0, record_every=0.5, endings=True, checkpoint_every=0)
     O.run(3000, True)  # before the first record (every ~5000 steps)
@@ -145,18 +143,19 @@ def test_a_diverging_run_stops_within_one_record_and_is_marked_failed(cache, tmp
     s = run.run()
     ts = pd.read_csv(runs / "bad" / "timeseries.csv")  # readable
     assert s["status"] == "failed" and "values" not in s
-    assert ts["strain"].iloc[-1] - strain0 <= run.p.record_every + 1e-9
+    assert ts["strain"].iloc[-1] - strain0 <= run.params.record_every + 1e-9
     expected = "non-finite" if fault == "nan_velocity" else "exploded"
     assert expected in s["failure"] and f"strain {ts['strain'].iloc[-1]:.4g}" in s["failure"]
     assert expected in log.getvalue()
     assert (runs / "bad" / "checkpoint.json").read_text() == ckpt  # the diverged state was not checkpointed
     (runs / "crashed").mkdir()  # a job that died before its summary
     (runs / "crashed" / "params.json").write_text(json.dumps(ShearParams(N=64).to_record()))
-    table = report.batch_table(str(runs)).set_index("run")
+    table = collect.batch_table(str(runs)).set_index("run")
     assert table.loc["bad", "status"] == "failed" and expected in table.loc["bad", "failure"]
-    assert table.loc["crashed", "status"] == "no summary"
+    assert table.loc["crashed", "status"] == "started"
 
 
+@pytest.mark.slow
 def test_two_jobs_needing_one_packing_prepare_it_once(tmp_path):
     code = ("import hashlib, sys\nfrom yade_scripts import packing\n"
             f"p = packing.load_or_prepare({str(tmp_path)!r}, 96, 3, 8400.0, 0.3)\n"

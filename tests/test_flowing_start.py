@@ -1,9 +1,12 @@
 """A new scene started from a sheared state keeps that state's velocities: YADE's Newton adds
 the new cell's mean flow on the first step, so it must not be in the velocities twice."""
 import numpy as np
+import pytest
 from yade import Matrix3, wrapper
 
 from yade_scripts import scene
+
+pytestmark = pytest.mark.yade
 
 O = scene.O
 

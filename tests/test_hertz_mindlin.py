@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 from yade import Vector3
 
-from yade_scripts.common import model
+from yade_scripts.core import model
 from tests.pair import O, POISSON, YOUNG, gap, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
+
+pytestmark = pytest.mark.yade
 
 MU = 0.3
 

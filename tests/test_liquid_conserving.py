@@ -5,19 +5,21 @@ import numpy as np
 import pytest
 
 from yade_scripts import shear
-from yade_scripts.common import runfolder, units
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import runfolder, units
+from yade_scripts.core.params import ShearParams
+
+pytestmark = [pytest.mark.yade, pytest.mark.slow]
 
 O = shear.O
 EVERY = 0.01
 
 
 @pytest.fixture(scope="module")
-def conserving(tmp_path_factory):
+def conserving(tmp_path_factory, cache):
     """A wet run from a dense packing (bridges break as it dilates), recorded twice per
     rescaling, stopped half-way and resumed from its checkpoint to its end: (time series with
     a column ``rescaled``, total liquid of the first part and of the resumed part)."""
-    cache, out = (str(tmp_path_factory.mktemp(n)) for n in ("packings", "run"))
+    out = str(tmp_path_factory.mktemp("run"))
     p = ShearParams(N=200, I=0.1, P_star=1.0, strain=0.3, record_every=EVERY / 2, liquid_every=EVERY,
                     checkpoint_every=0.3)
     log = open(os.devnull, "w")

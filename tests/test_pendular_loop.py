@@ -10,15 +10,13 @@ from yade import utils, wrapper
 
 from yade_scripts import pendular
 
+pytestmark = pytest.mark.yade
+
 O = pendular.wrapper.Omega()
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("packings"))
-
-
 @pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.slow
 def test_fast_path_agrees_with_the_generic_loop(cache, tmp_path, threads):
     out = subprocess.run([sys.executable, "-m", "tests.loop_agreement", cache, str(tmp_path)], check=True,
                          capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads))).stdout

@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 from yade import Matrix3, Vector3
 
-from yade_scripts.common import model
+from yade_scripts.core import model
 from tests.pair import O, pair_scene, phys
 from yade_scripts.pendular import capillary_physics
+
+pytestmark = pytest.mark.yade
 
 L = 10.0
 

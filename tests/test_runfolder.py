@@ -11,8 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from yade_scripts.common import runfolder
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import runfolder
+from yade_scripts.core.params import ShearParams
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -91,7 +91,7 @@ def test_snapshots_truncate_from_a_frame_and_go_on(tmp_path):
 def test_a_killed_writer_leaves_a_readable_file(tmp_path):
     path = str(tmp_path / "s.h5")
     code = ("import sys\nsys.path.insert(0, %r)\nfrom tests.test_runfolder import _frame\n"
-            "from yade_scripts.common import runfolder\ns = runfolder.SnapshotStore(%r)\n"
+            "from yade_scripts.core import runfolder\ns = runfolder.SnapshotStore(%r)\n"
             "for k in range(2000):\n    s.append(*_frame(k, n_grains=2000))\n" % (REPO, path))  # bounded: ~30 s
     proc = subprocess.Popen([sys.executable, "-c", code])
     deadline = time.time() + 120
@@ -139,7 +139,7 @@ def test_the_previous_format_is_read_and_converted_on_resume(tmp_path):
         np.testing.assert_allclose(g[list(grains)].to_numpy(), np.column_stack(list(grains.values())), rtol=1e-12)  # version 1 wrote CSV: 16 significant digits
         np.testing.assert_allclose(h, runfolder.hsize_of(frame), rtol=1e-12)  # version 1 wrote CSV: 16 significant digits
     folder.truncate_from(250)  # a resume at iteration 250
-    assert folder.format_version() == 2 and not (tmp_path / "snapshots").exists()
+    assert folder.format_version() == runfolder.FORMAT_VERSION and not (tmp_path / "snapshots").exists()
     index = folder.snapshot_index()
     assert list(index["iter"]) == [100, 200] and list(folder.timeseries()["iter"]) == [100, 200]
     g, p, _ = folder.snapshot(index.iloc[1])

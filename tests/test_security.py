@@ -17,6 +17,8 @@ from yade_scripts import remote_console
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "capillary_law"))
 import safe_launchers  # noqa: E402
 
+pytestmark = pytest.mark.yade
+
 BIN = os.path.join(os.environ.get("YADE_PREFIX", ""), "bin")
 # Launchers by name, as a user types them inside capillary_law/yade-env (its PATH decides).
 WAITER = """

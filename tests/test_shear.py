@@ -11,16 +11,13 @@ import pytest
 from yade import utils, wrapper
 
 from yade_scripts import pendular, shear
-from yade_scripts.common import runfolder, units
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import runfolder, units
+from yade_scripts.core.params import ShearParams
+
+pytestmark = pytest.mark.yade
 
 O = shear.O
 N = 256
-
-
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("packings"))
 
 
 def _run(cache, out, **kw):
@@ -28,10 +25,11 @@ def _run(cache, out, **kw):
     return shear.ShearRun.create(ShearParams(**kw), str(out), cache=cache, log=open(os.devnull, "w"))
 
 
+@pytest.mark.slow
 def test_stress_parts_add_up(cache, tmp_path):
     run = _run(cache, tmp_path, P_star=1.0, strain=0.05)
     O.run(600, True)
-    d = {k: (runfolder.as_array(v) if hasattr(v, "trace") else v) for k, v in run.measure.stressParts().items()}
+    d = {k: (runfolder.as_array(v) if hasattr(v, "trace") else v) for k, v in run.recorder.measure.stressParts().items()}
     contact = runfolder.as_array(run.servo.contactStress())
     scale = np.abs(contact).max()
     assert d["nDistant"] > 0 and d["nContacts"] > 0  # both kinds present
@@ -46,10 +44,11 @@ def test_stress_parts_add_up(cache, tmp_path):
         kin -= b.state.mass * np.outer(v, v)
     np.testing.assert_allclose(d["kinetic"], kin / O.cell.volume, rtol=1e-9)
     assert d["capillary"][1, 1] > 0  # attraction is tension (YADE's sign) ...
-    assert runfolder.compression(run.measure.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
+    assert runfolder.compression(run.recorder.measure.stressParts()["capillary"])[1, 1] < 0  # ... negative once converted
 
 
 @pytest.mark.parametrize("p_star", [math.inf, 1.0])
+@pytest.mark.slow
 def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star):
     # The servo ties the mean error to the net change of L2 over the window, |<e>| ~
     # |ln(L2 end/start)| / (G/gdot * window), G/gdot ~ 0.5-0.8 here: it falls as 1/window.
@@ -74,7 +73,7 @@ def test_feedback_holds_sigma22_and_the_inertial_number(cache, tmp_path, p_star)
 
 
 def test_dry_scene_has_no_capillary_machinery(cache, tmp_path):
-    _run(cache, tmp_path, strain=0.01)
+    _run(cache, tmp_path, N=64, strain=0.01)
     ig2, ip2, law = pendular.functors(pendular.interaction_loop(O.engines))
     collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
     assert ip2.forceModel == "none"
@@ -87,7 +86,7 @@ def test_dry_scene_has_no_capillary_machinery(cache, tmp_path):
 
 
 def test_resume_continues_the_series(cache, tmp_path):
-    run = _run(cache, tmp_path, strain=0.25, checkpoint_every=0.1, record_every=0.01)
+    run = _run(cache, tmp_path, N=64, strain=0.25, checkpoint_every=0.1, record_every=0.01)
     run.run()
     before = pd.read_csv(tmp_path / "timeseries.csv")
     ckpt_iter = pd.read_json(tmp_path / "checkpoint.json", typ="series")["iter"]
@@ -103,6 +102,7 @@ def test_resume_continues_the_series(cache, tmp_path):
     assert (np.diff(after["wall"]) > 0).all()
 
 
+@pytest.mark.slow
 def test_an_old_folder_resumes_and_reports_with_the_law_it_ran(cache, tmp_path):
     # A folder of law version 1 ran the printed form under the name "maugis": resuming it
     # or reporting on it must keep the printed form, not switch to today's "maugis".
@@ -120,18 +120,19 @@ def test_an_old_folder_resumes_and_reports_with_the_law_it_ran(cache, tmp_path):
     with pytest.warns(UserWarning, match="'maugis_printed'"):
         run = shear.ShearRun.resume(str(tmp_path), strain=0.15, log=open(os.devnull, "w"))
     ip2 = pendular.functors(pendular.interaction_loop(O.engines))[1]
-    assert run.p.force_model == ip2.forceModel == "maugis_printed"
+    assert run.params.force_model == ip2.forceModel == "maugis_printed"
     wet = [i.phys for i in O.interactions if i.isReal and i.phys.wet]
     printed_s2 = 1e-3 / (2 * math.pi * 0.25)  # V/(2 pi R* h^2) times h^2, R* = a/4
     assert wet and all(p.bridgeCoefs[1] == pytest.approx(printed_s2, rel=1e-14) for p in wet)
     summary = run.run()
     assert summary["params"]["force_model"] == "maugis_printed" and summary["params"]["law_version"] == 2
-    from analysis import report
+    from analysis import runs
     with pytest.warns(UserWarning, match="law version 1"):
-        assert report.load_run(str(tmp_path)).params["force_model"] == "maugis_printed"
+        assert runs.load_run(str(tmp_path)).params["force_model"] == "maugis_printed"
 
 
 @pytest.mark.parametrize("I", [0.562, 1e-4])
+@pytest.mark.slow
 def test_extreme_settings_run_without_nan_or_runaway(cache, tmp_path, I):
     # About one record per 100 steps (gdot dt ~ 3e-4 I here).
     _run(cache, tmp_path, N=128, kappa=39000.0, V=1e-6, P_star=0.1, I=I, strain=1.0, record_every=0.03 * I)
@@ -143,6 +144,7 @@ def test_extreme_settings_run_without_nan_or_runaway(cache, tmp_path, I):
     assert all(math.isfinite(c) for b in O.bodies for c in b.state.pos)
 
 
+@pytest.mark.slow
 def test_a_two_line_batch_table_gives_two_rows(cache, tmp_path):
     table = tmp_path / "table.txt"
     table.write_text("N I strain record_every\n64 0.1 0.1 0.005\n64 0.05 0.05 0.005\n")
@@ -183,6 +185,7 @@ def _wet_pairs():
     return [i for i in O.interactions if i.isReal and i.phys.wet]
 
 
+@pytest.mark.slow
 def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     run = _run(cache, tmp_path, N=128, P_star=1.0, strain=1.0, checkpoint_every=0)
     O.run(300, True)
@@ -196,12 +199,12 @@ def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
     assert ages == {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
     assert O.dt == dt_wet
     run.set_reduced_pressure(0.002)  # the capillary slope now sets the step
-    assert O.dt == pytest.approx(run.p.dt_factor * math.sqrt(units.MASS / (500 * slope)), rel=1e-12)
+    assert O.dt == pytest.approx(run.params.dt_factor * math.sqrt(units.MASS / (500 * slope)), rel=1e-12)
     run.set_reduced_pressure(math.inf)
     assert not _wet_pairs() and not any(i.phys.bridge or i.phys.fCap for i in O.interactions if i.isReal)
     assert O.dt == dt_wet
     O.run(300, True)
-    assert run.measure.stressParts()["nDistant"] == 0 and run.measure.stressParts()["capillary"].trace() == 0
+    assert run.recorder.measure.stressParts()["nDistant"] == 0 and run.recorder.measure.stressParts()["capillary"].trace() == 0
     run.set_reduced_pressure(1.0)  # wet again: bridges form on the pairs in contact at the next step
     O.run(1, True)
     touching = [i for i in O.interactions if i.isReal and i.phys.isContact]
@@ -218,7 +221,7 @@ def test_a_run_goes_on_after_its_summary(cache, tmp_path):
     run.run()
     rows = len(pd.read_csv(tmp_path / "timeseries.csv"))
     run.set_inertial_number(0.05)
-    run.p = shear.dataclasses.replace(run.p, strain=0.1)
+    run.params = shear.dataclasses.replace(run.params, strain=0.1)
     run.run()
     ts = pd.read_csv(tmp_path / "timeseries.csv")
     assert len(ts) > rows and ts["strain"].iloc[-1] == pytest.approx(0.1, abs=0.011)

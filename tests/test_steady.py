@@ -3,7 +3,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import steady
+from yade_scripts.core import steady
 
 
 def _series(n=4000, seed=0, mu=0.4, phi=0.58):

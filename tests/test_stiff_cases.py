@@ -10,7 +10,9 @@ from yade import Matrix3, Vector3, utils, wrapper
 
 from tests.pair import O
 from yade_scripts.pendular import capillary_physics, contact_engines
-from yade_scripts.common.timestep import time_step
+from yade_scripts.core.timestep import time_step
+
+pytestmark = pytest.mark.yade
 
 KAPPA, V, PSTAR, POISSON = 39000.0, 1e-6, 0.1, 0.3
 ET = KAPPA**1.5

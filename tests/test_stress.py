@@ -4,6 +4,7 @@ import pandas as pd
 import pytest
 
 from analysis import stress
+from yade_scripts.core import model
 
 
 def _pairs(rng, n_contact=300, n_distant=200, a=1.0, overlap=1e-3, d0=0.1):
@@ -63,8 +64,8 @@ def test_beta_bounds_and_effective_friction():
     low, high = stress.rumpf_bounds(phi=0.6, z_c=4.0, z=6.0, p_star=1.0)
     assert (low, high) == (pytest.approx(2.4 / np.pi), pytest.approx(3.6 / np.pi))
     assert stress.effective_pressure_friction(0.5, 0.3) == pytest.approx(0.45)
-    assert stress.mu_star(-0.3, 1.5) == pytest.approx(0.2)
-    assert stress.normal_stress_differences(1.2, 1.0, 0.9) == (pytest.approx(0.2), pytest.approx(0.1))
+    assert model.mu_star(-0.3, 1.5) == pytest.approx(0.2)
+    assert model.normal_stress_differences(1.2, 1.0, 0.9) == (pytest.approx(0.2), pytest.approx(0.1))
 
 
 def test_mohr_coulomb_recovers_a_line_and_rejects_a_curve():

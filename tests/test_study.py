@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from analysis import __main__ as cli
-from analysis import geomechanics, report, study
-from yade_scripts.common import runfolder
-from yade_scripts.common import study as grid
-from yade_scripts.common import table as param_table
-from yade_scripts.common.params import ShearParams
+from analysis import geomechanics, study
+from yade_scripts.core import collect, runfolder
+from yade_scripts.core import study as grid
+from yade_scripts.core import table as param_table
+from yade_scripts.core.params import ShearParams
 
 # Synthetic truth: mu_0(P*) = MU_1 + COHESION / P* (a Mohr-Coulomb line in F0/a^2 units),
 # mu* = mu_0 + C I^ALPHA, 1/Phi = 1/PHI_0 + E I^NU, with error bars MU_ERR and PHI_ERR.
@@ -47,7 +47,7 @@ def folder(tmp_path_factory):
 
 
 def _table(path):
-    t = report.batch_table(path)
+    t = collect.batch_table(path)
     t["family"] = [grid.family(r) for r in t.to_dict("records")]
     return t
 

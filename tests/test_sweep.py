@@ -13,6 +13,8 @@ import pytest
 
 from tests.sockets import is_loopback, listening, process_tree
 
+pytestmark = [pytest.mark.yade, pytest.mark.slow]
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TABLE = "description N I P_star strain record_every checkpoint_every\n{rows}"
 
@@ -25,11 +27,6 @@ def _sweep(table, out, cache, *extra, wait=True):
     return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
 
 
-@pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("packings"))
-
-
 def test_three_runs_then_a_second_start_skips_them(cache, tmp_path):
     table = tmp_path / "t.table"
     table.write_text(TABLE.format(rows="a 200 0.1 inf 1 0.01 0.5\nb 200 0.1 1 1 0.01 0.5\nc 200 0.2 inf 1 0.01 0.5\n"))
@@ -40,14 +37,14 @@ def test_three_runs_then_a_second_start_skips_them(cache, tmp_path):
     rows = pd.read_csv(tmp_path / "out" / "summary.csv")
     assert sorted(rows["run"]) == ["a", "b", "c"] and rows["mu_star"].notna().all()
     assert (rows["status"] == "complete").all()
-    states = {n: json.loads((tmp_path / "out" / "state" / f"{n}.json").read_text()) for n in "abc"}
-    assert all(s["status"] == "done" and s["tries"] == 1 for s in states.values())
+    tries = {n: json.loads((tmp_path / "out" / n / "attempts.json").read_text()) for n in "abc"}
+    assert all(len(t) == 1 and t[0]["outcome"] == "complete" for t in tries.values())
+    assert not (tmp_path / "out" / "state").exists()  # a run's state lives in its folder only
     t0 = time.time()
     second = _sweep(table, tmp_path / "out", cache)
     assert second.returncode == 0 and "3 done already, 0 to run" in second.stdout
     assert time.time() - t0 < first_time / 2  # nothing ran: no cluster, no run
-    assert {n: json.loads((tmp_path / "out" / "state" / f"{n}.json").read_text())["tries"] for n in "abc"} == \
-        {n: 1 for n in "abc"}
+    assert {n: json.loads((tmp_path / "out" / n / "attempts.json").read_text()) for n in "abc"} == tries
 
 
 def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
@@ -66,18 +63,18 @@ def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
             except (OSError, ValueError, KeyError):
                 pass
             time.sleep(0.2)
-        state = json.loads((out / "state" / "long.json").read_text())
-        assert state["status"] == "running" and state["tries"] == 1
+        tries = json.loads((out / "long" / "attempts.json").read_text())
+        assert len(tries) == 1 and "ended" not in tries[0]  # running
         sockets = listening(process_tree(proc.pid))
         assert sockets and all(is_loopback(a) for _, _, a, _ in sockets), sockets  # scheduler and workers: loopback
-        os.kill(state["worker_pid"], signal.SIGKILL)
+        os.kill(tries[0]["worker_pid"], signal.SIGKILL)
         output = proc.communicate(timeout=600)[0]
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, output[-3000:]
-    state = json.loads((out / "state" / "long.json").read_text())
-    assert state["status"] == "done" and state["tries"] == 2
+    tries = json.loads((out / "long" / "attempts.json").read_text())
+    assert len(tries) == 2 and "ended" not in tries[0] and tries[1]["outcome"] == "complete"  # one counter, in the run
     assert "resuming" in (out / "long" / "run.log").read_text()
     ts = pd.read_csv(out / "long" / "timeseries.csv")
     steps = np.diff(ts["iter"])

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from yade_scripts.common import table
+from yade_scripts.core import table
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TABLES = sorted(glob.glob(os.path.join(REPO, "yade_scripts", "tables", "*.table")))

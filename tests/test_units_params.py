@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from yade_scripts.common import units
-from yade_scripts.common.params import LAW_VERSION, ShearParams, upgrade_record
+from yade_scripts.core import units
+from yade_scripts.core.params import LAW_VERSION, ShearParams, upgrade_record
 
 
 def test_glass_beads_stiffness_numbers():

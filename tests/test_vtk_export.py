@@ -10,8 +10,8 @@ import pytest
 
 from analysis import vtk_export
 from tests.test_runfolder import REPO, _frame
-from yade_scripts.common import runfolder
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import runfolder
+from yade_scripts.core.params import ShearParams
 
 vtk = pytest.importorskip("vtk")
 from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -66,4 +66,4 @@ def test_export_without_snapshots_says_so(tmp_path):
     runfolder.RunFolder(tmp_path).start(ShearParams(N=40).to_record())
     with pytest.raises(FileNotFoundError, match="no snapshots"):
         vtk_export.export(str(tmp_path))
-    assert json.loads((tmp_path / "params.json").read_text())["format_version"] == 2
+    assert json.loads((tmp_path / "params.json").read_text())["format_version"] == runfolder.FORMAT_VERSION

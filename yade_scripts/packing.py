@@ -15,7 +15,7 @@ import numpy as np
 from yade import Matrix3, pack, wrapper
 
 from . import scene
-from .common import runfolder, units
+from .core import runfolder, units
 from .pendular import capillary_physics
 
 INITIAL_FRACTION = 0.2

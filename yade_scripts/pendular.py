@@ -8,7 +8,7 @@ form at a distance (no hysteresis).
 
 from yade import wrapper
 
-from .common.params import LOOPS
+from .core.params import LOOPS
 
 # The collider's Verlet distance (negative: a fraction of the smallest radius). Every step the
 # interaction loop checks each potential pair the enlarged bounds admit; the collider reruns

@@ -6,8 +6,8 @@ import numpy as np
 from yade import utils, wrapper
 from yade.wrapper import Omega
 
-from .common import units
-from .common.timestep import time_step
+from .core import units
+from .core.timestep import time_step
 from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
 O = Omega()

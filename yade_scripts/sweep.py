@@ -3,7 +3,7 @@
     capillary_law/yade-env python3 -m yade_scripts.sweep TABLE --out DIR
         [--workers N] [--scheduler ADDRESS | --cluster slurm|pbs --jobs N] [--tries 3] [--dashboard]
 
-The table is a ``yade-batch`` table (``yade_scripts.common.table``), checked whole first:
+The table is a ``yade-batch`` table (``yade_scripts.core.table``), checked whole first:
 on any problem nothing starts. Each line runs in ``DIR/<description>/`` (the folder
 ``yade-batch`` through ``cli/batch_job.py`` uses too) as a child process
 (``python3 -m yade_scripts.sweep --child``) of a Dask worker, with one thread.
@@ -16,17 +16,19 @@ running Dask scheduler; ``--cluster slurm|pbs`` starts dask-jobqueue's ``SLURMCl
 ``yade_scripts/tables/dask-jobqueue.yaml``) and asks for ``--jobs`` jobs. Workers elsewhere
 must run inside the package's environment (the configuration's ``python`` setting).
 
-Restartable: a run whose summary is complete is skipped; a run with a checkpoint and no
-complete summary is resumed; a run whose process or worker died is tried again, up to
-``--tries`` times, then marked failed with its log kept (``DIR/<name>/run.log``); a run
-that diverged is failed at once; failed runs are left alone by later starts unless
-``--retry-failed``. Ctrl-C or SIGTERM writes ``DIR/STOP``: each running run checkpoints and stops, the
-queued ones do not start, and a second start finishes only what is missing. ``DIR`` holds
-the table (``table.txt``), a state file per run (``state/<name>.json``: status pending,
-running, done, failed, with host, times, tries) and ``summary.csv``, rewritten as runs end.
+Restartable, with the state of each run in its own folder (``core.runfolder``; nothing
+else keeps it): a run in a final state (``core.states``: complete, failed, ...) is skipped;
+a run with a checkpoint is resumed; the rest start. One retry policy: a run is tried at
+most ``--tries`` times in all, counted in its folder's ``attempts.json`` across restarts of
+the sweep (a try a STOP ended does not count); a try whose process or worker died is tried
+again, resuming its checkpoint, and after the last one the sweep writes the run a
+``failed`` summary naming its log (``DIR/<name>/run.log``). A run that diverged is failed
+at once. Failed runs are left alone by later starts unless ``--retry-failed``. Ctrl-C or
+SIGTERM writes ``DIR/STOP``: each running run checkpoints and stops, the queued ones do not
+start, and a second start finishes only what is missing. ``DIR`` holds the table
+(``table.txt``) and ``summary.csv`` (``core.collect``), rewritten as runs end.
 """
 import argparse
-import fcntl
 import json
 import os
 import shutil
@@ -36,39 +38,23 @@ import subprocess
 import sys
 import time
 
-from .common import runfolder
-from .common import table as param_table
+from .core import collect, runfolder, states
+from .core import table as param_table
 
 STOP = "STOP"
 POLL = 0.5  # seconds between a task's looks at its child and at the stop file
+V2_STATE = "state"  # format 2: the sweep's state files, state/<name>.json, moved into the runs by migrate_v2
 
 
-class RunDied(RuntimeError):
-    """A run's process ended without a summary: Dask tries the task again."""
+def tries_spent(folder):
+    """The tries of the run in ``folder`` that count: all but those a STOP ended."""
+    return sum(1 for a in folder.attempts() if a.get("outcome") != states.STOPPED)
 
 
-# ---- state files ----------------------------------------------------------------------
-def state_path(out, name):
-    return os.path.join(out, "state", f"{name}.json")
-
-
-def read_state(out, name):
-    try:
-        with open(state_path(out, name)) as fh:
-            return json.load(fh)
-    except (OSError, ValueError):
-        return dict(status="pending", tries=0)
-
-
-def write_state(out, name, **changes):
-    state = dict(read_state(out, name), **changes)
-    os.makedirs(os.path.join(out, "state"), exist_ok=True)
-    runfolder.write_json(state_path(out, name), state)
-    return state
-
-
-def is_complete(folder):
-    return (runfolder.RunFolder(folder).summary() or {}).get("status") == "complete"
+def give_up(folder, record, why):
+    """Mark the run failed (its summary says why) after its last try; returns the state."""
+    folder.write_summary(dict(params=record, status=states.FAILED, failure=why, tries=tries_spent(folder)))
+    return states.FAILED
 
 
 # ---- one run (on a Dask worker) ----------------------------------------------------------
@@ -79,61 +65,82 @@ def _die_with_parent():
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def run_task(out, name, record, max_tries):
-    """Run (or resume, or skip) one line; returns its final status. Raises RunDied when the
-    run's process died, so that Dask retries it (the next try resumes its checkpoint)."""
-    folder = os.path.join(out, name)
-    if is_complete(folder):
-        write_state(out, name, status="done")
-        return "done"
-    if os.path.exists(os.path.join(out, STOP)):
-        return "pending"
-    state = write_state(out, name, status="running", host=socket.gethostname(), worker_pid=os.getpid(),
-                        started=time.time(), tries=read_state(out, name).get("tries", 0) + 1)
-    os.makedirs(folder, exist_ok=True)
-    log = open(os.path.join(folder, "run.log"), "a")
+def _try(out, folder, record):
+    """One try of the run: its process, watched for the stop file. Returns (state after it,
+    whether a STOP ended it, the process's exit status)."""
+    folder.record_attempt(started=time.time(), host=socket.gethostname(), worker_pid=os.getpid())
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    child = subprocess.Popen([sys.executable, "-m", "yade_scripts.sweep", "--child", folder, json.dumps(record)],
-                             stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
-    write_state(out, name, child_pid=child.pid)
-    stopping = False
+    with folder.open_log() as log:
+        child = subprocess.Popen([sys.executable, "-m", "yade_scripts.sweep", "--child", folder.path, json.dumps(record)],
+                                 stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
+        stopping = False
+        while True:
+            try:
+                child.wait(timeout=POLL)  # returns as soon as the run ends
+                break
+            except subprocess.TimeoutExpired:
+                if not stopping and os.path.exists(os.path.join(out, STOP)):
+                    child.send_signal(signal.SIGTERM)  # the run checkpoints and stops
+                    stopping = True
+    state = folder.state()
+    folder.record_attempt(ended=time.time(), returncode=child.returncode, outcome=state)
+    return state, stopping, child.returncode
+
+
+def run_task(out, name, record, max_tries):
+    """Run (or resume, or skip) one line until it reaches a final state, a STOP ends it, or
+    its tries run out; returns its state. A worker that dies mid-try loses the task to Dask,
+    which gives it to another worker: the killed try counts (it never ended)."""
+    folder = runfolder.RunFolder(os.path.join(out, name))
     while True:
-        try:
-            child.wait(timeout=POLL)  # returns as soon as the run ends
-            break
-        except subprocess.TimeoutExpired:
-            if not stopping and os.path.exists(os.path.join(out, STOP)):
-                child.send_signal(signal.SIGTERM)  # the run checkpoints and stops
-                stopping = True
-    log.close()
-    summary = runfolder.RunFolder(folder).summary() or {}
-    status = summary.get("status")
-    ended = dict(ended=time.time(), returncode=child.returncode)
-    if status == "complete":
-        return write_state(out, name, status="done", **ended)["status"]
-    if status == "failed":  # diverged: trying again would diverge again
-        return write_state(out, name, status="failed", failure=summary.get("failure"), **ended)["status"]
-    if status == "stopped" and stopping:
-        return write_state(out, name, status="pending", **ended)["status"]
-    why = f"the run's process ended with status {child.returncode} and summary status {status}; see {log.name}"
-    if state["tries"] >= max_tries:
-        return write_state(out, name, status="failed", failure=why, **ended)["status"]
-    write_state(out, name, status="pending", last_error=why, **ended)
-    raise RunDied(why)
+        state = folder.state()
+        if state in states.FINAL or os.path.exists(os.path.join(out, STOP)):
+            return state
+        if tries_spent(folder) >= max_tries:
+            return give_up(folder, record, f"{max_tries} tries ended without a summary; see {folder.file(runfolder.RUN_LOG)}")
+        state, stopping, code = _try(out, folder, record)
+        if state in states.FINAL or stopping:
+            return state
+        with folder.open_log() as log:
+            print(f"sweep: the run's process ended with status {code} and state {state}; trying again", file=log)
 
 
 def child_main(folder, record):
     """The run itself, in its own process: resume when there is a checkpoint, else start.
-    One process per folder at a time (a lock): a retry waits for a dying try to checkpoint."""
-    lock = open(os.path.join(folder, ".sweep-lock"), "w")
-    fcntl.flock(lock, fcntl.LOCK_EX)
-    from .common.params import ShearParams
+    One process per folder at a time (its lock): a retry waits for a dying try to checkpoint."""
+    from .core.params import ShearParams
     from .shear import ShearRun
-    if os.path.exists(os.path.join(folder, runfolder.CHECKPOINT_META)) and not is_complete(folder):
-        print(f"sweep: resuming {folder}", flush=True)
-        ShearRun.resume(folder).run()
-    else:
-        ShearRun.create(ShearParams.from_record(record), folder).run()
+    f = runfolder.RunFolder(folder)
+    with f.lock():
+        if f.exists(runfolder.CHECKPOINT_META) and f.state() not in states.FINAL:
+            print(f"sweep: resuming {folder}", flush=True)
+            ShearRun.resume(folder).run()
+        else:
+            ShearRun.create(ShearParams.from_record(record), folder).run()
+
+
+def migrate_v2(out, names):
+    """A sweep folder of format 2 kept each run's state in ``state/<name>.json``: its tries
+    become the run's ``attempts.json``, a run it had given up gets its failed summary, and
+    the state files go."""
+    old = os.path.join(out, V2_STATE)
+    if not os.path.isdir(old):
+        return
+    for name in names:
+        path = os.path.join(old, f"{name}.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as fh:
+            s = json.load(fh)
+        folder = runfolder.RunFolder(os.path.join(out, name))
+        if folder.exists(runfolder.PARAMS) and not folder.attempts():
+            for _ in range(int(s.get("tries", 0))):
+                folder.record_attempt(started=s.get("started"), host=s.get("host"), worker_pid=s.get("worker_pid"))
+        if s.get("status") == "failed" and folder.state() not in states.FINAL:
+            folder.write_summary(dict(params=folder.params(), status=states.FAILED, failure=s.get("failure"),
+                                      tries=int(s.get("tries", 0))))
+    shutil.rmtree(old)
+    print(f"sweep: the run states of {old} (format 2) moved into the run folders", flush=True)
 
 
 # ---- the sweep ---------------------------------------------------------------------------
@@ -162,61 +169,80 @@ def _client(args):
     return Client(cluster), cluster
 
 
-def collect(out):
-    """``summary.csv`` of the sweep folder (one row per run folder)."""
-    from analysis.report import batch_table
-    table = batch_table(out)
-    if not table.empty:
-        table.to_csv(os.path.join(out, "summary.csv"), index=False)
+def _workers(client):
+    """Worker threads the cluster has now (0 while a job queue has started none)."""
+    return sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
+
+
+def _reopen(folder):
+    """``--retry-failed``: a failed run gets its tries anew (``run.log`` keeps the history)."""
+    s = folder.summary() or {}
+    with folder.open_log() as log:
+        print(f"sweep: failed before ({s.get('failure')}); tried again (--retry-failed)", file=log)
+    folder.reopen()
 
 
 def sweep(args):
     runs = plan(args.table)
     out = args.out
     os.makedirs(out, exist_ok=True)
-    shutil.copyfile(args.table, os.path.join(out, "table.txt"))
+    copy = os.path.join(out, "table.txt")
+    if not (os.path.exists(copy) and os.path.samefile(args.table, copy)):  # DIR/table.txt: the sweep goes on
+        shutil.copyfile(args.table, copy)
     if os.path.exists(os.path.join(out, STOP)):
         os.remove(os.path.join(out, STOP))
-    todo, failed = [], []
+    migrate_v2(out, [name for name, _ in runs])
+    todo, failed, done = [], [], 0
     for name, record in runs:
-        if is_complete(os.path.join(out, name)):
-            write_state(out, name, status="done")
-        elif read_state(out, name)["status"] == "failed" and not args.retry_failed:
+        folder = runfolder.RunFolder(os.path.join(out, name))
+        state = folder.state()
+        if state == states.FAILED and args.retry_failed:
+            _reopen(folder)
+            state = folder.state()
+        if state == states.FAILED:
             failed.append(name)
+        elif state in states.FINAL:
+            done += 1
         else:
-            write_state(out, name, status="pending", **(dict(tries=0) if args.retry_failed else {}))
             todo.append((name, record))
     if failed:
         print(f"sweep: {len(failed)} run(s) failed before and are left alone (--retry-failed tries them again): "
               + ", ".join(failed), flush=True)
-    print(f"sweep: {len(runs)} runs, {len(runs) - len(todo)} done already, {len(todo)} to run", flush=True)
+    print(f"sweep: {len(runs)} runs, {done} done already, {len(todo)} to run", flush=True)
     if not todo:
-        collect(out)
+        collect.write_summary_csv(out)
         return 0
     stop = lambda signum, frame: open(os.path.join(out, STOP), "w").close()  # noqa: E731
     old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
-    client, cluster = _client(args)
+    import dask
     from dask.distributed import as_completed
+    # Dask gives a task whose worker died to another one; the run's own tries decide when
+    # to give up (run_task), so Dask's own limit must not come first (a scheduler started
+    # here: with --scheduler, that scheduler's setting holds).
+    dask.config.set({"distributed.scheduler.allowed-failures": args.tries})
+    client, cluster = _client(args)
     t0, finished, costs = time.time(), {}, []
     try:
-        futures = {client.submit(run_task, out, name, record, args.tries, key=f"run-{name}", pure=False,
-                                 retries=args.tries - 1): name for name, record in todo}
+        futures = {client.submit(run_task, out, name, record, args.tries, key=f"run-{name}", pure=False): name
+                   for name, record in todo}
         for future in as_completed(futures):
             name = futures[future]
+            folder = runfolder.RunFolder(os.path.join(out, name))
             try:
                 status = future.result()
-            except Exception as e:  # the tries ran out, or the worker kept dying
-                status = write_state(out, name, status="failed", failure=f"{type(e).__name__}: {e}")["status"]
+            except Exception as e:  # the worker kept dying
+                status = give_up(folder, dict(todo)[name], f"{type(e).__name__}: {e}")
             finished[name] = status
-            state = read_state(out, name)
-            if status == "done" and "started" in state and "ended" in state:
-                costs.append(state["ended"] - state["started"])
+            if status == states.COMPLETE:
+                costs.append(sum(a["ended"] - a["started"] for a in folder.attempts() if "ended" in a))
             left = len(futures) - len(finished)
-            eta = (sum(costs) / len(costs) * left / (args.workers or os.cpu_count())) if costs and left else 0
+            workers = _workers(client)
+            eta = (f"~{sum(costs) / len(costs) * left / workers:.0f} s left on {workers} worker(s)"
+                   if costs and left and workers else f"{workers} worker(s)")
             print(f"sweep: {name}: {status} ({len(finished)}/{len(futures)}; "
-                  f"{sum(s == 'done' for s in finished.values())} done, "
-                  f"{sum(s == 'failed' for s in finished.values())} failed; ~{eta:.0f} s left)", flush=True)
-            collect(out)
+                  f"{sum(s == states.COMPLETE for s in finished.values())} complete, "
+                  f"{sum(s == states.FAILED for s in finished.values())} failed; {eta})", flush=True)
+            collect.write_summary_csv(out)
     finally:
         client.close()
         if cluster is not None:
@@ -227,7 +253,7 @@ def sweep(args):
     print(f"sweep: {'stopped' if stopped else 'finished'} in {time.time() - t0:.0f} s; "
           + ("start it again to finish the rest" if stopped else f"summary in {os.path.join(out, 'summary.csv')}"),
           flush=True)
-    return 1 if any(s == "failed" for s in finished.values()) or stopped else 0
+    return 1 if any(s == states.FAILED for s in finished.values()) or stopped else 0
 
 
 def main(argv):

@@ -1,5 +1,7 @@
 #include "BridgeForceModels.hpp"
 
+#include <stdexcept>
+
 namespace yade {
 namespace pendular {
 
@@ -21,11 +23,13 @@ namespace pendular {
 	{
 #define BRIDGE_MODEL(name, M, doc) entry<M>(#name, doc),
 #define RENAMED_MODEL(old, now)
+#define DEFAULT_MODEL(name)
 		static const std::vector<BridgeModel> models {
 #include "BridgeModelRegistry.def"
 		};
 #undef BRIDGE_MODEL
 #undef RENAMED_MODEL
+#undef DEFAULT_MODEL
 		return models;
 	}
 
@@ -42,10 +46,24 @@ namespace pendular {
 #define BRIDGE_MODEL(name, M, doc)
 #define RENAMED_MODEL(old, now) \
 	if (name == #old) return #now;
+#define DEFAULT_MODEL(name)
 #include "BridgeModelRegistry.def"
 #undef BRIDGE_MODEL
 #undef RENAMED_MODEL
+#undef DEFAULT_MODEL
 		return "";
+	}
+
+	std::string defaultBridgeModel()
+	{
+#define BRIDGE_MODEL(name, M, doc)
+#define RENAMED_MODEL(old, now)
+#define DEFAULT_MODEL(name) return #name;
+#include "BridgeModelRegistry.def"
+#undef BRIDGE_MODEL
+#undef RENAMED_MODEL
+#undef DEFAULT_MODEL
+		throw std::logic_error("BridgeModelRegistry.def names no DEFAULT_MODEL");
 	}
 
 	std::string bridgeModelNames()

@@ -106,6 +106,8 @@ namespace pendular {
 	std::string bridgeModelNames();
 	// Names that were renamed: the current name for an old one, or "" when `name` is not an old name.
 	std::string renamedBridgeModel(const std::string& name);
+	// The model a wet scene gets unless told otherwise (the registry's DEFAULT_MODEL).
+	std::string defaultBridgeModel();
 
 } // namespace pendular
 } // namespace yade

@@ -68,7 +68,7 @@ Liquid: one bridge of volume V per pair, formed at contact (or at h <= D0 when `
 
 Force models (``forceModel``), ``R* = R1 R2/(R1+R2)`` the Derjaguin radius (a/4 for equal spheres of diameter a), F0 = 4 pi Gamma R* = pi Gamma a:
 
-* ``maugis`` (default): the Maugis sphere-sphere law with the gap term 2V/(pi R h^2) = 4V/(pi a h^2) = V/(pi R* h^2) under the root, ``F = -F0 (1 - 1/sqrt(1 + V/(pi R* h^2)))``: the form of Maugis and of Pitois et al. (J. Colloid Interface Sci. 231, 26, 2000), the Derjaguin small-bridge limit of the toroidal approximation. It is the default because, measured with this package against the study's published values (N = 4000, I = 0.1, P* = 1), it gives mu* within 2% and Phi within 0.1% of them, where the printed form gives mu* 5% low (``shared/MODEL.md``).
+* ``maugis`` (default): the Maugis sphere-sphere law with the gap term 2V/(pi R h^2) = 4V/(pi a h^2) = V/(pi R* h^2) under the root, ``F = -F0 (1 - 1/sqrt(1 + V/(pi R* h^2)))``: the form of Maugis and of Pitois et al. (J. Colloid Interface Sci. 231, 26, 2000), the Derjaguin small-bridge limit of the toroidal approximation. It is the default because, measured with this package against the study's published values (N = 4000, I = 0.1, P* = 1), it gives mu* within 2% and Phi within 0.1% of them, where the printed form gives mu* 5% low (the package's ``MODEL.md``).
 * ``maugis_printed``: Eq. 4 as printed in Khamseh et al. (2015), with the diameter: 2V/(pi a h^2) = V/(2 pi R* h^2), kept to show what the difference does.
 * ``soulie``: the formula of Soulie et al. (2006) at zero contact angle.
 * ``none``: dry grains.
@@ -83,7 +83,7 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 		((Real,volumeRatio,0,Attr::triggerPostLoad,"Bridge volume in units of a^3 (V/a^3), >= 0; exclusive with ``volume``."))
 		((Real,ruptureFactor,1,Attr::triggerPostLoad,"Rupture distance D0 in units of V^(1/3), >= 0 (default 1: D0 = V^(1/3))."))
 		((bool,hysteresis,true,,"True: bridges form only at contact (the study's standard model). False: as soon as h <= D0."))
-		((std::string,forceModel,"maugis",Attr::triggerPostLoad,"Bridge force model: maugis (default, the sphere-sphere radius form) | maugis_printed (Eq. 4 as printed in the study) | soulie | none; see the class description."))
+		((std::string,forceModel,pendular::defaultBridgeModel(),Attr::triggerPostLoad,"Bridge force model: maugis (default, the sphere-sphere radius form) | maugis_printed (Eq. 4 as printed in the study) | soulie | none; see the class description (the default is the registry's ``DEFAULT_MODEL``)."))
 		((Real,dampingRatio,1.5,Attr::triggerPostLoad,"Normal viscous damping ratio zeta, >= 0 (c_n = 2 zeta sqrt(m* K_N)). For Hertz contacts the restitution coefficient then does not depend on the impact velocity: e = 0.27, 0.12, 0.066, 0.041 for zeta = 0.5, 1, 1.5, 2; the default 1.5 gives the near-zero restitution of the study."))
 		((std::string,materialError,"",Attr::readonly,"First invalid material met while creating pairs (empty if none). Such pairs carry no force and the run stops after the step.")),
 		/*ctor*/,
@@ -107,7 +107,7 @@ Invalid parameters raise ValueError at construction or assignment. Invalid mater
 	long updateLiquidAll() const;
 	// Bridge volume of a pair of effective diameter a: `volume`, or `volumeRatio` a^3.
 	Real pairVolume(Real a) const;
-	int  modelIndex = 1;
+	int  modelIndex = pendular::bridgeModelIndex(pendular::defaultBridgeModel());
 	DECLARE_LOGGER;
 
 private:

@@ -4,23 +4,34 @@
 
 #include <core/Omega.hpp>
 
+#include <array>
+
 namespace yade {
 
 YADE_PLUGIN((ShearMeasurement));
 
 namespace {
+	// The parts, in the order and under the keys of StressParts.def.
+	enum Part : int {
+#define STRESS_PART(key, doc) key,
+#include "StressParts.def"
+#undef STRESS_PART
+		nParts
+	};
+	const char* const partKeys[] = {
+#define STRESS_PART(key, doc) #key,
+#include "StressParts.def"
+#undef STRESS_PART
+	};
+
 	struct PartSums {
-		Matrix3r  contact = Matrix3r::Zero(), distant = Matrix3r::Zero(), cap = Matrix3r::Zero(), elastic = Matrix3r::Zero(),
-		         viscous = Matrix3r::Zero(), tangential = Matrix3r::Zero();
-		long      nContacts = 0, nDistant = 0, nBridges = 0, nReal = 0;
+		std::array<Matrix3r, nParts> part;
+		long                         nContacts = 0, nDistant = 0, nBridges = 0, nReal = 0;
+		PartSums() { part.fill(Matrix3r::Zero()); }
 		PartSums& operator+=(const PartSums& o)
 		{
-			contact += o.contact;
-			distant += o.distant;
-			cap += o.cap;
-			elastic += o.elastic;
-			viscous += o.viscous;
-			tangential += o.tangential;
+			for (int k = 0; k < nParts; ++k)
+				part[k] += o.part[k];
 			nContacts += o.nContacts;
 			nDistant += o.nDistant;
 			nBridges += o.nBridges;
@@ -45,42 +56,34 @@ boost::python::dict ShearMeasurement::stressParts() const
 	const auto r        = pairsums::reduceRealPairs<PartSums>(scene, [capIndex](PartSums& acc, const pairsums::PairTerm& t) {
                 ++acc.nReal;
                 const Vector3r ft = t.phys->shearForce;
-                acc.tangential += pairsums::outer(ft, t.branch);
+                acc.part[tangential] += pairsums::outer(ft, t.branch);
                 if (t.phys->getClassIndex() == capIndex) {
                         const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
                         // The law's unit normal (normalForce may point either way: attraction flips it).
                         const Vector3r& n = static_cast<const GenericSpheresContact*>(t.I->geom.get())->normal;
-                        acc.elastic += pairsums::outer(p->fElastic * n, t.branch);
-                        acc.viscous += pairsums::outer(p->fViscous * n, t.branch);
-                        acc.cap += pairsums::outer(p->fCap * n, t.branch);
+                        acc.part[elastic] += pairsums::outer(p->fElastic * n, t.branch);
+                        acc.part[viscous] += pairsums::outer(p->fViscous * n, t.branch);
+                        acc.part[capillary] += pairsums::outer(p->fCap * n, t.branch);
                         if (p->isContact) ++acc.nContacts;
                         else if (p->bridge)
                                 ++acc.nDistant;
                         if (p->bridge) ++acc.nBridges;
-                        (p->isContact ? acc.contact : acc.distant) += pairsums::outer(t.phys->normalForce + ft, t.branch);
+                        acc.part[p->isContact ? contact : distant] += pairsums::outer(t.phys->normalForce + ft, t.branch);
                 } else {
-                        acc.elastic += pairsums::outer(t.phys->normalForce, t.branch);
-                        acc.contact += pairsums::outer(t.phys->normalForce + ft, t.branch);
+                        acc.part[elastic] += pairsums::outer(t.phys->normalForce, t.branch);
+                        acc.part[contact] += pairsums::outer(t.phys->normalForce + ft, t.branch);
                         ++acc.nContacts;
                 }
         });
-	const Matrix3r &contact = r.contact, &distant = r.distant, &cap = r.cap, &elastic = r.elastic, &viscous = r.viscous,
-	               &tangential = r.tangential;
-	const long nContacts = r.nContacts, nDistant = r.nDistant, nReal = r.nReal;
-	const Real           V = scene->cell->getVolume();
-	boost::python::dict  d;
-	d["contact"]    = Matrix3r(contact / V);
-	d["distant"]    = Matrix3r(distant / V);
-	d["kinetic"]    = pairsums::kineticStress(scene);
-	d["capillary"]  = Matrix3r(cap / V);
-	d["elastic"]    = Matrix3r(elastic / V);
-	d["viscous"]    = Matrix3r(viscous / V);
-	d["tangential"] = Matrix3r(tangential / V);
-	d["nContacts"]  = nContacts;
-	d["nDistant"]   = nDistant;
-	d["nBridges"]   = r.nBridges;
-	d["nReal"]      = nReal;
-	d["volume"]     = V;
+	const Real          V = scene->cell->getVolume();
+	boost::python::dict d;
+	for (int k = 0; k < nParts; ++k)
+		d[partKeys[k]] = k == kinetic ? pairsums::kineticStress(scene) : Matrix3r(r.part[k] / V);
+	d["nContacts"] = r.nContacts;
+	d["nDistant"]  = r.nDistant;
+	d["nBridges"]  = r.nBridges;
+	d["nReal"]     = r.nReal;
+	d["volume"]    = V;
 	return d;
 }
 

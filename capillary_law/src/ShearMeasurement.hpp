@@ -20,11 +20,11 @@ public:
 		/* no attributes */,
 		/*ctor*/,
 		.def("stressParts", &ShearMeasurement::stressParts,
-		     "Dict of stress parts (tension positive, Matrix3) and counts, now: 'contact' and 'distant' (interactions with and without contact), 'kinetic', and by force: 'capillary', 'elastic', 'viscous', 'tangential' (for phys other than :yref:`CapillaryHertzPhys`, 'elastic' holds the whole normal force); 'nContacts', 'nDistant' (bridges between grains not in contact), 'nBridges' (all liquid bridges), 'nReal', 'volume'.")
+		     "Dict of stress parts (tension positive, Matrix3) and counts, now. The parts, under the keys of ``StressParts.def`` (the only list of them): 'contact' and 'distant' (interactions with and without contact), 'kinetic', and by force: 'capillary', 'elastic', 'viscous', 'tangential' (for phys other than :yref:`CapillaryHertzPhys`, 'elastic' holds the whole normal force). Counts: 'nContacts', 'nDistant' (bridges between grains not in contact), 'nBridges' (all liquid bridges), 'nReal'; and 'volume'.")
 		.def("bridgeCount", &ShearMeasurement::bridgeCount,
 		     "Number of liquid bridges now (pairs of :yref:`CapillaryHertzPhys` with ``bridge``), without the stress sums: what the liquid-conserving variant rescales the volume by.")
 		.def("velocityProfile", &ShearMeasurement::velocityProfile, (boost::python::arg("nSlices")),
-		     "Mean fluctuation velocity v'_1 (mass weighted) in nSlices equal slices of the reduced coordinate x_2 in [0, 1) of the cell, grains binned by their centres (MODEL.md's velocity profile; the analysis package also has a volume-weighted one); NaN for an empty slice.")
+		     "Mean fluctuation velocity v'_1 (mass weighted) in nSlices equal slices of the reduced coordinate x_2 in [0, 1) of the cell, grains binned by their centres (the velocity profile of the package's MODEL.md; the analysis package also has a volume-weighted one); NaN for an empty slice.")
 	);
 	// clang-format on
 };

@@ -4,7 +4,7 @@
 Columns are ShearParams names (``N I P_star V ...``; strings quoted, ``inf`` allowed);
 missing columns keep their defaults. Each run writes to ``$WETGRAN_BATCH_OUT/<description>/``
 (default ``results/batch``; ``table.run_name``, the folder the sweep uses too). The whole
-table is checked first (``yade_scripts.common.table``): on any problem of any line no run
+table is checked first (``yade_scripts.core.table``): on any problem of any line no run
 starts, and the job's log lists them all. Gather the summaries with ``python3 -m
 yade_scripts.cli.collect results/batch``. Run outside a batch (no YADE_BATCH), it does one
 run with the defaults.
@@ -15,8 +15,8 @@ import os
 from yade import utils
 from yade.wrapper import Omega
 
-from yade_scripts.common import table as param_table
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core import table as param_table
+from yade_scripts.core.params import ShearParams
 from yade_scripts.shear import ShearRun
 
 

@@ -50,7 +50,7 @@ def wrapped(state):
 
 def write_data(state, path):
     """A LAMMPS data file (atom_style sphere, triclinic cell from the YADE hSize)."""
-    from yade_scripts.common import units
+    from yade_scripts.core import units
     h = state["hsize"]
     if np.abs(h[1:, 0]).max() > 0 or abs(h[2, 1]) > 0:
         raise ValueError("LAMMPS takes cells with upper-triangular hSize only")
@@ -68,8 +68,8 @@ def write_data(state, path):
 
 def input_deck(state, data, warmup, steps):
     """The LAMMPS input: the same grains, law parameters, time step and shear rate."""
-    from yade_scripts.common import units
-    from yade_scripts.common.params import ShearParams
+    from yade_scripts.core import units
+    from yade_scripts.core.params import ShearParams
     p = ShearParams()
     young = units.young_modulus(p.kappa, p.poisson)
     return f"""units lj

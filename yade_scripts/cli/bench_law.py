@@ -56,8 +56,8 @@ def sheared_state(N, strain):
         with np.load(path) as f:
             return {k: f[k] for k in f.files}
     from yade_scripts import shear
-    from yade_scripts.common import runfolder
-    from yade_scripts.common.params import ShearParams
+    from yade_scripts.core import runfolder
+    from yade_scripts.core.params import ShearParams
     p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
     run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
     if run.run()["stopped"]:
@@ -75,7 +75,7 @@ def shear_run(state, out, **params):
     """A ShearRun (``ShearParams(**params)``, no checkpoints, endless) started from a cached
     ``sheared_state``, its folder ``out``, its log discarded."""
     from yade_scripts import shear
-    from yade_scripts.common.params import ShearParams
+    from yade_scripts.core.params import ShearParams
     p = ShearParams(N=len(state["pos"]), strain=1e3, checkpoint_every=0, **params)
     start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"],
                  velgrad=state["velgrad"])
@@ -85,9 +85,9 @@ def shear_run(state, out, **params):
 def build_case(case, state):
     from yade import Matrix3, utils, wrapper
     from yade_scripts import pendular, scene
-    from yade_scripts.common import units
-    from yade_scripts.common.params import ShearParams
-    from yade_scripts.common.model import hertz_prefactor
+    from yade_scripts.core import units
+    from yade_scripts.core.params import ShearParams
+    from yade_scripts.core.model import hertz_prefactor
     O = scene.O
     kappa, nu, mu = 8400.0, 0.3, 0.3
     young, gamma = units.young_modulus(kappa, nu), units.surface_tension(P_STAR)

@@ -2,7 +2,7 @@
 parameter tables, before any run starts (exit status 1 when there is one)."""
 import sys
 
-from yade_scripts.common import table
+from yade_scripts.core import table
 
 
 def main(argv):

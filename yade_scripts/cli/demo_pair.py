@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 from yade import Vector3, utils, wrapper  # noqa: E402
 from yade.wrapper import Omega  # noqa: E402
 
-from yade_scripts.common import model  # noqa: E402
+from yade_scripts.core import model  # noqa: E402
 from yade_scripts.pendular import capillary_physics, contact_engines  # noqa: E402
 
 O = Omega()

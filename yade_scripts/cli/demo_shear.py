@@ -7,16 +7,17 @@ import sys
 import time
 
 from analysis import report
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core.params import ShearParams
 from yade_scripts.shear import ShearRun
 
 OUT = os.path.join("results", "demo")
+PARAMS = ShearParams(N=400, I=0.1, P_star=1.0, V=1e-3, strain=6.0, steady_from=2.0, checkpoint_every=2.0,
+                     snapshot_every=0.25, endings=True)
 
 
 def main():
     t0 = time.time()
-    params = ShearParams(N=400, I=0.1, P_star=1.0, V=1e-3, strain=6.0, steady_from=2.0, checkpoint_every=2.0,
-                         snapshot_every=0.25, endings=True)
+    params = PARAMS
     s = ShearRun.create(params, OUT).run()
     v = s["values"]
     print(f"\nwet assembly, N = {params.N}, P* = {params.P_star:g}, V = {params.V:g} a^3, I = {params.I:g};"

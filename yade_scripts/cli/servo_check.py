@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from yade_scripts import shear
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core.params import ShearParams
 
 OUT = os.path.join("results", "servo-check")
 
@@ -26,7 +26,7 @@ def check(I, p_star, N, steps):
     gdot, h0 = run.servo.shearRate, shear.O.cell.hSize[1, 1]
     run.record_every_steps(steps // 200)
     shear.O.run(steps, True)
-    run.series.close()
+    run.recorder.close()
     ts = pd.read_csv(os.path.join(out, "timeseries.csv"))
     w = ts.iloc[len(ts) // 2:]
     return dict(I=I, P_star=p_star, strain=float(ts["strain"].iloc[-1]), err_mean=w["err22"].mean(),

@@ -18,7 +18,7 @@ import pandas as pd
 
 from analysis import energy, stability
 from yade_scripts import shear
-from yade_scripts.common.params import ShearParams
+from yade_scripts.core.params import ShearParams
 
 OUT = os.path.join("results", "stability")
 CASES = [dict(kappa=k, P_star=p, V=v, I=i) for k in (8400.0, 39000.0, 1e5) for p in (0.1, math.inf)
@@ -55,7 +55,7 @@ def run_case(case, N, steps):
         if run.guard.diverged:
             break
     b = energy.balance(start, dict(O.energy.items()))
-    run.series.close()
+    run.recorder.close()
     overlap, k_max = np.max(probes, axis=0)
     mass = O.bodies[0].state.mass
     period = 2 * math.pi * math.sqrt(0.5 * mass / k_max) if k_max > 0 else math.inf  # m* = m/2

@@ -1,8 +1,8 @@
 """Write the study's parameter tables (``yade_scripts/tables/study*.table``) from the grid
-in ``yade_scripts.common.study``: ``python3 -m yade_scripts.cli.study_tables``."""
+in ``yade_scripts.core.study``: ``python3 -m yade_scripts.cli.study_tables``."""
 import os
 
-from yade_scripts.common import study
+from yade_scripts.core import study
 
 if __name__ == "__main__":
     study.write_tables()

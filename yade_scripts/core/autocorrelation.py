@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .blocking import MIN_RECORDS
+
 WINDOW_FACTOR = 5.0
 
 
@@ -35,13 +37,13 @@ def autocorrelation(x):
 
 
 def integrated_time(x, c=WINDOW_FACTOR):
-    """``IntegratedTime`` of the series ``x`` (needs 16 records; a constant series has
+    """``IntegratedTime`` of the series ``x`` (needs ``MIN_RECORDS``; a constant series has
     ``tau = 0.5`` and ``sigma = 0``)."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     n = len(x)
-    if n < 16:
-        raise ValueError(f"an autocorrelation time needs >= 16 records, got {n}")
+    if n < MIN_RECORDS:
+        raise ValueError(f"an autocorrelation time needs >= {MIN_RECORDS} records, got {n}")
     rho = autocorrelation(x)
     taus = np.cumsum(rho) - 0.5  # tau_int(M) = 1/2 + sum_{t=1}^{M} rho(t)
     ok = np.nonzero(np.arange(n) >= c * taus)[0]

@@ -1,8 +1,10 @@
-"""The run folder: every file a shear run writes, its columns, units and sign convention, and
-how it is written, appended, truncated on resume and read. The driver writes only through
-this module, the analysis package reads only through it (no YADE needed).
+"""The run folder: every file in it, its columns, units and sign convention, and how each
+is written, appended, truncated on resume and read. Nothing else opens a path inside a run
+folder for writing: the driver, the sweep and the reports write through this module
+(``RunFolder`` and the atomic writers ``write_json``, ``write_text``, ``write_csv``,
+``save_figure``), and the analysis package reads through it (no YADE needed).
 
-Files (format version 2, ``FORMAT_VERSION``, recorded as ``format_version`` in
+Files (format version 3, ``FORMAT_VERSION``, recorded as ``format_version`` in
 ``params.json``):
 
 * ``params.json``: the parameters (``ShearParams.to_record``) and what the run derived
@@ -10,12 +12,22 @@ Files (format version 2, ``FORMAT_VERSION``, recorded as ``format_version`` in
 * ``timeseries.csv``: one row per ``record_every`` of strain, ``TS_COLUMNS``;
 * ``endings.csv``: one row per contact or bridge that ended, ``ENDING_COLUMNS`` (asked for);
 * ``snapshots.h5``: grains and pairs at each snapshot (asked for), see ``SnapshotStore``;
-* ``checkpoint.yade.gz`` and ``checkpoint.json``: the last checkpoint (scene and metadata);
-* ``summary.json``, ``cost.csv`` and PNG figures: written when the run ends.
+* ``checkpoint.yade.gz`` and ``checkpoint.json``: the last checkpoint (scene and metadata,
+  ``write_checkpoint``);
+* ``summary.json``, ``cost.csv`` and the figures ``timeseries.png``, ``cost.png``: written
+  when the run ends; ``summary.json``'s ``status`` is the run's state (``states``);
+* ``run.log`` and ``attempts.json`` (a sweep's tries: when, where, how each ended) and the
+  lock ``.sweep-lock``, when a sweep runs it;
+* ``report/`` and ``vtk/``: the default places of ``python -m analysis report`` and
+  ``export-vtk`` (``report_dir``, ``vtk_dir``).
 
-Version 1 (folders without ``format_version``) kept snapshots as CSV files in
-``snapshots/`` (``index.csv``, ``grains-<iter>.csv``, ``pairs-<iter>.csv``); they are read
-as they are, and converted to ``snapshots.h5`` when such a run is resumed.
+Version 2 (folders written before version 3) is read as it is: its checkpoints hold
+recorders that call a module global, which ``shear.ShearRun.resume`` replaces, and a sweep
+kept its state in ``state/<name>.json`` beside the runs, which a sweep started on such a
+folder moves into the run folders (``yade_scripts.sweep``). Version 1 (folders without
+``format_version``) kept snapshots as CSV files in ``snapshots/`` (``index.csv``,
+``grains-<iter>.csv``, ``pairs-<iter>.csv``); they are read as they are, and converted to
+``snapshots.h5`` when such a run is resumed.
 
 Units are the internal ones (``units``: a = 1, P = 1, m = 1e4); times are YADE times,
 strains dimensionless. Sign convention: YADE's tensors are tension-positive; every stress
@@ -23,7 +35,9 @@ in these files is compression-positive, as in the study (sigma_22 = P > 0, sigma
 ``compression`` is the one place the sign changes. Pair forces are scalars along the
 normal, positive when repulsive (``f_cap`` < 0 attracts); ``ft`` is the tangential force.
 """
+import contextlib
 import csv
+import fcntl
 import json
 import os
 import shutil
@@ -31,17 +45,20 @@ import shutil
 import numpy as np
 import pandas as pd
 
+from . import states
 from .params import upgrade_record
+from .registry import STRESS_PARTS
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 PARAMS, TIMESERIES, ENDINGS, SUMMARY, COST = "params.json", "timeseries.csv", "endings.csv", "summary.json", "cost.csv"
 CHECKPOINT_SCENE, CHECKPOINT_META = "checkpoint.yade.gz", "checkpoint.json"
 SNAPSHOTS = "snapshots.h5"
+RUN_LOG, ATTEMPTS, LOCK = "run.log", "attempts.json", ".sweep-lock"
+REPORT_DIR, VTK_DIR = "report", "vtk"
+FIGURES = ("timeseries.png", "cost.png")  # drawn by run_figures when the run ends
 V1_SNAPSHOTS = "snapshots"  # folder of format version 1
 
 COMPONENTS = (("11", 0, 0), ("22", 1, 1), ("33", 2, 2), ("12", 0, 1), ("13", 0, 2), ("23", 1, 2))
-# Stress parts (Eq. 13: contact / distant; Eq. 14: capillary / elastic / viscous / tangential; kinetic).
-STRESS_PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
 # The recorded Delta is Eq. 8 on the mass-weighted velocity of grains binned by their centres
 # in PROFILE_SLICES slices (ShearMeasurement.velocityProfile); the report's Delta_vol is
 # Eq. 8 on the volume-weighted profile of the snapshots.
@@ -93,7 +110,7 @@ class CsvLog:
         if not fresh:
             self._widen()
         self._fh = open(self.path, "a", newline="")
-        self._w = csv.DictWriter(self._fh, fieldnames=self.columns, extrasaction="raise")
+        self._w = csv.DictWriter(self._fh, fieldnames=self.columns)
         if fresh:
             self._w.writeheader()
             self._fh.flush()
@@ -113,12 +130,20 @@ class CsvLog:
             w = csv.DictWriter(fh, fieldnames=self.columns)
             w.writeheader()
             w.writerows(rows)
-        _write_atomic(self.path, write, newline="")
+        write_atomic(self.path, write, newline="")
 
     def write(self, row):
         self.write_many((row,))
 
     def write_many(self, rows):
+        """Rows (dicts by column name); a row missing a column, or holding one the header
+        lacks, raises ValueError before anything is written."""
+        rows = list(rows)
+        names = set(self.columns)
+        for r in rows:
+            if set(r) != names:
+                raise ValueError(f"{self.path}: a row lacks columns {sorted(names - set(r))} and has "
+                                 f"{sorted(set(r) - names)} the file does not")
         if self._fh is None:
             self._open()
         self._w.writerows(rows)
@@ -141,19 +166,37 @@ def truncate_from(path, column, first):
         return
     k = rows[0].index(column)
     kept = [rows[0]] + [r for r in rows[1:] if len(r) == len(rows[0]) and float(r[k]) < first]
-    _write_atomic(path, lambda fh: csv.writer(fh).writerows(kept), newline="")
+    write_atomic(path, lambda fh: csv.writer(fh).writerows(kept), newline="")
 
 
-def _write_atomic(path, write, **open_args):
+# ---- atomic writers: every file the package writes ------------------------------------------
+def write_atomic(path, write, mode="w", **open_args):
+    """``write(fh)`` into a temporary file beside ``path``, which then replaces ``path``: a
+    reader, or a run killed meanwhile, sees the old file or the new one, never a part."""
     tmp = path + ".tmp"
-    with open(tmp, "w", **open_args) as fh:
+    with open(tmp, mode, **open_args) as fh:
         write(fh)
     os.replace(tmp, path)
 
 
 def write_json(path, data):
     """``data`` as JSON, replacing ``path`` atomically."""
-    _write_atomic(path, lambda fh: json.dump(data, fh, indent=1, default=str))
+    write_atomic(path, lambda fh: json.dump(data, fh, indent=1, default=str))
+
+
+def write_text(path, text):
+    """``text`` (a report, a VTK file), replacing ``path`` atomically."""
+    write_atomic(path, lambda fh: fh.write(text))
+
+
+def write_csv(path, frame):
+    """A DataFrame as CSV without its index, replacing ``path`` atomically."""
+    write_atomic(path, lambda fh: frame.to_csv(fh, index=False), newline="")
+
+
+def save_figure(fig, path, **savefig_args):
+    """A matplotlib figure saved to ``path`` (format from its extension), atomically."""
+    write_atomic(path, lambda fh: fig.savefig(fh, format=os.path.splitext(path)[1][1:], **savefig_args), mode="wb")
 
 
 # ---- snapshots ---------------------------------------------------------------------------
@@ -193,7 +236,12 @@ class SnapshotStore:
     def append(self, frame, grains, pairs):
         """One frame: ``frame`` a mapping of FRAME_COLUMNS (a dict, or a row of ``index``),
         ``grains`` and ``pairs`` mappings of equal-length arrays with GRAIN_COLUMNS and
-        PAIR_COLUMNS (dicts, or the DataFrames ``frame`` returns)."""
+        PAIR_COLUMNS (dicts, or the DataFrames ``frame`` returns); other columns, or missing
+        ones, raise ValueError before anything is written."""
+        for data, cols in ((grains, GRAIN_COLUMNS), (pairs, PAIR_COLUMNS)):
+            if set(data.keys()) != set(cols):
+                raise ValueError(f"{self.path}: snapshot columns {sorted(set(data.keys()) - set(cols))} are not in "
+                                 f"the format, {sorted(set(cols) - set(data.keys()))} are missing")
         f = self._writer()
         starts = {}
         for group, data, cols in (("grains", grains, GRAIN_COLUMNS), ("pairs", pairs, PAIR_COLUMNS)):
@@ -291,13 +339,29 @@ class RunFolder:
     def exists(self, name):
         return os.path.exists(self.file(name))
 
+    def report_dir(self):
+        """Where the run's report goes by default."""
+        return self.file(REPORT_DIR)
+
+    def vtk_dir(self):
+        """Where the run's VTK export goes by default."""
+        return self.file(VTK_DIR)
+
+    def state(self):
+        """The run's state (``states``) from its files: the summary's, else ``started``
+        (parameters written, no summary) or ``pending`` (nothing yet)."""
+        s = self.summary()
+        if s is not None:
+            return states.of_summary(s)
+        return states.STARTED if self.exists(PARAMS) else states.PENDING
+
     # -- writing (the driver) --
     def start(self, record):
         """A fresh run here: the outputs of an earlier run removed, ``params.json`` written
         (``record`` plus ``format_version``)."""
         os.makedirs(self.path, exist_ok=True)
         self.snapshots.close()
-        for name in (TIMESERIES, ENDINGS, SNAPSHOTS, SUMMARY, COST):
+        for name in (TIMESERIES, ENDINGS, SNAPSHOTS, SUMMARY, COST, CHECKPOINT_SCENE, CHECKPOINT_META) + FIGURES:
             if self.exists(name):
                 os.remove(self.file(name))
         shutil.rmtree(self.file(V1_SNAPSHOTS), ignore_errors=True)
@@ -311,12 +375,11 @@ class RunFolder:
 
     def truncate_from(self, first):
         """Drop what was recorded at iteration >= ``first`` (a resume from there writes it
-        again): time-series rows, endings, snapshot frames. A version-1 folder's CSV
-        snapshots are converted to ``snapshots.h5`` first."""
+        again): time-series rows, endings, snapshot frames. An older folder is made
+        current first (``upgrade``)."""
+        self.upgrade()
         truncate_from(self.file(TIMESERIES), "iter", first)
         truncate_from(self.file(ENDINGS), "end_iter", first)
-        if self.format_version() < 2:
-            self._convert_v1_snapshots()
         self.snapshots.truncate_from(first)
 
     def _convert_v1_snapshots(self):
@@ -327,13 +390,100 @@ class RunFolder:
                 self.snapshots.append(row, grains, pairs)
             self.snapshots.close()
             shutil.rmtree(self.file(V1_SNAPSHOTS))
-        write_json(self.file(PARAMS), dict(self._raw_params(), format_version=FORMAT_VERSION))
 
-    def write_checkpoint_meta(self, meta):
+    def upgrade(self):
+        """A folder of an older format version made current before a run goes on in it
+        (version-1 snapshots converted; the version recorded)."""
+        version = self.format_version()
+        if version < 2:
+            self._convert_v1_snapshots()
+        if version < FORMAT_VERSION:
+            write_json(self.file(PARAMS), dict(self._raw_params(), format_version=FORMAT_VERSION))
+
+    def write_checkpoint(self, meta, save_scene):
+        """A checkpoint: ``save_scene(path)`` writes the scene (which holds ``meta`` too) to a
+        temporary file that then replaces ``checkpoint.yade.gz``, and ``checkpoint.json``
+        gets ``meta``, in that order: a run killed between the two leaves a scene newer
+        than ``checkpoint.json``, and ``read_checkpoint`` takes the scene's metadata."""
+        path = self.file(CHECKPOINT_SCENE)
+        tmp = path + ".tmp.yade.gz"
+        save_scene(tmp)
+        os.replace(tmp, path)
         write_json(self.file(CHECKPOINT_META), meta)
+
+    def read_checkpoint(self, load_scene, log):
+        """Load the checkpoint and return its metadata. ``load_scene(path)`` loads the scene
+        and returns (its iteration, the metadata saved in it, or None). A missing, truncated
+        or corrupted file raises ValueError naming it, before anything in the folder changes;
+        a scene with newer metadata than ``checkpoint.json`` (a run killed between writing
+        the two) gives its own, with a line on ``log``."""
+        meta_path, scene_path = self.file(CHECKPOINT_META), self.file(CHECKPOINT_SCENE)
+        try:
+            meta = self.checkpoint_meta()
+            missing = [k for k in ("iter", "params", "wall", "cpu") if k not in meta]
+            if missing:
+                raise KeyError(f"no {missing}")
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise ValueError(f"cannot resume from {meta_path}: {type(e).__name__}: {e}") from None
+        try:
+            scene_iter, saved = load_scene(scene_path)
+        except Exception as e:  # YADE raises RuntimeError and boost archive errors
+            raise ValueError(f"cannot resume from {scene_path}: {type(e).__name__}: {e}") from None
+        if saved is not None and saved["iter"] != meta["iter"]:
+            print(f"shear: {meta_path} is for iteration {meta['iter']}, the scene for {saved['iter']}: "
+                  f"using the scene's metadata", file=log)
+            meta = saved
+        if scene_iter != meta["iter"]:
+            raise ValueError(f"cannot resume: {scene_path} holds iteration {scene_iter}, {meta_path} iteration {meta['iter']}")
+        return meta
 
     def write_summary(self, summary):
         write_json(self.file(SUMMARY), summary)
+
+    def write_cost(self, cost):
+        write_csv(self.file(COST), cost)
+
+    # -- a sweep's files --
+    def open_log(self):
+        """``run.log`` opened for appending (a sweep's child writes its output there)."""
+        os.makedirs(self.path, exist_ok=True)
+        return open(self.file(RUN_LOG), "a")
+
+    @contextlib.contextmanager
+    def lock(self):
+        """Hold the folder's lock: one process runs in a folder at a time (a retry waits for a
+        dying try to checkpoint)."""
+        os.makedirs(self.path, exist_ok=True)
+        with open(self.file(LOCK), "w") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            yield
+
+    def attempts(self):
+        """The tries a sweep made of this run, oldest first: dicts with ``started``, ``host``,
+        ``worker_pid`` and, once it ended, ``ended``, ``returncode``, ``outcome`` (a state,
+        or why the try ended without one)."""
+        if not self.exists(ATTEMPTS):
+            return []
+        with open(self.file(ATTEMPTS)) as fh:
+            return json.load(fh)
+
+    def record_attempt(self, **values):
+        """Start a try (``values`` its fields), or, with ``ended`` among them, end the last."""
+        tries = self.attempts()
+        if "ended" in values and tries:
+            tries[-1].update(values)
+        else:
+            tries.append(values)
+        os.makedirs(self.path, exist_ok=True)
+        write_json(self.file(ATTEMPTS), tries)
+
+    def reopen(self):
+        """A failed run made runnable again, with its tries anew (a sweep's
+        ``--retry-failed``): its summary and ``attempts.json`` go, ``run.log`` keeps the
+        history; it resumes its last checkpoint."""
+        for name in (SUMMARY, ATTEMPTS):
+            if self.exists(name):
+                os.remove(self.file(name))
 
     # -- reading (the analysis, and resume) --
     def _raw_params(self):

@@ -1,7 +1,7 @@
 """Steady-state averages of a shear run's time series, and how their error bars shrink with cost.
 
 The time series is a DataFrame with one row per record (columns of
-``yade_scripts.common.runfolder.TS_COLUMNS``): ``strain``, compression-positive stresses ``s11 ... s23``
+``yade_scripts.core.runfolder.TS_COLUMNS``): ``strain``, compression-positive stresses ``s11 ... s23``
 and parts ``<part>_11 ...``, ``Phi``, ``z_c``, ``z_d``, ``Delta``, ``wall``, ``cpu``.
 """
 from typing import NamedTuple
@@ -10,11 +10,10 @@ import numpy as np
 import pandas as pd
 
 from . import autocorrelation
-from .blocking import blocking
-from .profiles import is_homogeneous
-from .stress import mu_star, normal_stress_differences
+from .blocking import MIN_BLOCKS, MIN_RECORDS, blocking
+from .model import is_homogeneous, mu_star, normal_stress_differences
+from .registry import STRESS_PARTS
 
-PARTS = ("contact", "distant", "kinetic", "capillary", "elastic", "viscous", "tangential")
 TARGETS = {"mu_star": 0.01, "Phi": 0.001}  # relative error bars whose run time a summary states
 
 
@@ -35,14 +34,14 @@ def derived_series(ts):
                         "Phi": ts["Phi"], "z_c": ts["z_c"], "z_d": ts["z_d"], "Delta": ts["Delta"]})
     if "err22" in ts:
         out["err22"] = ts["err22"]
-    for part in PARTS:
+    for part in STRESS_PARTS:
         if f"{part}_22" in ts:
             out[f"{part}_22"] = ts[f"{part}_22"] / ts["s22"]
             out[f"{part}_12"] = ts[f"{part}_12"] / ts["s12"]
     return out
 
 
-def average(x, min_blocks=8, spacing=np.nan):
+def average(x, min_blocks=MIN_BLOCKS, spacing=np.nan):
     """Mean and blocking error bar of a series, with the plateau flag (NaN error and not
     converged when too short to block), the integrated autocorrelation time in units of
     ``spacing`` (the strain between records; NaN if not given) and the records' standard
@@ -98,7 +97,7 @@ def run_time_for(window, values, targets=TARGETS):
     """The averaging window (strain, and CPU seconds at the window's cost per strain) that
     gives each relative error bar of ``targets`` (name -> e.g. 0.01), predicted from the
     window's estimates (``values``: name -> Estimate) as ``2 tau_int (sigma/(target mean))^2``
-    with tau_int in strain: ``{name: {target, strain, cpu}}`` (NaN below 16 records)."""
+    with tau_int in strain: ``{name: {target, strain, cpu}}`` (NaN below ``MIN_RECORDS`` records)."""
     span = float(window["strain"].iloc[-1] - window["strain"].iloc[0])
     cpu_per_strain = float(window["cpu"].iloc[-1] - window["cpu"].iloc[0]) / span if span > 0 else np.nan
     out = {}
@@ -124,7 +123,7 @@ def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
     before = ts.loc[ts["strain"] < start, "cpu"]
     cpu0 = float(before.iloc[-1]) if len(before) else float(w["cpu"].iloc[0]) if len(w) else 0.0
     d = derived_series(w)
-    whole = {name: autocorrelation.integrated_time(d[name]) if d[name].notna().sum() >= 16 else None for name in names}
+    whole = {name: autocorrelation.integrated_time(d[name]) if d[name].notna().sum() >= MIN_RECORDS else None for name in names}
     ends = np.unique(np.geomspace(min(32, len(w)), len(w), points).astype(int)) if len(w) >= 2 else []
     rows = []
     for n in ends:
@@ -138,24 +137,5 @@ def error_against_cost(ts, start, names=("mu_star", "Phi"), points=8):
             t = whole[name]
             row[f"{name}_predicted"] = (float(autocorrelation.predicted_error(t.sigma, t.tau, n) / abs(d[name].mean()))
                                         if t is not None else np.nan)
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def summary_table(summaries):
-    """One row per run summary (dicts as written by a shear run): its parameters, status
-    (``complete``, ``stopped``, ``failed``, ...; summaries from before statuses were
-    recorded count as complete), why it failed or has no values, cost, and every
-    steady-state value with its error bar (``<name>`` and ``<name>_error``)."""
-    rows = []
-    for s in summaries:
-        row = {"run": s.get("run")}
-        row.update(s.get("params", {}))
-        row.update(status=s.get("status") or ("stopped" if s.get("stopped") else "complete"), failure=s.get("failure"), problem=s.get("problem"),
-                   steps=s.get("steps"), wall=s.get("wall"), cpu=s.get("cpu"), homogeneous=s.get("homogeneous"))
-        for name, v in s.get("values", {}).items():
-            row[name], row[f"{name}_error"] = v["mean"], v["error"]
-            row[f"{name}_converged"] = v.get("converged")
-            row[f"{name}_tau_int"] = v.get("tau_int")
         rows.append(row)
     return pd.DataFrame(rows)

@@ -1,23 +1,11 @@
 """Dimensionless parameters of a shear run, checked before anything runs (no YADE needed)."""
 import dataclasses
 import math
-import os
-import re
 import warnings
 
-# The plugin's registry of bridge force models is the only list of their names.
-REGISTRY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "capillary_law", "src",
-                        "BridgeModelRegistry.def")
+from . import model
+from .registry import DEFAULT_MODEL, FORCE_MODELS, RENAMED_MODELS
 
-
-def _registry():
-    with open(REGISTRY) as fh:
-        text = fh.read()
-    return (tuple(re.findall(r"^BRIDGE_MODEL\((\w+),", text, re.M)),
-            dict(re.findall(r"^RENAMED_MODEL\((\w+), (\w+)\)", text, re.M)))
-
-
-FORCE_MODELS, RENAMED_MODELS = _registry()  # names; old name -> current name
 LOOPS = ("fast", "generic")  # the plugin's PendularLoop, or YADE's InteractionLoop
 # Version of the meaning of the force-model names, recorded with every run's parameters.
 # 1 (folders without `law_version`): "maugis" was Eq. 4 as printed in the study and
@@ -51,7 +39,7 @@ class ShearParams:
     V: float = 1e-3
     D0: float = None
     hysteresis: bool = True
-    force_model: str = "maugis"
+    force_model: str = DEFAULT_MODEL
     damping: float = 1.5
     seed: int = 1
     strain: float = 10.0
@@ -123,8 +111,8 @@ class ShearParams:
 
     @property
     def rupture_distance(self):
-        """D0 in units of a: ``D0``, or the study's default V^(1/3)."""
-        return self.V ** (1.0 / 3.0) if self.D0 is None else self.D0
+        """D0 in units of a (``model.rupture_distance``)."""
+        return model.rupture_distance(self.V, self.D0)
 
     @property
     def averaging_start(self):

@@ -1,4 +1,4 @@
-"""The grid of the study (MODEL.md, "Parameter ranges"; Khamseh, Roux & Chevoir 2015), the
+"""The grid of the study (MODEL.md, "The study's grid"; Khamseh, Roux & Chevoir 2015), the
 one owner of its state points, written as parameter tables (``write_tables``).
 
 ``study.table`` holds the whole grid, ``study_local.table`` the subset a two-core machine
@@ -93,7 +93,7 @@ def table_text(rows, title, columns=COLUMNS):
     columns = [c for c in columns if any(r.get(c) is not None for r in rows)]
     widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]  # a description is not quoted
     lines = [f"# {title}: {len(rows)} runs. Written by python3 -m yade_scripts.cli.study_tables from",
-             "# yade_scripts/common/study.py (edit that, not this).",
+             "# yade_scripts/core/study.py (edit that, not this).",
              " ".join(c.ljust(w) for c, w in zip(columns, widths)).rstrip()]
     lines += [" ".join((r[c] if c == "description" else _cell(r[c])).ljust(w) for c, w in zip(columns, widths)).rstrip()
               for r in rows]

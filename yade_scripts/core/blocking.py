@@ -4,6 +4,11 @@ from typing import NamedTuple
 
 import numpy as np
 
+MIN_BLOCKS = 8  # the fewest blocks a level may have to count
+# The fewest records an error bar needs: MIN_BLOCKS blocks of two at the first blocking
+# level; the integrated autocorrelation time and the run summary's error bars use it too.
+MIN_RECORDS = 2 * MIN_BLOCKS
+
 
 class BlockingResult(NamedTuple):
     mean: float
@@ -14,7 +19,7 @@ class BlockingResult(NamedTuple):
     curve_error: np.ndarray
 
 
-def blocking(x, min_blocks=8):
+def blocking(x, min_blocks=MIN_BLOCKS):
     """Mean and standard error of a correlated series.
 
     Pairs of neighbours are averaged repeatedly; the estimate ``s_k = sqrt(var_k/(n_k - 1))``

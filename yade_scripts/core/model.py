@@ -1,4 +1,4 @@
-"""The model's formulas (``shared/MODEL.md``), as plain numpy functions.
+"""The model's formulas (the package's ``MODEL.md``), as plain numpy functions.
 
 They are the independent reference against which the C++ contact law is tested,
 and the building blocks of the measurements. Sign convention: forces along the
@@ -85,9 +85,32 @@ def stiffness_number(young, poisson, pressure):
     return (young / (1.0 - poisson**2) / pressure) ** (2.0 / 3.0)
 
 
+def rupture_distance(volume_ratio, d0=None):
+    """``D0`` in units of a: ``d0`` when given, else the study's default ``V^(1/3)``."""
+    return volume_ratio ** (1.0 / 3.0) if d0 is None else d0
+
+
+def mu_star(s12, s22):
+    """``mu* = |sigma_12| / sigma_22``."""
+    return np.abs(s12) / s22
+
+
+def normal_stress_differences(s11, s22, s33):
+    """``(N1, N2) = (sigma_11 - sigma_22, sigma_22 - sigma_33)`` (Eq. 11)."""
+    return s11 - s22, s22 - s33
+
+
 def solid_fraction(n_grains, volume, diameter):
     """``Phi = N pi a^3 / (6 Omega)``."""
     return n_grains * np.pi * diameter**3 / (6 * volume)
+
+
+HOMOGENEOUS_DELTA = 0.1  # flow counted homogeneous when Delta <= 0.1
+
+
+def is_homogeneous(delta):
+    """The study's verdict: homogeneous flow when ``Delta <= HOMOGENEOUS_DELTA``."""
+    return bool(delta <= HOMOGENEOUS_DELTA)
 
 
 def deviation_from_linear(fluctuation, shear_rate_times_length):

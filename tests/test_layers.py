@@ -1,0 +1,94 @@
+"""One direction of imports: the YADE-free core (``yade_scripts/core``) imports neither YADE
+nor the analysis package; the driver (``yade_scripts/*.py``) imports the core and YADE,
+never ``analysis``; the analysis package imports the core, never YADE. Only entry points
+(``yade_scripts/cli``, ``yade_scripts/sweep.py``'s callers) compose driver and analysis."""
+import ast
+import os
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import REPO
+
+DRIVER = ("shear", "shear_scene", "recorder", "scene", "pendular", "packing", "sweep", "remote_console")
+# Imported first in a subprocess: YADE cannot be imported after it.
+NO_YADE = ("import sys\n"
+           "class NoYade:\n"
+           "    def find_spec(self, name, path=None, target=None):\n"
+           "        if name == 'yade' or name.startswith('yade.'):\n"
+           "            raise ImportError('YADE is blocked in this test')\n"
+           "sys.meta_path.insert(0, NoYade())\n")
+
+
+def _python(code, tmp_path=None):
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path or REPO,
+                          env=dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", "")))
+
+
+def _imports(path):
+    """The modules a module imports anywhere in its code, as written (relative ones with their
+    leading dots; ``from x import y`` as ``x.y``)."""
+    names = set()
+    for node in ast.walk(ast.parse(open(path).read())):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = "." * node.level + (node.module or "")
+            names |= {base + ("." if base and not base.endswith(".") else "") + a.name for a in node.names}
+    return names
+
+
+def _wrong(name, layer):
+    top = name.split(".")[0]
+    if layer == "driver":
+        return top == "analysis"
+    if layer == "core":
+        return top in ("yade", "analysis", "yade_scripts") or name.startswith("..")
+    return top == "yade" or (top == "yade_scripts" and not name.startswith("yade_scripts.core."))  # analysis
+
+
+@pytest.mark.yade
+def test_the_driver_runs_without_the_analysis_package(tmp_path, cache):
+    # analysis made unimportable (sys.modules[name] = None makes every import of it fail):
+    # a whole short run, to its summary and figures, and the sweep's modules.
+    code = ("import sys\n"
+            "sys.modules['analysis'] = None\n"
+            f"from yade_scripts import {', '.join(DRIVER)}\n"
+            "from yade_scripts.core.params import ShearParams\n"
+            "p = ShearParams(N=64, P_star=1.0, strain=0.4, steady_from=0.1, record_every=0.01, checkpoint_every=0.2,\n"
+            "                snapshot_every=0.1, endings=True)\n"
+            f"s = shear.ShearRun.create(p, 'run', cache={cache!r}).run()\n"
+            "print('RESULT', s['status'], 'mu_star' in s['values'], sorted(m for m in sys.modules if m.startswith('analysis')))")
+    done = _python(code, tmp_path)
+    line = next((ln for ln in done.stdout.splitlines() if ln.startswith("RESULT")), None)
+    assert line == "RESULT complete True ['analysis']", done.stdout[-2000:] + done.stderr[-2000:]
+    assert (tmp_path / "run" / "cost.png").exists() and (tmp_path / "run" / "summary.json").exists()
+
+
+def test_the_core_needs_neither_yade_nor_the_analysis_package():
+    core = sorted(f[:-3] for f in os.listdir(os.path.join(REPO, "yade_scripts", "core")) if f.endswith(".py"))
+    code = (NO_YADE + "sys.modules['analysis'] = None\n"
+            + "".join(f"import yade_scripts.core.{m}\n" for m in core if m != "__init__")
+            + "print(sorted(m for m in sys.modules if m.split('.')[0] in ('yade', 'analysis')))")
+    done = _python(code)
+    assert done.returncode == 0 and done.stdout.strip() == "['analysis']", done.stderr[-2000:]
+
+
+def test_analysis_imports_without_yade():
+    # YADE made unimportable: the analysis package (and the core it stands on) must load and
+    # pull in no yade module.
+    modules = sorted(f[:-3] for f in os.listdir(os.path.join(REPO, "analysis")) if f.endswith(".py"))
+    code = (NO_YADE + "".join(f"import analysis.{m}\n" for m in modules if m != "__main__")
+            + "print(sorted(m for m in sys.modules if m == 'yade' or m.startswith('yade.')))")
+    done = _python(code)
+    assert done.returncode == 0 and done.stdout.strip() == "[]", done.stderr[-2000:]
+
+
+def test_no_import_runs_the_wrong_way_anywhere_in_the_code():
+    # What the runs above do not reach (a function never called there) is read here.
+    files = [("driver", os.path.join("yade_scripts", f"{name}.py")) for name in DRIVER]
+    for layer, folder in (("core", os.path.join("yade_scripts", "core")), ("analysis", "analysis")):
+        files += [(layer, os.path.join(folder, f)) for f in os.listdir(os.path.join(REPO, folder)) if f.endswith(".py")]
+    wrong = [(path, name) for layer, path in files for name in _imports(os.path.join(REPO, path)) if _wrong(name, layer)]
+    assert not wrong, wrong

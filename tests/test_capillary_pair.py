@@ -181,3 +181,18 @@ def test_python_and_the_plugin_share_one_list_of_force_models():
     with pytest.raises(ValueError) as e:
         capillary_physics(force_model="willett")
     assert ", ".join(FORCE_MODELS) in str(e.value)
+
+
+def test_python_and_the_plugin_share_the_default_model_and_the_stress_parts():
+    from yade import wrapper
+
+    from yade_scripts.core.params import ShearParams
+    from yade_scripts.core.registry import DEFAULT_MODEL, FORCE_MODELS, STRESS_PARTS
+    assert DEFAULT_MODEL == "maugis" == capillary_physics().forceModel == ShearParams().force_model
+    ip2 = capillary_physics(surface_tension=0.1, volume_ratio=1e-3)
+    pair_scene(ip2, gap=-0.001, periodic=True)
+    O.step()
+    assert phys().forceModel == FORCE_MODELS.index(DEFAULT_MODEL)  # the index the pair holds
+    parts = wrapper.ShearMeasurement().stressParts()
+    assert [k for k in parts if k in STRESS_PARTS] == [k for k in parts if hasattr(parts[k], "trace")]
+    assert set(STRESS_PARTS) <= set(parts) and len(STRESS_PARTS) == 7

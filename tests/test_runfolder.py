@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from yade_scripts.core import runfolder
+from yade_scripts.core import runfolder, states
 from yade_scripts.core.params import ShearParams
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -157,3 +157,36 @@ def test_a_fresh_run_clears_the_folder_and_records_its_format(tmp_path):
     (tmp_path / "params.json").write_text(json.dumps(dict(N=64, format_version=99)))
     with pytest.raises(ValueError, match="format 99"):
         folder.params()
+
+
+def test_a_row_must_hold_the_columns_of_its_file(tmp_path):
+    log = runfolder.CsvLog(str(tmp_path / "t.csv"), ["iter", "x"])
+    log.write(dict(iter=1, x=2.0))
+    for bad in (dict(iter=2), dict(iter=2, x=1.0, y=3.0)):
+        with pytest.raises(ValueError, match="lacks columns"):
+            log.write(bad)
+    log.close()
+    assert len(pd.read_csv(tmp_path / "t.csv")) == 1  # nothing of the bad rows written
+    store = runfolder.SnapshotStore(str(tmp_path / "s.h5"))
+    frame, grains, pairs = _frame(0)
+    with pytest.raises(ValueError, match="missing"):
+        store.append(frame, {k: v for k, v in grains.items() if k != "vx"}, pairs)
+    with pytest.raises(ValueError, match="not in the format"):
+        store.append(frame, grains, dict(pairs, extra=pairs["id1"]))
+    assert not (tmp_path / "s.h5").exists()
+
+
+def test_a_folder_states_its_state():
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        folder = runfolder.RunFolder(os.path.join(d, "run"))
+        assert folder.state() == states.PENDING
+        folder.start(ShearParams(N=40).to_record())
+        assert folder.state() == states.STARTED
+        folder.write_summary(dict(status=states.FAILED))
+        assert folder.state() == states.FAILED and states.FAILED in states.FINAL
+        folder.write_summary(dict(stopped="SIGTERM"))  # written before runs recorded a status
+        assert folder.state() == states.STOPPED and states.STOPPED not in states.FINAL
+        folder.write_summary(dict(status="done"))
+        with pytest.raises(ValueError, match="unknown run state 'done'"):
+            folder.state()

@@ -250,3 +250,18 @@ print("SHELL", rows, len(plot.data["strain"]), changes)
     assert line is not None, done.stdout[-2000:] + done.stderr[-2000:]
     _, before, after, changes = line.split(" ", 3)
     assert 5 <= int(before) < int(after) and changes == "['I', 'P_star']"
+
+
+def test_a_checkpoint_loaded_with_O_load_alone_records_into_its_run(cache, tmp_path):
+    # The saved scene names its folder, not a module global: a fresh process that only
+    # loads it and steps goes on recording into the run, as ShearRun.resume would.
+    run = _run(cache, tmp_path, N=64, strain=0.25, checkpoint_every=0.1, record_every=0.01)
+    run.run()
+    ckpt_iter = json.loads((tmp_path / "checkpoint.json").read_text())["iter"]
+    code = ("from yade.wrapper import Omega\nO = Omega()\n"
+            f"O.load({str(tmp_path / 'checkpoint.yade.gz')!r})\nO.run(2000, True)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and "binding it to" in done.stderr, done.stderr[-2000:]
+    ts = pd.read_csv(tmp_path / "timeseries.csv")
+    steps = np.diff(ts["iter"])
+    assert (steps == steps[0]).all() and ts["iter"].iloc[-1] > ckpt_iter + 1000  # cut back to it, then on

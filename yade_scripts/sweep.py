@@ -137,7 +137,8 @@ def migrate_v2(out, names):
             for _ in range(int(s.get("tries", 0))):
                 folder.record_attempt(started=s.get("started"), host=s.get("host"), worker_pid=s.get("worker_pid"))
         if s.get("status") == "failed" and folder.state() not in states.FINAL:
-            folder.write_summary(dict(params=folder.params(), status=states.FAILED, failure=s.get("failure"),
+            params = folder.params() if folder.exists(runfolder.PARAMS) else {}
+            folder.write_summary(dict(params=params, status=states.FAILED, failure=s.get("failure"),
                                       tries=int(s.get("tries", 0))))
     shutil.rmtree(old)
     print(f"sweep: the run states of {old} (format 2) moved into the run folders", flush=True)

@@ -4,7 +4,6 @@ ends (``run_summary``), the report builds its steady-state section on the same
 """
 from . import steady
 from .blocking import MIN_RECORDS
-from .run_figures import save_run_figures
 
 
 def steady_summary(ts, start, figure_dir):
@@ -12,6 +11,7 @@ def steady_summary(ts, start, figure_dir):
     the error bars against run time; ``timeseries.png`` and ``cost.png`` drawn in
     ``figure_dir``. Returns (steady-state summary as ``steady.steady_state_summary``, cost
     table as ``steady.error_against_cost``)."""
+    from .run_figures import save_run_figures  # matplotlib: only once a run ends
     s = steady.steady_state_summary(ts, start)
     cost = steady.error_against_cost(ts, start)
     save_run_figures(ts, start, cost, figure_dir)

@@ -1,5 +1,6 @@
 #include "PendularCapillary.hpp"
 #include "HertzMindlinForces.hpp"
+#include "PendularPairLaw.hpp"
 
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -173,10 +174,10 @@ long Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquidAll() const
 
 /******************** Law2_ScGeom_CapillaryHertzPhys_Pendular *******/
 
-void Law2_ScGeom_CapillaryHertzPhys_Pendular::recordEnding(const Interaction* I, int kind, Real start, long startIter)
+void Law2_ScGeom_CapillaryHertzPhys_Pendular::recordEnding(Body::id_t id1, Body::id_t id2, int kind, Real start, long startIter)
 {
 	if (!recordEndings) return;
-	const Ending e { I->getId1(), I->getId2(), kind, start, scene->time, startIter, scene->iter };
+	const Ending e { id1, id2, kind, start, scene->time, startIter, scene->iter };
 #ifdef YADE_OPENMP
 #pragma omp critical(pendularEndings)
 #endif
@@ -207,90 +208,14 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::go(shared_ptr<IGeom>& ig, shared_p
 
 bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairForces(ScGeom* geom, CapillaryHertzPhys* p, const Interaction* I, PairForces& out)
 {
-	const Real     pen      = geom->penetrationDepth; // = -h
-	const bool     touching = pen >= 0;
-	const Vector3r n        = geom->normal;
-	const bool     energy   = scene->trackEnergy;
-	Real           lost     = 0; // elastic energy the tangential spring lost without work (energy tracking)
-
-	if (touching) {
-		if (!p->isContact) {
-			p->isContact        = true;
-			p->contactStart     = scene->time;
-			p->contactStartIter = scene->iter;
-			p->ks               = 0;
-			p->shearForce       = Vector3r::Zero();
-		}
-		p->fElastic     = pendular::hertzForce(p->kno, pen);
-		p->kn           = pendular::hertzStiffness(p->kno, pen);
-		const Real ksNew = p->kso * math::sqrt(pen);
-		Vector3r&  ft    = geom->rotate(p->shearForce);
-		if (energy) lost = pendular::stiffnessChangeLoss(ft, p->ks, ksNew);
-		const auto u     = pendular::updateTangentialForce(ft, p->ks, ksNew, geom->shearIncrement(), p->tangensOfFrictionAngle * p->fElastic);
-		p->isSliding     = u.sliding;
-		p->ks            = ksNew;
-		Real vApproach   = 0;
-		if (p->dampingRatio > 0) {
-			const State* s1 = Body::byId(I->getId1(), scene)->state.get();
-			const State* s2 = Body::byId(I->getId2(), scene)->state.get();
-			Vector3r     v  = s2->vel - s1->vel;
-			if (scene->isPeriodic) v += scene->cell->intrShiftVel(I->cellDist);
-			vApproach   = -n.dot(v);
-			p->fViscous = math::max(pendular::viscousForce(p->dampingRatio, p->reducedMass, p->kn, vApproach), -p->fElastic);
-		}
-		if (energy) {
-			scene->energy->add(u.slipLoss, "plastDissip", plastDissipIx, /*reset*/ false);
-			scene->energy->add(p->fViscous * vApproach * scene->dt, "viscDissip", viscDissipIx, false);
-			scene->energy->add(pendular::hertzEnergy(p->kno, pen) + pendular::tangentialEnergy(p->shearForce, p->ks), "elastPotential",
-			                   elastPotentialIx, /*reset*/ true);
-		}
-	} else if (p->isContact) {
-		recordEnding(I, 0, p->contactStart, p->contactStartIter);
-		lost         = pendular::tangentialEnergy(p->shearForce, p->ks); // released at separation
-		p->isContact = p->isSliding = false;
-		p->fElastic = p->fViscous = p->kn = p->ks = 0;
-		p->contactStart                          = NaN;
-		p->contactStartIter                      = -1;
-		p->shearForce                            = Vector3r::Zero();
-	}
-	if (energy && lost != 0) scene->energy->add(lost, "tangStiffDissip", tangStiffDissipIx, false);
-
-	if (p->wet) {
-		const Real h      = -pen;
-		const auto& model = pendular::bridgeModels()[p->forceModel];
-		if (!p->bridge) {
-			if (touching || (!p->hysteresis && h <= p->D0)) {
-				p->bridge          = true;
-				p->bridgeStart     = scene->time;
-				p->bridgeStartIter = scene->iter;
-				// The bridge appears with its (negative) potential: surface energy released.
-				if (energy) scene->energy->add(-bridgePotential(model, h, *p), "capFormation", capFormationIx, false);
-			}
-		} else if (h > p->D0) {
-			recordEnding(I, 1, p->bridgeStart, p->bridgeStartIter);
-			p->bridge = false;
-		}
-		p->fCap = p->bridge ? model.force(math::max(h, Real(0)), p->coefs()) : 0;
-		if (energy && p->bridge) scene->energy->add(bridgePotential(model, h, *p), "capPotential", capPotentialIx, true);
-	}
-	if (!touching && !p->bridge) return false;
-
-	p->normalForce = (p->fElastic + p->fViscous + p->fCap) * n;
-	// Force on body 1; torque arms to the contact point, normal parts give none.
-	out.force   = -p->normalForce - p->shearForce;
-	out.torques = touching;
-	if (touching) {
-		out.torque1 = (geom->radius1 - 0.5 * pen) * n.cross(out.force);
-		out.torque2 = (geom->radius2 - 0.5 * pen) * n.cross(out.force);
-	}
-	return true;
-}
-
-Real Law2_ScGeom_CapillaryHertzPhys_Pendular::bridgePotential(const pendular::BridgeModel& model, Real h, const CapillaryHertzPhys& p)
-{
-	// In overlap the force stays at its contact value: the potential goes on linearly.
-	const auto c = p.coefs();
-	return h >= 0 ? model.potential(math::min(h, p.D0), p.D0, c) : model.potential(0, p.D0, c) - model.force(0, c) * h;
+	const auto relativeVelocity = [this, I]() {
+		const State* s1 = Body::byId(I->getId1(), scene)->state.get();
+		const State* s2 = Body::byId(I->getId2(), scene)->state.get();
+		Vector3r     v  = s2->vel - s1->vel;
+		if (scene->isPeriodic) v += scene->cell->intrShiftVel(I->cellDist);
+		return v;
+	};
+	return pairLaw(*geom, *p, I->getId1(), I->getId2(), relativeVelocity, out);
 }
 
 } // namespace yade

@@ -126,6 +126,9 @@ public:
 	// The law for one pair: updates its phys (energies and endings too) and fills out; false
 	// when neither contact nor bridge remains (the pair is then to be erased).
 	bool pairForces(ScGeom* geom, CapillaryHertzPhys* p, const Interaction* I, PairForces& out);
+	// The same law on any geometry and pair state with the fields it uses (PendularPairLaw.hpp):
+	// PendularLoop's table runs it on flat arrays.
+	template <class G, class P, class V> bool pairLaw(const G& geom, P& p, Body::id_t id1, Body::id_t id2, V&& relativeVelocity, PairForces& out);
 	bool go(shared_ptr<IGeom>& ig, shared_ptr<IPhys>& ip, Interaction* I) override;
 	boost::python::list takeEndings();
 	FUNCTOR2D(ScGeom, CapillaryHertzPhys);
@@ -172,11 +175,10 @@ Energy (with ``O.trackEnergy = True``, YADE's :yref:`O.energy<Scene.energy>` con
 	);
 	// clang-format on
 	size_t nEndings() const { return endings.size(); }
-	static Real bridgePotential(const pendular::BridgeModel& model, Real h, const CapillaryHertzPhys& p);
 	DECLARE_LOGGER;
 
 private:
-	void recordEnding(const Interaction* I, int kind, Real start, long startIter);
+	void recordEnding(Body::id_t id1, Body::id_t id2, int kind, Real start, long startIter);
 };
 REGISTER_SERIALIZABLE(Law2_ScGeom_CapillaryHertzPhys_Pendular);
 

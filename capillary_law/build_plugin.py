@@ -103,12 +103,19 @@ def compile_commands(cfg, source_root, build, out):
     return compiles, link
 
 
-def fingerprint(cmds):
+def fingerprint(cmds, sources=None):
+    """Hash of the commands, the ``sources`` (default all) and every header."""
     h = hashlib.sha256(repr(cmds).encode())
-    for f in SOURCES + HEADERS:
+    for f in (SOURCES if sources is None else sources) + HEADERS:
         with open(os.path.join(HERE, "src", f), "rb") as fh:
             h.update(fh.read())
     return h.hexdigest()
+
+
+def stale(command, source, obj):
+    """Whether ``obj`` must be compiled again: its stamp (command, source, headers) differs."""
+    stamp = obj + ".stamp"
+    return not (os.path.exists(obj) and os.path.exists(stamp) and open(stamp).read() == fingerprint([command], [source]))
 
 
 def shadow_prefix(build, libdir):
@@ -147,10 +154,14 @@ def main():
     fp = fingerprint(compiles + [link])
     if not (os.path.exists(out) and os.path.exists(stamp) and open(stamp).read() == fp):
         print("build_plugin: compiling", LIBNAME, file=sys.stderr)
-        jobs = [subprocess.Popen(c) for c in compiles]
-        for c, j in zip(compiles, jobs):
+        # Only the objects whose source or headers changed (a stamp per object).
+        todo = [(c, s) for c, s in zip(compiles, SOURCES) if stale(c, s, c[-1])]
+        jobs = [subprocess.Popen(c) for c, _ in todo]
+        for (c, s), j in zip(todo, jobs):
             if j.wait():
                 raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(c)}")
+            with open(c[-1] + ".stamp", "w") as fh:
+                fh.write(fingerprint([c], [s]))
         if subprocess.run(link).returncode:
             raise SystemExit(f"build_plugin: link failed:\n{shlex.join(link)}")
         os.replace(out + ".tmp", out)  # atomic: a running YADE never sees a half-written library

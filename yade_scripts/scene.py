@@ -78,10 +78,16 @@ def step_size(ip2, kappa, poisson, dt_factor):
 
 
 def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):
-    """[ForceResetter, collider, interaction loop (``loop``: PendularLoop or InteractionLoop),
-    servo, NewtonIntegrator, FiniteStateGuard, *extra] and the Law2. The guard stops the run
-    in the step its state stops being finite (before the collider would abort YADE on it)."""
+    """[ForceResetter, collider, interaction loop, servo, integrator, FiniteStateGuard, (PendularSync),
+    *extra] and the Law2. ``loop``: ``fast``, the plugin's PendularLoop with its
+    SphereNewtonIntegrator and the PendularSync that writes the loop's pair table back into
+    YADE's objects before the Python engines (``extra``) and wherever a run stops; or
+    ``generic``, YADE's InteractionLoop and NewtonIntegrator (the reference). The guard stops
+    the run in the step its state stops being finite (before the collider would abort YADE on
+    it)."""
     contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings,
                                    verlet_dist=verlet_dist, loop=loop)
-    newton = wrapper.NewtonIntegrator(damping=0, label="newton")
-    return [wrapper.ForceResetter()] + contact + [servo, newton, wrapper.FiniteStateGuard(label="guard")] + list(extra), law
+    fast = isinstance(contact[1], wrapper.PendularLoop)
+    newton = (wrapper.SphereNewtonIntegrator if fast else wrapper.NewtonIntegrator)(damping=0, label="newton")
+    sync = [wrapper.PendularSync(label="sync")] if fast else []
+    return [wrapper.ForceResetter()] + contact + [servo, newton, wrapper.FiniteStateGuard(label="guard")] + sync + list(extra), law

@@ -85,15 +85,19 @@ def _apply_liquid(params):
 
 
 def _guard():
-    """The scene's FiniteStateGuard; scenes saved before it existed get one after Newton."""
-    found = [e for e in O.engines if isinstance(e, wrapper.FiniteStateGuard)]
-    if found:
-        return found[0]
+    """The scene's FiniteStateGuard. Scenes saved before it existed get one after Newton, and
+    scenes of a PendularLoop saved before its table get the PendularSync after the guard that
+    brings the pair objects up to date before the Python engines."""
     engines = list(O.engines)
-    at = next(k for k, e in enumerate(engines) if isinstance(e, wrapper.NewtonIntegrator)) + 1
-    guard = wrapper.FiniteStateGuard(label="guard")
-    O.engines = engines[:at] + [guard] + engines[at:]
-    return guard
+    if not any(isinstance(e, wrapper.FiniteStateGuard) for e in engines):
+        at = next(k for k, e in enumerate(engines) if isinstance(e, wrapper.NewtonIntegrator)) + 1
+        engines.insert(at, wrapper.FiniteStateGuard(label="guard"))
+    if any(isinstance(e, wrapper.PendularLoop) for e in engines) and not any(isinstance(e, wrapper.PendularSync) for e in engines):
+        engines.insert(next(k for k, e in enumerate(engines) if isinstance(e, wrapper.FiniteStateGuard)) + 1,
+                       wrapper.PendularSync(label="sync"))
+    if len(engines) != len(O.engines):
+        O.engines = engines
+    return next(e for e in O.engines if isinstance(e, wrapper.FiniteStateGuard))
 
 
 def _units_note():

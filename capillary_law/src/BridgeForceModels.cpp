@@ -1,5 +1,6 @@
 #include "BridgeForceModels.hpp"
 
+#include <atomic>
 #include <stdexcept>
 
 namespace yade {
@@ -65,6 +66,12 @@ namespace pendular {
 #undef DEFAULT_MODEL
 		throw std::logic_error("BridgeModelRegistry.def names no DEFAULT_MODEL");
 	}
+
+	namespace {
+		std::atomic<long> edits { 0 };
+	}
+	long pairEdits() { return edits.load(); }
+	void notePairEdit() { ++edits; }
 
 	std::string bridgeModelNames()
 	{

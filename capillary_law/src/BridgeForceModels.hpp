@@ -109,5 +109,11 @@ namespace pendular {
 	// The model a wet scene gets unless told otherwise (the registry's DEFAULT_MODEL).
 	std::string defaultBridgeModel();
 
+	// Counts the edits of pair objects from outside a step (the liquid changed through
+	// Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid*): PendularLoop reads its table
+	// from the objects again when it changed.
+	long pairEdits();
+	void notePairEdit();
+
 } // namespace pendular
 } // namespace yade

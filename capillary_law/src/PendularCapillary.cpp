@@ -155,6 +155,7 @@ void Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquid(const shared_ptr<Int
 	auto* geom = I ? dynamic_cast<ScGeom*>(I->geom.get()) : nullptr;
 	if (!p || !geom) throw std::invalid_argument("updateLiquid needs an interaction with ScGeom and CapillaryHertzPhys");
 	setLiquid(*p, geom->radius1, geom->radius2);
+	pendular::notePairEdit();
 }
 
 long Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquidAll() const
@@ -169,6 +170,7 @@ long Ip2_FrictMat_FrictMat_CapillaryHertzPhys::updateLiquidAll() const
 		setLiquid(*p, geom->radius1, geom->radius2);
 		++n;
 	}
+	pendular::notePairEdit();
 	return n;
 }
 

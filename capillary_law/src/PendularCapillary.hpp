@@ -41,7 +41,8 @@ Times are :yref:`Scene.time` values (NaN when the state is absent); iterations a
 		((Real,contactStart,NaN,Attr::readonly,"Time at which the current contact began."))
 		((long,contactStartIter,-1,Attr::readonly,"Iteration at which the current contact began."))
 		((Real,bridgeStart,NaN,Attr::readonly,"Time at which the current bridge formed."))
-		((long,bridgeStartIter,-1,Attr::readonly,"Iteration at which the current bridge formed.")),
+		((long,bridgeStartIter,-1,Attr::readonly,"Iteration at which the current bridge formed."))
+		((int,tableSlot,-1,(Attr::hidden|Attr::noSave),"Index of this pair's state in :yref:`PendularLoop`'s table (-1: none).")),
 		createIndex();
 	);
 	// clang-format on

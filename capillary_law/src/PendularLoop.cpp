@@ -1,6 +1,10 @@
 #include "PendularLoop.hpp"
+#include "PairSums.hpp"
+#include "PendularSync.hpp"
+#include "SimpleShearServo.hpp"
 
 #include <core/Scene.hpp>
+#include <pkg/common/InsertionSortCollider.hpp>
 #include <pkg/common/Sphere.hpp>
 
 #include <stdexcept>
@@ -13,26 +17,31 @@ namespace yade {
 
 YADE_PLUGIN((PendularLoop));
 
-void PendularLoop::gatherSpheres()
+using pendular::BodySlot;
+
+void PendularLoop::gatherBodies()
 {
-	const auto& bodies = *scene->bodies;
+	const auto& all    = *scene->bodies;
 	const auto  sphere = Sphere::getClassIndexStatic();
-	const long  n      = bodies.size();
-	spheres.resize(n);
+	const long  n      = all.size();
+	bodies.resize(n);
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static)
 #endif
 	for (long id = 0; id < n; id++) {
-		const Body* b = bodies[id].get();
-		SphereSlot& s = spheres[id];
-		s.kind        = !b ? SphereSlot::missing : !b->shape ? SphereSlot::shapeless : b->shape->getClassIndex() != sphere ? SphereSlot::other : SphereSlot::sphere;
-		if (s.kind != SphereSlot::sphere) continue;
-		s.position = b->state->se3.position;
-		s.radius   = static_cast<const Sphere*>(b->shape.get())->radius;
+		const Body* b = all[id].get();
+		BodySlot&   s = bodies[id];
+		s.kind        = !b ? BodySlot::missing : !b->shape ? BodySlot::shapeless : b->shape->getClassIndex() != sphere ? BodySlot::other : BodySlot::sphere;
+		if (s.kind != BodySlot::sphere) continue;
+		const State& st   = *b->state;
+		s.position        = st.se3.position;
+		s.velocity        = st.vel;
+		s.angularVelocity = st.angVel;
+		s.radius          = static_cast<const Sphere*>(b->shape.get())->radius;
 	}
 }
 
-void PendularLoop::prepareSums(size_t bodies)
+void PendularLoop::prepareSums(size_t n)
 {
 #ifdef YADE_OPENMP
 	sums.resize(omp_get_max_threads());
@@ -40,18 +49,19 @@ void PendularLoop::prepareSums(size_t bodies)
 	sums.resize(1);
 #endif
 	for (auto& t : sums) {
-		t.force.assign(bodies, Vector3r::Zero());
-		t.torque.assign(bodies, Vector3r::Zero());
-		t.touched.assign(bodies, 0);
+		t.force.assign(n, Vector3r::Zero());
+		t.torque.assign(n, Vector3r::Zero());
+		t.touched.assign(n, 0);
+		t.servo = ServoPairSums();
 	}
 }
 
 void PendularLoop::handOverSums()
 {
-	const size_t bodies = spheres.size();
-	for (size_t id = 0; id < bodies; id++) {
+	const size_t n = bodies.size();
+	for (size_t id = 0; id < n; id++) {
 		bool     any = false;
-		Vector3r f   = Vector3r::Zero(), t = Vector3r::Zero();
+		Vector3r f = Vector3r::Zero(), t = Vector3r::Zero();
 		for (const auto& s : sums) {
 			if (!s.touched[id]) continue;
 			f += s.force[id];
@@ -64,51 +74,133 @@ void PendularLoop::handOverSums()
 	}
 }
 
+long PendularLoop::colliderRuns() const
+{
+	for (const auto& e : scene->engines)
+		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get())) return c->numAction;
+	return scene->iter; // another collider: the table is rebuilt every step
+}
+
+bool PendularLoop::tableCurrent() const
+{
+	return builtScene == scene && !reloadRequested && builtEdits == pendular::pairEdits() && builtColliderRuns == colliderRuns()
+	        && builtPairs == scene->interactions->size() && builtBodies == scene->bodies->size() && wetTable == physFunctor->isWet();
+}
+
+SimpleShearServo* PendularLoop::servoToFeed() const
+{
+	for (const auto& e : scene->engines)
+		if (auto* s = dynamic_cast<SimpleShearServo*>(e.get())) return s;
+	return nullptr;
+}
+
+long PendularLoop::bytesPerPair() const
+{
+	const size_t state = wetTable ? sizeof(pendular::WetPairState) : sizeof(pendular::DryPairState);
+	const size_t real  = wetTable ? wetStates.size() : dryStates.size();
+	return entries.empty() ? 0 : long((entries.size() * sizeof(pendular::TableEntry) + real * state) / entries.size());
+}
+
+void PendularLoop::rebuild()
+{
+	const bool wet   = physFunctor->isWet();
+	const bool carry = builtScene == scene && !reloadRequested && builtEdits == pendular::pairEdits() && wet == wetTable;
+	wetTable         = wet;
+	if (wet) {
+		rebuildWith(wetStates, carry);
+		dryStates.clear();
+	} else {
+		rebuildWith(dryStates, carry);
+		wetStates.clear();
+	}
+	builtScene        = scene;
+	builtEdits        = pendular::pairEdits();
+	builtColliderRuns = colliderRuns();
+	builtPairs        = scene->interactions->size();
+	builtBodies       = scene->bodies->size();
+	reloadRequested   = false;
+	++rebuilds;
+}
+
+template <class S> void PendularLoop::rebuildWith(std::vector<S>& states, bool carry)
+{
+	auto&       intrs    = *scene->interactions;
+	const long  n        = intrs.size();
+	const auto  capIndex = CapillaryHertzPhys::getClassIndexStatic();
+	const auto  scIndex  = ScGeom::getClassIndexStatic();
+	std::vector<S> fresh;
+	fresh.reserve(n); // room for every pair: slots are taken in the parallel loop without moving the others
+	entries.resize(n);
+	for (long j = 0; j < n; j++) {
+		Interaction*          I = intrs[j].get();
+		pendular::TableEntry& e = entries[j];
+		e                       = pendular::TableEntry { I, I->getId1(), I->getId2(), I->cellDist };
+		if (!I->isReal()) continue;
+		if (I->phys->getClassIndex() != capIndex || I->geom->getClassIndex() != scIndex)
+			throw std::invalid_argument("PendularLoop: pair " + std::to_string(e.id1) + "-" + std::to_string(e.id2) + " has "
+			                            + I->geom->getClassName() + " and " + I->phys->getClassName()
+			                            + ", not ScGeom and CapillaryHertzPhys (use the generic InteractionLoop)");
+		auto*     p    = static_cast<CapillaryHertzPhys*>(I->phys.get());
+		const int slot = p->tableSlot;
+		if (carry && slot >= 0 && size_t(slot) < states.size() && states[slot].owner == I) fresh.push_back(states[slot]);
+		else {
+			fresh.emplace_back();
+			pendular::adopt(fresh.back(), I, *static_cast<const ScGeom*>(I->geom.get()), *p);
+		}
+		e.slot = p->tableSlot = int(fresh.size()) - 1;
+		e.real                = true;
+	}
+	states.swap(fresh);
+}
+
 void PendularLoop::action()
 {
 	if (!geomFunctor || !physFunctor || !lawFunctor) throw std::invalid_argument("PendularLoop needs geomFunctor, physFunctor and lawFunctor");
 	geomFunctor->scene = physFunctor->scene = lawFunctor->scene = scene;
+	if (!tableCurrent()) rebuild();
+	if (wetTable) step(wetStates);
+	else
+		step(dryStates);
+	// Without a PendularSync to say when, the objects are brought up to date every step.
+	bool syncEngine = false;
+	for (const auto& e : scene->engines)
+		syncEngine = syncEngine || dynamic_cast<const PendularSync*>(e.get());
+	if (!syncEngine) sync();
+}
+
+template <class S> void PendularLoop::step(std::vector<S>& states)
+{
 	Ig2_Sphere_Sphere_ScGeom&                 geom = *geomFunctor;
 	Ip2_FrictMat_FrictMat_CapillaryHertzPhys& phys = *physFunctor;
 	Law2_ScGeom_CapillaryHertzPhys_Pendular&  law  = *lawFunctor;
-	const Matrix3r cellHsize = scene->isPeriodic ? scene->cell->hSize : Matrix3r::Zero();
-	// As InteractionLoop: potential interactions the collider no longer saw are left alone.
-	const bool  removeUnseen = scene->interactions->iterColliderLastRun >= 0 && scene->interactions->iterColliderLastRun == scene->iter;
-	const auto& intrs        = *scene->interactions;
-	const long  size         = scene->interactions->size();
-	const Real  detection    = geom.interactionDetectionFactor;
-	// Most pairs are potential ones (the collider's Verlet range): their distance check reads
-	// positions and radii from one compact array instead of four objects per body.
-	gatherSpheres();
-	prepareSums(spheres.size());
+	const bool      periodic  = scene->isPeriodic;
+	const Matrix3r  cellHsize = periodic ? scene->cell->hSize : Matrix3r::Zero();
+	auto&           intrs     = *scene->interactions;
+	const Real      detection = geom.interactionDetectionFactor, dt = scene->dt;
+	const bool      ratchet   = geom.avoidGranularRatcheting;
+	const SimpleShearServo* servo = servoToFeed();
+	// The servo's sums on the steps it updates in (and every step with energy tracking: its cell work).
+	const bool wantServo = servo && (scene->iter - servo->lastUpdate >= servo->interval || scene->trackEnergy);
+	gatherBodies();
+	prepareSums(bodies.size());
 	std::string badBody;
-	constexpr long prefetchAhead = 16;
-	const long     known         = spheres.size();
+	const long  known = bodies.size();
+	const long  n     = entries.size();
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(guided)
 #endif
-	for (long i = 0; i < size; i++) {
-		// The pair objects lie scattered in memory: ask for the fields read below well ahead.
-		if (i + prefetchAhead < size) {
-			const Interaction* next = intrs[i + prefetchAhead].get();
-			__builtin_prefetch(&next->getId1());
-			__builtin_prefetch(&next->cellDist);
-		}
-		const shared_ptr<Interaction>& I = intrs[i];
-		if (removeUnseen && !I->isReal() && I->iterLastSeen < scene->iter) continue;
-		const Body::id_t id1 = I->getId1(), id2 = I->getId2();
-		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known) {
-			scene->interactions->requestErase(I);
+	for (long i = 0; i < n; i++) {
+		pendular::TableEntry& e   = entries[i];
+		const Body::id_t      id1 = e.id1, id2 = e.id2;
+		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known || bodies[id1].kind == BodySlot::missing || bodies[id2].kind == BodySlot::missing) {
+			scene->interactions->requestErase(e.I);
+			e.real = false;
 			continue;
 		}
-		const SphereSlot &s1 = spheres[id1], &s2 = spheres[id2];
-		if (s1.kind == SphereSlot::missing || s2.kind == SphereSlot::missing) {
-			scene->interactions->requestErase(I);
-			continue;
-		}
-		if (s1.kind == SphereSlot::shapeless || s2.kind == SphereSlot::shapeless) continue;
-		if (s1.kind == SphereSlot::other || s2.kind == SphereSlot::other) {
-			const auto& b = Body::byId(s1.kind == SphereSlot::other ? id1 : id2, scene);
+		const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
+		if (s1.kind == BodySlot::shapeless || s2.kind == BodySlot::shapeless) continue;
+		if (s1.kind == BodySlot::other || s2.kind == BodySlot::other) {
+			const auto& b = Body::byId(s1.kind == BodySlot::other ? id1 : id2, scene);
 #ifdef YADE_OPENMP
 #pragma omp critical(pendularLoopBadBody)
 #endif
@@ -116,22 +208,50 @@ void PendularLoop::action()
 			        + " (use the generic InteractionLoop)";
 			continue;
 		}
-		const Vector3r shift2  = cellHsize * I->cellDist.cast<Real>();
-		const bool     wasReal = I->isReal();
-		// The geometry functor's own test for a potential pair, in its arithmetic.
-		if (!wasReal && math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) continue;
-		const shared_ptr<Body>& b1 = Body::byId(id1, scene);
-		const shared_ptr<Body>& b2 = Body::byId(id2, scene);
-		if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) {
-			if (wasReal) scene->interactions->requestErase(I);
-			continue;
-		}
-		phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
-		if (!wasReal) I->iterMadeReal = scene->iter;
+		const Vector3r shift2 = cellHsize * e.cellDist.cast<Real>();
 		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
-		if (!law.pairForces(static_cast<ScGeom*>(I->geom.get()), static_cast<CapillaryHertzPhys*>(I->phys.get()), I.get(), out)) {
-			scene->interactions->requestErase(I);
-			continue;
+		if (!e.real) {
+			// The geometry functor's own test for a potential pair, in its arithmetic.
+			if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) continue;
+			// A new real pair: made by the functors on YADE's objects, as the generic loop makes it.
+			const shared_ptr<Interaction>& I  = intrs[i];
+			const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
+			const shared_ptr<Body>&        b2 = Body::byId(id2, scene);
+			if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) continue;
+			phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
+			I->iterMadeReal = scene->iter;
+			auto* g = static_cast<ScGeom*>(I->geom.get());
+			auto* p = static_cast<CapillaryHertzPhys*>(I->phys.get());
+			if (!law.pairForces(g, p, I.get(), out)) {
+				scene->interactions->requestErase(I);
+				continue;
+			}
+			if (e.slot < 0) {
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularTableSlot)
+#endif
+				{
+					e.slot = int(states.size());
+					states.emplace_back();
+				}
+			}
+			pendular::adopt(states[e.slot], I.get(), *g, *p);
+			p->tableSlot = e.slot;
+			e.real       = true;
+		} else {
+			S&             s        = states[e.slot];
+			const Vector3r shiftVel = periodic ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
+			const auto     g        = pendular::pairGeometry(s, s1, s2, shift2, shiftVel, dt, ratchet);
+			const auto     relative = [&]() {
+                                Vector3r v = s2.velocity - s1.velocity;
+                                if (periodic) v += shiftVel;
+                                return v;
+			};
+			if (!law.pairLaw(g, s, id1, id2, relative, out)) {
+				scene->interactions->requestErase(e.I);
+				e.real = false;
+				continue;
+			}
 		}
 #ifdef YADE_OPENMP
 		ThreadSums& mine = sums[omp_get_thread_num()];
@@ -145,9 +265,55 @@ void PendularLoop::action()
 			mine.torque[id1] += out.torque1;
 			mine.torque[id2] += out.torque2;
 		}
+		if (wantServo) {
+			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
+			const S&       s      = states[e.slot];
+			const Vector3r branch = (s2.position - s1.position) + shift2;
+			mine.servo.contact += pairsums::outer(s.normalForce + s.shearForce, branch);
+			const Real b2   = branch[1] * branch[1];
+			const Real arm2 = b2 * b2 / branch.squaredNorm();
+			mine.servo.k += s.kn * arm2;
+			mine.servo.c += pendular::dampingCoefficient(s.dampingRatio, s.reducedMass, s.kn) * arm2;
+		}
 	}
 	if (!badBody.empty()) throw std::invalid_argument(badBody);
 	handOverSums();
+	if (wantServo) {
+		ServoPairSums total;
+		for (const auto& t : sums) {
+			total.contact += t.servo.contact;
+			total.k += t.servo.k;
+			total.c += t.servo.c;
+		}
+		total.iter = scene->iter;
+		servoSums  = total;
+	}
+	steppedIter = scene->iter;
+}
+
+template <class S> void PendularLoop::writeBackAll(const std::vector<S>& states)
+{
+	const long n = entries.size();
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long i = 0; i < n; i++) {
+		const pendular::TableEntry& e = entries[i];
+		if (!e.real) continue;
+		pendular::writeBack(states[e.slot], *static_cast<ScGeom*>(e.I->geom.get()), *static_cast<CapillaryHertzPhys*>(e.I->phys.get()));
+	}
+}
+
+void PendularLoop::sync()
+{
+	if (steppedIter < 0 || syncedIter == steppedIter) return; // nothing stepped since the objects were last written
+	if (!scene || builtPairs != scene->interactions->size())
+		throw std::runtime_error("PendularLoop.sync: the interaction container changed since the last step; step once more first");
+	if (wetTable) writeBackAll(wetStates);
+	else
+		writeBackAll(dryStates);
+	syncedIter = steppedIter;
+	++syncs;
 }
 
 } // namespace yade

@@ -1,46 +1,94 @@
-// The interaction loop of this package's scenes without the generic dispatch.
+// The interaction loop of this package's scenes: the pairs in a table of flat arrays, one
+// pass per step (geometry, law, force sums and the servo's stress sums).
 #pragma once
 
 #include <core/GlobalEngine.hpp>
 #include <pkg/dem/Ig2_Sphere_Sphere_ScGeom.hpp>
 
+#include "PairTable.hpp"
 #include "PendularCapillary.hpp"
 
 namespace yade {
 
+class SimpleShearServo;
+
+// The sums over the real pairs the shear servo needs (tension positive, not divided by the
+// volume): the contact stress, and the affine elastic and viscous answers to D_22.
+struct ServoPairSums {
+	Matrix3r contact = Matrix3r::Zero();
+	Real     k = 0, c = 0;
+	long     iter = -1; // the step they were summed in (-1: never)
+};
+
 class PendularLoop : public GlobalEngine {
-	// What the loop needs of a body for the distance check of a potential pair, by body id.
-	struct SphereSlot {
-		enum Kind : char { sphere, missing, shapeless, other } kind = missing;
-		Vector3r position;
-		Real     radius = 0;
-	};
-	std::vector<SphereSlot> spheres;
-	void                    gatherSpheres();
+	// The table (PairTable.hpp): one entry per pair of the container, in its order; the
+	// real pairs' states in one of the two arrays (a dry table carries no bridge state).
+	std::vector<pendular::TableEntry>   entries;
+	std::vector<pendular::DryPairState> dryStates;
+	std::vector<pendular::WetPairState> wetStates;
+	bool                                wetTable = false;
+	bool                                reloadRequested = true;
+	// What the table was built from: when the collider has run or the container changed since,
+	// it is rebuilt (carrying the real pairs' states by identity).
+	const Scene* builtScene        = nullptr;
+	long         builtColliderRuns = -1, builtEdits = -1;
+	size_t       builtPairs = 0, builtBodies = 0;
+	long         steppedIter = -1;   // the last step the loop ran
+	long         syncedIter  = -1;   // the step whose states the objects hold
+	long         syncs = 0, rebuilds = 0;
+	std::vector<pendular::BodySlot> bodies;
 	// Each thread's sums of the pairs' forces and torques, by body id, handed to the
-	// ForceContainer once per body after the loop: its addForce writes shared words (its
-	// synced flag and per-thread maxima side by side), which two threads calling it for
-	// every pair keep pulling from each other's cache.
+	// ForceContainer once per body after the loop (its addForce writes shared words that two
+	// threads calling it for every pair keep pulling from each other's cache).
 	struct ThreadSums {
 		std::vector<Vector3r> force, torque;
 		std::vector<char>     touched;
+		ServoPairSums         servo;
 	};
 	std::vector<ThreadSums> sums;
-	void                    prepareSums(size_t bodies);
-	void                    handOverSums();
+
+	void gatherBodies();
+	void prepareSums(size_t bodies);
+	void handOverSums();
+	long colliderRuns() const;
+	bool tableCurrent() const;
+	void rebuild();
+	template <class S> void rebuildWith(std::vector<S>& states, bool carry);
+	template <class S> void step(std::vector<S>& states);
+	template <class S> void writeBackAll(const std::vector<S>& states);
+	SimpleShearServo*       servoToFeed() const;
 
 public:
-	void action() override;
+	ServoPairSums servoSums; // of the last step the servo updated in
+	void          action() override;
+	// Write the table's pair states into YADE's objects (ScGeom, CapillaryHertzPhys), once per
+	// step at most; PendularSync calls it at the sync points.
+	void sync();
+	// Read the table from YADE's objects at the next step (after Python edited pairs).
+	void reload() { reloadRequested = true; }
+	long bytesPerPair() const;
 	// clang-format off
-	YADE_CLASS_BASE_DOC_ATTRS(PendularLoop, GlobalEngine,
-		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, calling the three functors directly (no dispatch matrix, no virtual calls) and checking the distance of potential pairs from positions and radii gathered once per step: the same :yref:`ScGeom` and :yref:`CapillaryHertzPhys` objects, the same order of operations per pair, the same OpenMP loop, each thread summing its pairs' forces per body in the order the generic loop adds them to the ForceContainer, the sums handed to it once per body after the loop: forces agree with the generic loop exactly on one thread and to rounding on more.
+	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(PendularLoop, GlobalEngine,
+		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, on a table of the pairs in flat arrays.
+
+The table holds every pair of the interaction container, in its order: ids, periodic image, and for each real pair its constants and state (contact and tangential force, stiffness, bridge, ages, last geometry; a dry scene's table has no bridge state). Body positions, velocities, spins and radii are gathered once per step. One pass per step does the distance check of the potential pairs, the geometry of the real ones (Ig2_Sphere_Sphere_ScGeom's arithmetic, from the gathered arrays), the law (the same template as :yref:`Law2_ScGeom_CapillaryHertzPhys_Pendular`'s), each thread's force sums per body and, on the steps the :yref:`SimpleShearServo` updates in, its stress sums. On one thread the numbers are those of the generic loop, bit for bit; on more, the same to the rounding of the sums' order.
+
+Pairs are created and ended on YADE's objects as the generic loop does (the functors make a new pair's geometry and physics; an ended pair is erased), so the collider's view and ``isReal`` stay right. Between two sync points no step touches a real pair's ScGeom or CapillaryHertzPhys: :yref:`PendularSync` (last before the Python engines) writes the table into them before any Python engine runs, when ``O.run(n)`` ends, at a pause or an ``O.step()``, and when the run stops on a fault; ``sync()`` does it by hand. While a run goes on in the background (``O.run()`` without waiting), Python reads the pairs as they were at the last sync point. The table is rebuilt from the container when the collider has run (real pairs keep their state, by identity) and read again from the objects after ``O.load``, after the liquid is changed (``Ip2...updateLiquid``) and after ``reload()``.
 
 ``yade_scripts.pendular.contact_engines`` builds it for the package's scenes (``loop='fast'``, the default), and the generic loop on request (``loop='generic'``) or for a scene that already holds a body that is not a sphere. Such a body added later, or a material the physics functor does not take, stops the step with an error naming it.)""",
-		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` applies)."))
+		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` and ``avoidGranularRatcheting`` apply)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
-		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
+		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law.")),
+		/*ctor*/,
+		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")
+		.def("reload", &PendularLoop::reload, "Read the pairs from YADE's objects again at the next step: after editing pair objects by hand between steps.")
+		.add_property("syncs", &PendularLoop::syncCount, "Number of syncs so far.")
+		.add_property("rebuilds", &PendularLoop::rebuildCount, "Number of table rebuilds so far.")
+		.add_property("bytesPerPair", &PendularLoop::bytesPerPair, "Table bytes per pair (entries and real pairs' states, over the pairs).")
 	);
 	// clang-format on
+	long syncCount() const { return syncs; }
+	long rebuildCount() const { return rebuilds; }
 };
 REGISTER_SERIALIZABLE(PendularLoop);
 

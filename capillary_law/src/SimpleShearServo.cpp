@@ -1,6 +1,7 @@
 #include "SimpleShearServo.hpp"
 #include "PairSums.hpp"
 #include "PendularCapillary.hpp"
+#include "PendularLoop.hpp"
 
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -56,12 +57,23 @@ Matrix3r SimpleShearServo::contactStress() const
 
 Matrix3r SimpleShearServo::kineticStress() const { return pairsums::kineticStress(scene); }
 
+const ServoPairSums* SimpleShearServo::loopSums() const
+{
+	for (const auto& e : scene->engines)
+		if (const auto* loop = dynamic_cast<const PendularLoop*>(e.get()))
+			return loop->servoSums.iter == scene->iter ? &loop->servoSums : nullptr;
+	return nullptr;
+}
+
 void SimpleShearServo::action()
 {
+	// PendularLoop sums over the pairs for the servo in its own pass on the steps the servo
+	// needs them; with another loop the servo sums by itself.
+	const ServoPairSums* fromLoop = loopSums();
 	if (scene->trackEnergy) {
 		// The cell's power on the grains, V sigma:L (tension positive, kinetic part included),
 		// with the gradient this step deformed the cell with; negative: energy in (YADE's sign).
-		const Matrix3r s = contactStress() + kineticStress();
+		const Matrix3r s = (fromLoop ? Matrix3r(fromLoop->contact / scene->cell->getVolume()) : contactStress()) + kineticStress();
 		scene->energy->add(-s.cwiseProduct(scene->cell->velGrad).sum() * scene->cell->getVolume() * scene->dt, "cellWork",
 		                   cellWorkIx, /*reset*/ false);
 	}
@@ -72,7 +84,8 @@ void SimpleShearServo::action()
 	// Contact stress, and the network's instantaneous answers to an affine D_22: elastic
 	// d(sigma_22)/dt = stiffness * D_22, viscous sigma_22 = viscosity * D_22.
 	const auto capIndex = CapillaryHertzPhys::getClassIndexStatic();
-	const auto sums     = pairsums::reduceRealPairs<ServoSums>(scene, [capIndex](ServoSums& acc, const pairsums::PairTerm& t) {
+	const auto sums = fromLoop ? ServoSums { fromLoop->contact, fromLoop->k, fromLoop->c }
+	                           : pairsums::reduceRealPairs<ServoSums>(scene, [capIndex](ServoSums& acc, const pairsums::PairTerm& t) {
                 acc.contact += pairsums::outer(t.phys->normalForce + t.phys->shearForce, t.branch);
                 const Real b2   = t.branch[1] * t.branch[1];
                 const Real arm2 = b2 * b2 / t.branch.squaredNorm(); // (n_2 b_2)^2

@@ -7,6 +7,8 @@
 
 namespace yade {
 
+struct ServoPairSums;
+
 class SimpleShearServo : public GlobalEngine {
 public:
 	void action() override;
@@ -55,7 +57,8 @@ Place the engine after :yref:`InteractionLoop` and before :yref:`NewtonIntegrato
 	DECLARE_LOGGER;
 
 private:
-	void checkParameters() const;
+	void                 checkParameters() const;
+	const ServoPairSums* loopSums() const;
 };
 REGISTER_SERIALIZABLE(SimpleShearServo);
 

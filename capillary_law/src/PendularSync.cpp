@@ -1,0 +1,52 @@
+#include "PendularSync.hpp"
+#include "PendularLoop.hpp"
+
+#include <core/Omega.hpp>
+#include <core/Scene.hpp>
+#include <pkg/common/PeriodicEngines.hpp>
+
+namespace yade {
+
+YADE_PLUGIN((PendularSync));
+
+bool PendularSync::willRun(const PeriodicEngine& e) const
+{
+	// PeriodicEngine::isActivated without its side effects, a little early for wall-clock periods.
+	if (e.dead) return false;
+	const Real realNow = PeriodicEngine::getClock() + 0.05, virtNow = scene->time;
+	const long iterNow = scene->iter;
+	if (e.firstIterRun > 0 && e.nDone == 0) return e.firstIterRun == iterNow;
+	const long nDone = iterNow < e.iterLast ? 0 : e.nDone;
+	if ((e.nDo < 0 || nDone < e.nDo)
+	    && ((e.virtPeriod > 0 && virtNow - e.virtLast >= e.virtPeriod) || (e.realPeriod > 0 && realNow - e.realLast >= e.realPeriod)
+	        || (e.iterPeriod > 0 && iterNow - e.iterLast >= e.iterPeriod)))
+		return true;
+	return nDone == 0 && e.initRun;
+}
+
+bool PendularSync::syncPoint(size_t self) const
+{
+	if (!Omega::instance().isRunning()) return true; // O.step(), or a pause asked for
+	if (scene->stopAtIter > 0 && scene->iter + 1 >= scene->stopAtIter) return true;
+	if (scene->stopAtTime > 0 && scene->time + scene->dt >= scene->stopAtTime) return true;
+	for (size_t k = self + 1; k < scene->engines.size(); k++)
+		if (const auto* p = dynamic_cast<const PeriodicEngine*>(scene->engines[k].get()))
+			if (willRun(*p)) return true;
+	return false;
+}
+
+void PendularSync::action()
+{
+	PendularLoop* loop = nullptr;
+	size_t        self = 0;
+	for (size_t k = 0; k < scene->engines.size(); k++) {
+		Engine* e = scene->engines[k].get();
+		if (e == this) self = k;
+		if (!loop) loop = dynamic_cast<PendularLoop*>(e);
+	}
+	if (!loop || !syncPoint(self)) return;
+	loop->sync();
+	++syncs;
+}
+
+} // namespace yade

@@ -1,0 +1,30 @@
+// Brings YADE's pair objects up to date from PendularLoop's table at every sync point.
+#pragma once
+
+#include <core/GlobalEngine.hpp>
+
+namespace yade {
+
+class PeriodicEngine;
+
+class PendularSync : public GlobalEngine {
+	bool willRun(const PeriodicEngine& e) const;
+	bool syncPoint(size_t self) const;
+
+public:
+	void action() override;
+	// clang-format off
+	YADE_CLASS_BASE_DOC_ATTRS(PendularSync, GlobalEngine,
+		R"""(The sync points of :yref:`PendularLoop`, whose table holds the pairs' state between them: at the end of a step, it writes the table into YADE's ScGeom and CapillaryHertzPhys objects (``PendularLoop.sync()``) when anything after it may look at them:
+
+* a :yref:`PeriodicEngine` later in ``O.engines`` runs this step (a :yref:`PyRunner`: the recorder, snapshots, the liquid rescaling, a user's own), judged without changing its counters;
+* the run stops after this step: the last step of ``O.run(n)`` or of ``stopAtTime``, a step that set ``stopAtIter`` (a fault, a bad material), an ``O.step()``, or a pause (``O.pause()``: the flow stops looping).
+
+Place it after :yref:`NewtonIntegrator` and the guard, before the Python engines (``yade_scripts.scene.engines`` does). ``syncs`` counts what it did. While a run goes on in the background, Python reads the pairs of the last sync point.)""",
+		((long,syncs,0,(Attr::readonly|Attr::noSave),"Sync points met (steps it wrote the table back in)."))
+	);
+	// clang-format on
+};
+REGISTER_SERIALIZABLE(PendularSync);
+
+} // namespace yade

@@ -1,0 +1,105 @@
+#include "SphereNewtonIntegrator.hpp"
+
+#include <core/Scene.hpp>
+
+#include <algorithm>
+
+namespace yade {
+
+YADE_PLUGIN((SphereNewtonIntegrator));
+CREATE_LOGGER(SphereNewtonIntegrator);
+
+namespace {
+	bool finite(const Vector3r& v) { return math::isfinite(v[0]) && math::isfinite(v[1]) && math::isfinite(v[2]); }
+}
+
+bool SphereNewtonIntegrator::leanSettings() const
+{
+	return scene->isPeriodic && damping == 0 && !scene->trackEnergy && !densityScaling && mask <= 0 && !scene->bodies->useRedirection;
+}
+
+void SphereNewtonIntegrator::action()
+{
+	if (!leanSettings()) {
+		NewtonIntegrator::action();
+		return;
+	}
+	const auto& bodies = *scene->bodies;
+	const long  n      = bodies.size();
+	// Bodies the lean path takes: free standalone spheres (a null slot is skipped, as NewtonIntegrator skips it).
+	bool other = false;
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static) reduction(|| : other)
+#endif
+	for (long id = 0; id < n; id++) {
+		const Body* b = bodies[id].get();
+		if (b && (!b->isStandalone() || b->isAspherical() || b->state->blockedDOFs != State::DOF_NONE)) other = true;
+	}
+	if (other) {
+		NewtonIntegrator::action();
+		return;
+	}
+	// As NewtonIntegrator::action, for these bodies and settings.
+	scene->forces.sync();
+	if (warnNoForceReset && scene->forces.lastReset < scene->iter)
+		LOG_WARN("O.forces last reset in step " << scene->forces.lastReset << ", while the current step is " << scene->iter
+		                                        << ". Did you forget to include ForceResetter in O.engines?");
+	const Real& dt   = scene->dt;
+	Cell&       cell = *scene->cell;
+	if (cell.velGradChanged || cell.nextVelGrad != Matrix3r::Zero()) {
+		cell.velGrad        = cell.nextVelGrad;
+		cell.velGradChanged = 0;
+		cell.nextVelGrad    = Matrix3r::Zero();
+	}
+	const int      homoDeform = cell.homoDeform;
+	const Matrix3r dVelGrad   = cell.velGrad - prevVelGrad;
+	const Matrix3r R          = .5 * (dVelGrad - dVelGrad.transpose());
+	const Vector3r dSpin      = Vector3r(-R(1, 2), R(0, 2), -R(0, 1));
+	// The cell's own motion counts as the fastest body's, so that the collider runs when only the cell moves.
+	Real maxV = ((prevCellSize != cell.getSize()) && !math::isnan(prevCellSize[0])) ? (prevCellSize - cell.getSize()).squaredNorm() / pow(dt, 2) : 0;
+	long firstBad = n;
+	auto& forces  = scene->forces;
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static) reduction(max : maxV) reduction(min : firstBad)
+#endif
+	for (long id = 0; id < n; id++) {
+		const Body* b = bodies[id].get();
+		if (!b) continue;
+		State*   state    = b->state.get();
+		Vector3r linAccel = forces.getForce(id) / state->mass + gravity;
+		if (homoDeform > 1) linAccel += prevVelGrad * state->vel; // the convective term
+		state->vel += dt * linAccel;
+		const Vector3r angAccel = forces.getTorque(id).cwiseQuotient(state->inertia);
+		state->angVel += dt * angAccel;
+		// leap-frog translation, with the change of the mean flow
+		if (homoDeform) {
+			const Vector3r dVel = dVelGrad * state->pos;
+			state->vel += dVel;
+		}
+		state->pos += state->vel * dt;
+		// leap-frog rotation of a sphere, with the change of the mean spin
+		if (homoDeform) state->angVel += dSpin;
+		const Real angle2 = state->angVel.squaredNorm();
+		if (angle2 != 0) {
+			const Real        angle = sqrt(angle2);
+			const Quaternionr q(AngleAxisr(angle * dt, state->angVel / angle));
+			state->ori = q * state->ori;
+		}
+		state->ori.normalize();
+		// what the collider reads: 2 when the body left its bound's sweep, else 0.5
+		if (b->bound) {
+			const Vector3r disp    = state->pos - b->bound->refPos;
+			const Real     maxDisp = math::max(math::abs(disp[0]), math::max(math::abs(disp[1]), math::abs(disp[2])));
+			maxV                   = math::max(maxV, (!maxDisp || maxDisp < b->bound->sweepLength) ? Real(0.5) : Real(2));
+		}
+		if (!(finite(state->pos) && finite(state->vel) && finite(state->angVel))) firstBad = std::min(firstBad, id);
+	}
+	maxVelocitySq = maxV;
+	prevCellSize  = cell.getSize();
+	prevVelGrad = cell.prevVelGrad = cell.velGrad;
+	finiteCheckedIter              = scene->iter;
+	firstNonFinite                 = firstBad < n ? firstBad : -1;
+	++leanSteps;
+}
+
+} // namespace yade

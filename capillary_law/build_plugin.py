@@ -95,7 +95,7 @@ def compile_commands(cfg, source_root, build, out):
     incs = [source_root, "/usr/include/eigen3", sysconfig.get_paths()["include"], HERE + "/src"]
     if "MPI" in cfg.features:
         incs += mpi_includes()
-    flags = ["-std=c++17", "-O3", "-fno-semantic-interposition", "-fPIC", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
+    flags = ["-std=c++17", "-O3", "-fno-semantic-interposition", "-fno-math-errno", "-fPIC", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
     flags += ["-D" + d for d in defines(cfg)] + ["-I" + i for i in incs]
     objects = [os.path.join(build, os.path.splitext(s)[0] + ".o") for s in SOURCES]
     compiles = [["g++", *flags, "-c", os.path.join(HERE, "src", s), "-o", o] for s, o in zip(SOURCES, objects)]

@@ -1,18 +1,30 @@
 // PendularLoop's pair table: every pair of the interaction container in flat arrays, the
-// real pairs' state beside them, and the per-step geometry computed from gathered body
-// state. What lives here is the state of the pairs between two sync points; YADE's
-// ScGeom and CapillaryHertzPhys objects get it back at each (PendularLoop::sync).
+// real pairs' state beside them (their constants in a few shared pair classes), and the
+// per-step geometry computed from gathered body state. What lives here is the state of
+// the pairs between two sync points; YADE's ScGeom and CapillaryHertzPhys objects get it
+// back at each (PendularLoop::sync).
 #pragma once
 
-#include "PendularPairLaw.hpp"
+#include "PendularCapillary.hpp"
 
 #include <core/Interaction.hpp>
 #include <pkg/dem/ScGeom.hpp>
 
+#include <deque>
+#include <type_traits>
 #include <vector>
 
 namespace yade {
 namespace pendular {
+
+	// Whether a pair state carries a liquid bridge (a dry table's states do not).
+	template <class P> struct HasBridge : std::true_type { };
+
+	// A pair's constants (stiffness prefactors, friction, damping, liquid): the phys itself
+	// for YADE's objects; a table state points to its pair class (below).
+	inline const CapillaryHertzPhys& constantsOf(const CapillaryHertzPhys& p) { return p; }
+	// The normal force, kept by YADE's phys; a table state recomputes it where needed.
+	inline void setNormalForce(CapillaryHertzPhys& p, const Vector3r& f) { p.normalForce = f; }
 
 	// One pair of the container, in the container's order: what the distance check of a
 	// potential pair reads, and where a real pair's state is.
@@ -31,8 +43,7 @@ namespace pendular {
 		Real     radius = 0;
 	};
 
-	// The geometry of a real pair this step, in the arithmetic of Ig2_Sphere_Sphere_ScGeom::go
-	// and ScGeom::precompute (the fields the law reads, under ScGeom's names).
+	// The geometry of a real pair this step (the fields the law reads, under ScGeom's names).
 	struct PairGeometry {
 		Real     penetrationDepth, radius1, radius2;
 		Vector3r normal, contactPoint, shearInc, orthonormalAxis, twistAxis;
@@ -46,100 +57,121 @@ namespace pendular {
 		const Vector3r& shearIncrement() const { return shearInc; }
 	};
 
-	// The state of a dry pair: its constants, its contact state, and its last geometry.
-	struct DryPairState {
-		const Interaction* owner = nullptr; // the interaction this slot belongs to (nullptr: free)
-		Real               kno, kso, tangensOfFrictionAngle, dampingRatio, reducedMass;
-		Vector3r           shearForce, normalForce, normal, contactPoint, shearInc;
-		Real               penetrationDepth, ks, kn, fElastic, fViscous, contactStart;
-		long               contactStartIter;
-		bool               isContact, isSliding;
+	// What a pair keeps for its life: stiffness prefactors, friction, damping and, wet, its
+	// liquid. Equal spheres of one material share one class: a table holds a few.
+	struct DryPairClass {
+		Real kno, kso, tangensOfFrictionAngle, dampingRatio, reducedMass;
+	};
+	struct WetPairClass : DryPairClass {
+		Vector3r    bridgeCoefs;
+		Real        bridgeCoef3, volume, D0, F0;
+		int         forceModel;
+		bool        wet, hysteresis;
+		BridgeCoefs coefs() const { return BridgeCoefs { bridgeCoefs[0], bridgeCoefs[1], bridgeCoefs[2], bridgeCoef3 }; }
 	};
 
-	// A wet pair adds its liquid: constants, bridge state and capillary force.
+	// What changes: the contact (and, wet, the bridge) state, and the normal of the last step.
+	struct DryPairState {
+		using Class = DryPairClass;
+		const DryPairClass* cls;
+		Vector3r            shearForce, normal;
+		Real                ks, kn, fElastic, fViscous, contactStart;
+		long                contactStartIter;
+		bool                isContact, isSliding;
+	};
 	struct WetPairState : DryPairState {
-		Vector3r bridgeCoefs;
-		Real     bridgeCoef3, volume, D0, F0, fCap, bridgeStart;
-		long     bridgeStartIter;
-		int      forceModel;
-		bool     wet, hysteresis, bridge;
-		BridgeCoefs coefs() const { return BridgeCoefs { bridgeCoefs[0], bridgeCoefs[1], bridgeCoefs[2], bridgeCoef3 }; }
+		using Class = WetPairClass;
+		Real fCap, bridgeStart;
+		long bridgeStartIter;
+		bool bridge;
 	};
 
 	template <> struct HasBridge<DryPairState> : std::false_type { };
 
-	// A pair's state read from YADE's objects.
-	template <class S> void adopt(S& s, const Interaction* I, const ScGeom& g, const CapillaryHertzPhys& p)
+	inline const DryPairClass& constantsOf(const DryPairState& s) { return *s.cls; }
+	inline const WetPairClass& constantsOf(const WetPairState& s) { return *static_cast<const WetPairClass*>(s.cls); }
+	inline void                setNormalForce(DryPairState&, const Vector3r&) { } // recomputed where needed: normalForce()
+
+	template <class S> Real capillaryForce(const S& s)
 	{
-		s.owner                  = I;
-		s.kno                    = p.kno;
-		s.kso                    = p.kso;
-		s.tangensOfFrictionAngle = p.tangensOfFrictionAngle;
-		s.dampingRatio           = p.dampingRatio;
-		s.reducedMass            = p.reducedMass;
-		s.shearForce             = p.shearForce;
-		s.normalForce            = p.normalForce;
-		s.normal                 = g.normal;
-		s.contactPoint           = g.contactPoint;
-		s.shearInc               = g.shearInc;
-		s.penetrationDepth       = g.penetrationDepth;
-		s.ks                     = p.ks;
-		s.kn                     = p.kn;
-		s.fElastic               = p.fElastic;
-		s.fViscous               = p.fViscous;
-		s.contactStart           = p.contactStart;
-		s.contactStartIter       = p.contactStartIter;
-		s.isContact              = p.isContact;
-		s.isSliding              = p.isSliding;
+		if constexpr (HasBridge<S>::value) return s.fCap;
+		else
+			return 0;
+	}
+	// The normal force the law applied, as it computed it.
+	template <class S> Vector3r normalForce(const S& s) { return (s.fElastic + s.fViscous + capillaryForce(s)) * s.normal; }
+
+	// A phys's constants, as a pair class.
+	inline DryPairClass classOf(const CapillaryHertzPhys& p, const DryPairClass*)
+	{
+		return DryPairClass { p.kno, p.kso, p.tangensOfFrictionAngle, p.dampingRatio, p.reducedMass };
+	}
+	inline WetPairClass classOf(const CapillaryHertzPhys& p, const WetPairClass*)
+	{
+		WetPairClass c;
+		static_cast<DryPairClass&>(c) = classOf(p, static_cast<const DryPairClass*>(nullptr));
+		c.bridgeCoefs                = p.bridgeCoefs;
+		c.bridgeCoef3                = p.bridgeCoef3;
+		c.volume                     = p.volume;
+		c.D0                         = p.D0;
+		c.F0                         = p.F0;
+		c.forceModel                 = p.forceModel;
+		c.wet                        = p.wet;
+		c.hysteresis                 = p.hysteresis;
+		return c;
+	}
+	inline bool sameClass(const DryPairClass& a, const DryPairClass& b)
+	{
+		return a.kno == b.kno && a.kso == b.kso && a.tangensOfFrictionAngle == b.tangensOfFrictionAngle && a.dampingRatio == b.dampingRatio
+		        && a.reducedMass == b.reducedMass;
+	}
+	inline bool sameClass(const WetPairClass& a, const WetPairClass& b)
+	{
+		return sameClass(static_cast<const DryPairClass&>(a), static_cast<const DryPairClass&>(b)) && a.bridgeCoefs == b.bridgeCoefs
+		        && a.bridgeCoef3 == b.bridgeCoef3 && a.volume == b.volume && a.D0 == b.D0 && a.F0 == b.F0 && a.forceModel == b.forceModel
+		        && a.wet == b.wet && a.hysteresis == b.hysteresis;
+	}
+
+	// The pair classes of a table, looked up by value when a pair joins it. A deque: states
+	// point into it, and it grows (under a lock) while the loop runs.
+	template <class C> struct PairClasses {
+		std::deque<C> all;
+		const C*      find(const C& c)
+		{
+			for (const auto& k : all)
+				if (sameClass(k, c)) return &k;
+			all.push_back(c);
+			return &all.back();
+		}
+	};
+
+	// A pair's state read from YADE's objects (its class looked up in ``classes``).
+	template <class S> void adopt(S& s, const CapillaryHertzPhys& p, const ScGeom& g, PairClasses<typename S::Class>& classes)
+	{
+		s.cls              = classes.find(classOf(p, static_cast<const typename S::Class*>(nullptr)));
+		s.shearForce       = p.shearForce;
+		s.normal           = g.normal;
+		s.ks               = p.ks;
+		s.kn               = p.kn;
+		s.fElastic         = p.fElastic;
+		s.fViscous         = p.fViscous;
+		s.contactStart     = p.contactStart;
+		s.contactStartIter = p.contactStartIter;
+		s.isContact        = p.isContact;
+		s.isSliding        = p.isSliding;
 		if constexpr (HasBridge<S>::value) {
-			s.bridgeCoefs     = p.bridgeCoefs;
-			s.bridgeCoef3     = p.bridgeCoef3;
-			s.volume          = p.volume;
-			s.D0              = p.D0;
-			s.F0              = p.F0;
 			s.fCap            = p.fCap;
 			s.bridgeStart     = p.bridgeStart;
 			s.bridgeStartIter = p.bridgeStartIter;
-			s.forceModel      = p.forceModel;
-			s.wet             = p.wet;
-			s.hysteresis      = p.hysteresis;
 			s.bridge          = p.bridge;
 		}
 	}
 
-	// What the table changes of a pair, written back into YADE's objects (the constants
-	// stay as they were). ScGeom's rotation axes are not written: they are private, and
-	// only the step that computes them uses them.
-	template <class S> void writeBack(const S& s, ScGeom& g, CapillaryHertzPhys& p)
-	{
-		g.normal           = s.normal;
-		g.contactPoint     = s.contactPoint;
-		g.shearInc         = s.shearInc;
-		g.penetrationDepth = s.penetrationDepth;
-		p.shearForce       = s.shearForce;
-		p.normalForce      = s.normalForce;
-		p.ks               = s.ks;
-		p.kn               = s.kn;
-		p.fElastic         = s.fElastic;
-		p.fViscous         = s.fViscous;
-		p.contactStart     = s.contactStart;
-		p.contactStartIter = s.contactStartIter;
-		p.isContact        = s.isContact;
-		p.isSliding        = s.isSliding;
-		if constexpr (HasBridge<S>::value) {
-			p.fCap            = s.fCap;
-			p.bridgeStart     = s.bridgeStart;
-			p.bridgeStartIter = s.bridgeStartIter;
-			p.bridge          = s.bridge;
-		}
-	}
-
-	// The step's geometry of a real pair whose normal of the last step is ``s.normal``, from
-	// gathered body state; updates the state's geometry as ScGeom would its own.
-	// ``avoidGranularRatcheting`` as Ig2_Sphere_Sphere_ScGeom's.
-	template <class S>
-	PairGeometry pairGeometry(S& s, const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2, const Vector3r& shiftVel, Real dt,
-	                          bool avoidGranularRatcheting)
+	// The geometry of a pair from gathered body state, as Ig2_Sphere_Sphere_ScGeom::go and
+	// ScGeom::precompute compute it (all but the rotation of the contact frame since the
+	// last step). ``avoidGranularRatcheting`` as the functor's.
+	inline PairGeometry currentGeometry(const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2, const Vector3r& shiftVel, Real dt,
+	                                    bool avoidGranularRatcheting)
 	{
 		PairGeometry g;
 		Vector3r     normal = (b2.position + shift2) - b1.position;
@@ -149,11 +181,7 @@ namespace pendular {
 		g.contactPoint     = b1.position + (b1.radius - 0.5 * g.penetrationDepth) * normal;
 		g.radius1          = b1.radius;
 		g.radius2          = b2.radius;
-		// ScGeom::precompute for a pair that is not new.
-		g.orthonormalAxis = s.normal.cross(normal);
-		const Real angle  = dt * 0.5 * s.normal.dot(b1.angularVelocity + b2.angularVelocity);
-		g.twistAxis       = angle * s.normal;
-		g.normal          = normal;
+		g.normal           = normal;
 		Vector3r relativeVelocity;
 		if (avoidGranularRatcheting) {
 			const Real alpha = (g.radius1 + g.radius2) / (g.radius1 + g.radius2 - g.penetrationDepth);
@@ -168,11 +196,46 @@ namespace pendular {
 		}
 		relativeVelocity = relativeVelocity - g.normal.dot(relativeVelocity) * g.normal;
 		g.shearInc       = relativeVelocity * dt;
-		s.normal           = g.normal;
-		s.contactPoint     = g.contactPoint;
-		s.shearInc         = g.shearInc;
-		s.penetrationDepth = g.penetrationDepth;
 		return g;
+	}
+
+	// The step's geometry of a real pair whose normal of the last step is ``previousNormal``:
+	// with the rotation of its contact frame since then.
+	inline PairGeometry pairGeometry(const Vector3r& previousNormal, const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2,
+	                                 const Vector3r& shiftVel, Real dt, bool avoidGranularRatcheting)
+	{
+		PairGeometry g    = currentGeometry(b1, b2, shift2, shiftVel, dt, avoidGranularRatcheting);
+		g.orthonormalAxis = previousNormal.cross(g.normal);
+		const Real angle  = dt * 0.5 * previousNormal.dot(b1.angularVelocity + b2.angularVelocity);
+		g.twistAxis       = angle * previousNormal;
+		return g;
+	}
+
+	// A pair's state written back into YADE's objects with ``g``, its geometry of the step
+	// (the constants stay as they were; ScGeom's rotation axes, private and used only within
+	// the step that computes them, are not written).
+	template <class S> void writeBack(const S& s, const PairGeometry& g, ScGeom& sg, CapillaryHertzPhys& p)
+	{
+		sg.normal           = s.normal;
+		sg.contactPoint     = g.contactPoint;
+		sg.shearInc         = g.shearInc;
+		sg.penetrationDepth = g.penetrationDepth;
+		p.shearForce        = s.shearForce;
+		p.normalForce       = normalForce(s);
+		p.ks                = s.ks;
+		p.kn                = s.kn;
+		p.fElastic          = s.fElastic;
+		p.fViscous          = s.fViscous;
+		p.contactStart      = s.contactStart;
+		p.contactStartIter  = s.contactStartIter;
+		p.isContact         = s.isContact;
+		p.isSliding         = s.isSliding;
+		if constexpr (HasBridge<S>::value) {
+			p.fCap            = s.fCap;
+			p.bridgeStart     = s.bridgeStart;
+			p.bridgeStartIter = s.bridgeStartIter;
+			p.bridge          = s.bridge;
+		}
 	}
 
 } // namespace pendular

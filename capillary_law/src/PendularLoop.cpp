@@ -98,7 +98,8 @@ long PendularLoop::bytesPerPair() const
 {
 	const size_t state = wetTable ? sizeof(pendular::WetPairState) : sizeof(pendular::DryPairState);
 	const size_t real  = wetTable ? wetStates.size() : dryStates.size();
-	return entries.empty() ? 0 : long((entries.size() * sizeof(pendular::TableEntry) + real * state) / entries.size());
+	const size_t cls   = wetTable ? wetClasses.all.size() * sizeof(pendular::WetPairClass) : dryClasses.all.size() * sizeof(pendular::DryPairClass);
+	return entries.empty() ? 0 : long((entries.size() * sizeof(pendular::TableEntry) + real * state + cls) / entries.size());
 }
 
 void PendularLoop::rebuild()
@@ -107,11 +108,13 @@ void PendularLoop::rebuild()
 	const bool carry = builtScene == scene && !reloadRequested && builtEdits == pendular::pairEdits() && wet == wetTable;
 	wetTable         = wet;
 	if (wet) {
-		rebuildWith(wetStates, carry);
+		rebuildWith(wetStates, wetClasses, carry);
 		dryStates.clear();
+		dryClasses.all.clear();
 	} else {
-		rebuildWith(dryStates, carry);
+		rebuildWith(dryStates, dryClasses, carry);
 		wetStates.clear();
+		wetClasses.all.clear();
 	}
 	builtScene        = scene;
 	builtEdits        = pendular::pairEdits();
@@ -122,14 +125,17 @@ void PendularLoop::rebuild()
 	++rebuilds;
 }
 
-template <class S> void PendularLoop::rebuildWith(std::vector<S>& states, bool carry)
+template <class S, class C> void PendularLoop::rebuildWith(std::vector<S>& states, pendular::PairClasses<C>& classes, bool carry)
 {
 	auto&       intrs    = *scene->interactions;
 	const long  n        = intrs.size();
 	const auto  capIndex = CapillaryHertzPhys::getClassIndexStatic();
 	const auto  scIndex  = ScGeom::getClassIndexStatic();
-	std::vector<S> fresh;
+	if (!carry) classes.all.clear(); // states read from the objects again: their classes too
+	std::vector<S>                  fresh;
+	std::vector<const Interaction*> freshOwners;
 	fresh.reserve(n); // room for every pair: slots are taken in the parallel loop without moving the others
+	freshOwners.reserve(n);
 	entries.resize(n);
 	for (long j = 0; j < n; j++) {
 		Interaction*          I = intrs[j].get();
@@ -142,15 +148,17 @@ template <class S> void PendularLoop::rebuildWith(std::vector<S>& states, bool c
 			                            + ", not ScGeom and CapillaryHertzPhys (use the generic InteractionLoop)");
 		auto*     p    = static_cast<CapillaryHertzPhys*>(I->phys.get());
 		const int slot = p->tableSlot;
-		if (carry && slot >= 0 && size_t(slot) < states.size() && states[slot].owner == I) fresh.push_back(states[slot]);
+		if (carry && slot >= 0 && size_t(slot) < states.size() && owners[slot] == I) fresh.push_back(states[slot]);
 		else {
 			fresh.emplace_back();
-			pendular::adopt(fresh.back(), I, *static_cast<const ScGeom*>(I->geom.get()), *p);
+			pendular::adopt(fresh.back(), *p, *static_cast<const ScGeom*>(I->geom.get()), classes);
 		}
+		freshOwners.push_back(I);
 		e.slot = p->tableSlot = int(fresh.size()) - 1;
 		e.real                = true;
 	}
 	states.swap(fresh);
+	owners.swap(freshOwners);
 }
 
 void PendularLoop::action()
@@ -158,9 +166,9 @@ void PendularLoop::action()
 	if (!geomFunctor || !physFunctor || !lawFunctor) throw std::invalid_argument("PendularLoop needs geomFunctor, physFunctor and lawFunctor");
 	geomFunctor->scene = physFunctor->scene = lawFunctor->scene = scene;
 	if (!tableCurrent()) rebuild();
-	if (wetTable) step(wetStates);
+	if (wetTable) step(wetStates, wetClasses);
 	else
-		step(dryStates);
+		step(dryStates, dryClasses);
 	// Without a PendularSync to say when, the objects are brought up to date every step.
 	bool syncEngine = false;
 	for (const auto& e : scene->engines)
@@ -168,7 +176,7 @@ void PendularLoop::action()
 	if (!syncEngine) sync();
 }
 
-template <class S> void PendularLoop::step(std::vector<S>& states)
+template <class S, class C> void PendularLoop::step(std::vector<S>& states, pendular::PairClasses<C>& classes)
 {
 	Ig2_Sphere_Sphere_ScGeom&                 geom = *geomFunctor;
 	Ip2_FrictMat_FrictMat_CapillaryHertzPhys& phys = *physFunctor;
@@ -226,22 +234,25 @@ template <class S> void PendularLoop::step(std::vector<S>& states)
 				scene->interactions->requestErase(I);
 				continue;
 			}
-			if (e.slot < 0) {
 #ifdef YADE_OPENMP
 #pragma omp critical(pendularTableSlot)
 #endif
-				{
+			{
+				if (e.slot < 0) {
 					e.slot = int(states.size());
 					states.emplace_back();
+					owners.push_back(nullptr);
 				}
+				pendular::adopt(states[e.slot], *p, *g, classes); // its class looked up (or added) under the lock
+				owners[e.slot] = I.get();
 			}
-			pendular::adopt(states[e.slot], I.get(), *g, *p);
 			p->tableSlot = e.slot;
 			e.real       = true;
 		} else {
 			S&             s        = states[e.slot];
 			const Vector3r shiftVel = periodic ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
-			const auto     g        = pendular::pairGeometry(s, s1, s2, shift2, shiftVel, dt, ratchet);
+			const auto     g        = pendular::pairGeometry(s.normal, s1, s2, shift2, shiftVel, dt, ratchet);
+			s.normal                = g.normal;
 			const auto     relative = [&]() {
                                 Vector3r v = s2.velocity - s1.velocity;
                                 if (periodic) v += shiftVel;
@@ -269,11 +280,12 @@ template <class S> void PendularLoop::step(std::vector<S>& states)
 			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
 			const S&       s      = states[e.slot];
 			const Vector3r branch = (s2.position - s1.position) + shift2;
-			mine.servo.contact += pairsums::outer(s.normalForce + s.shearForce, branch);
+			mine.servo.contact += pairsums::outer(pendular::normalForce(s) + s.shearForce, branch);
 			const Real b2   = branch[1] * branch[1];
 			const Real arm2 = b2 * b2 / branch.squaredNorm();
 			mine.servo.k += s.kn * arm2;
-			mine.servo.c += pendular::dampingCoefficient(s.dampingRatio, s.reducedMass, s.kn) * arm2;
+			const auto& c = pendular::constantsOf(s);
+			mine.servo.c += pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn) * arm2;
 		}
 	}
 	if (!badBody.empty()) throw std::invalid_argument(badBody);
@@ -293,14 +305,23 @@ template <class S> void PendularLoop::step(std::vector<S>& states)
 
 template <class S> void PendularLoop::writeBackAll(const std::vector<S>& states)
 {
-	const long n = entries.size();
+	// The step's geometry again, from the bodies as the step gathered them: the objects get
+	// what the generic loop would have left in them.
+	const bool     periodic  = scene->isPeriodic;
+	const Matrix3r cellHsize = periodic ? scene->cell->hSize : Matrix3r::Zero();
+	const Real     dt        = scene->dt;
+	const bool     ratchet   = geomFunctor->avoidGranularRatcheting;
+	const long     n         = entries.size();
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static)
 #endif
 	for (long i = 0; i < n; i++) {
 		const pendular::TableEntry& e = entries[i];
 		if (!e.real) continue;
-		pendular::writeBack(states[e.slot], *static_cast<ScGeom*>(e.I->geom.get()), *static_cast<CapillaryHertzPhys*>(e.I->phys.get()));
+		const Vector3r shift2   = cellHsize * e.cellDist.cast<Real>();
+		const Vector3r shiftVel = periodic ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
+		const auto     g        = pendular::currentGeometry(bodies[e.id1], bodies[e.id2], shift2, shiftVel, dt, ratchet);
+		pendular::writeBack(states[e.slot], g, *static_cast<ScGeom*>(e.I->geom.get()), *static_cast<CapillaryHertzPhys*>(e.I->phys.get()));
 	}
 }
 

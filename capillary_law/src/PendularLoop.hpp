@@ -5,7 +5,7 @@
 #include <core/GlobalEngine.hpp>
 #include <pkg/dem/Ig2_Sphere_Sphere_ScGeom.hpp>
 
-#include "PairTable.hpp"
+#include "PendularPairLaw.hpp"
 #include "PendularCapillary.hpp"
 
 namespace yade {
@@ -23,10 +23,13 @@ struct ServoPairSums {
 class PendularLoop : public GlobalEngine {
 	// The table (PairTable.hpp): one entry per pair of the container, in its order; the
 	// real pairs' states in one of the two arrays (a dry table carries no bridge state).
-	std::vector<pendular::TableEntry>   entries;
-	std::vector<pendular::DryPairState> dryStates;
-	std::vector<pendular::WetPairState> wetStates;
-	bool                                wetTable = false;
+	std::vector<pendular::TableEntry>                 entries;
+	std::vector<pendular::DryPairState>               dryStates;
+	std::vector<pendular::WetPairState>               wetStates;
+	pendular::PairClasses<pendular::DryPairClass>     dryClasses;
+	pendular::PairClasses<pendular::WetPairClass>     wetClasses;
+	std::vector<const Interaction*>                   owners; // the interaction each state slot belongs to
+	bool                                              wetTable = false;
 	bool                                reloadRequested = true;
 	// What the table was built from: when the collider has run or the container changed since,
 	// it is rebuilt (carrying the real pairs' states by identity).
@@ -53,9 +56,9 @@ class PendularLoop : public GlobalEngine {
 	long colliderRuns() const;
 	bool tableCurrent() const;
 	void rebuild();
-	template <class S> void rebuildWith(std::vector<S>& states, bool carry);
-	template <class S> void step(std::vector<S>& states);
-	template <class S> void writeBackAll(const std::vector<S>& states);
+	template <class S, class C> void rebuildWith(std::vector<S>& states, pendular::PairClasses<C>& classes, bool carry);
+	template <class S, class C> void step(std::vector<S>& states, pendular::PairClasses<C>& classes);
+	template <class S> void          writeBackAll(const std::vector<S>& states);
 	SimpleShearServo*       servoToFeed() const;
 
 public:

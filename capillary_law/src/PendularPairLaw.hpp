@@ -5,26 +5,21 @@
 #pragma once
 
 #include "HertzMindlinForces.hpp"
+#include "PairTable.hpp"
 #include "PendularCapillary.hpp"
 
 #include <core/Scene.hpp>
 
-#include <type_traits>
-
 namespace yade {
 namespace pendular {
 
-	// Whether a pair state carries a liquid bridge (a dry table's states do not).
-	template <class P> struct HasBridge : std::true_type { };
-
-	template <class P> inline BridgeCoefs coefsOf(const P& p) { return p.coefs(); }
-
 	// A bridge's potential at gap h: the model's integral of its force from h to D0; in
 	// overlap the force keeps its contact value, so the potential goes on linearly.
-	template <class P> Real bridgePotential(const BridgeModel& model, Real h, const P& p)
+	template <class C> Real bridgePotential(const BridgeModel& model, Real h, const C& constants)
 	{
-		const auto c = coefsOf(p);
-		return h >= 0 ? model.potential(math::min(h, p.D0), p.D0, c) : model.potential(0, p.D0, c) - model.force(0, c) * h;
+		const auto c  = constants.coefs();
+		const Real D0 = constants.D0;
+		return h >= 0 ? model.potential(math::min(h, D0), D0, c) : model.potential(0, D0, c) - model.force(0, c) * h;
 	}
 
 } // namespace pendular
@@ -37,6 +32,7 @@ template <class G, class P, class V>
 bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairLaw(const G& geom, P& p, Body::id_t id1, Body::id_t id2, V&& relativeVelocity,
                                                       PairForces& out)
 {
+	const auto&    c        = pendular::constantsOf(p);
 	const Real     pen      = geom.penetrationDepth; // = -h
 	const bool     touching = pen >= 0;
 	const Vector3r n        = geom.normal;
@@ -51,24 +47,24 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairLaw(const G& geom, P& p, Body:
 			p.ks               = 0;
 			p.shearForce       = Vector3r::Zero();
 		}
-		p.fElastic       = pendular::hertzForce(p.kno, pen);
-		p.kn             = pendular::hertzStiffness(p.kno, pen);
-		const Real ksNew = p.kso * math::sqrt(pen);
+		p.fElastic       = pendular::hertzForce(c.kno, pen);
+		p.kn             = pendular::hertzStiffness(c.kno, pen);
+		const Real ksNew = c.kso * math::sqrt(pen);
 		Vector3r&  ft    = geom.rotate(p.shearForce);
 		if (energy) lost = pendular::stiffnessChangeLoss(ft, p.ks, ksNew);
-		const auto u     = pendular::updateTangentialForce(ft, p.ks, ksNew, geom.shearIncrement(), p.tangensOfFrictionAngle * p.fElastic);
+		const auto u     = pendular::updateTangentialForce(ft, p.ks, ksNew, geom.shearIncrement(), c.tangensOfFrictionAngle * p.fElastic);
 		p.isSliding      = u.sliding;
 		p.ks             = ksNew;
 		Real vApproach   = 0;
-		if (p.dampingRatio > 0) {
+		if (c.dampingRatio > 0) {
 			const Vector3r v = relativeVelocity();
 			vApproach        = -n.dot(v);
-			p.fViscous       = math::max(pendular::viscousForce(p.dampingRatio, p.reducedMass, p.kn, vApproach), -p.fElastic);
+			p.fViscous       = math::max(pendular::viscousForce(c.dampingRatio, c.reducedMass, p.kn, vApproach), -p.fElastic);
 		}
 		if (energy) {
 			scene->energy->add(u.slipLoss, "plastDissip", plastDissipIx, /*reset*/ false);
 			scene->energy->add(p.fViscous * vApproach * scene->dt, "viscDissip", viscDissipIx, false);
-			scene->energy->add(pendular::hertzEnergy(p.kno, pen) + pendular::tangentialEnergy(p.shearForce, p.ks), "elastPotential",
+			scene->energy->add(pendular::hertzEnergy(c.kno, pen) + pendular::tangentialEnergy(p.shearForce, p.ks), "elastPotential",
 			                   elastPotentialIx, /*reset*/ true);
 		}
 	} else if (p.isContact) {
@@ -85,32 +81,33 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairLaw(const G& geom, P& p, Body:
 	bool bridged = false;
 	Real fCap    = 0;
 	if constexpr (pendular::HasBridge<P>::value) {
-		if (p.wet) {
+		if (c.wet) {
 			const Real  h     = -pen;
-			const auto& model = pendular::bridgeModels()[p.forceModel];
+			const auto& model = pendular::bridgeModels()[c.forceModel];
 			if (!p.bridge) {
-				if (touching || (!p.hysteresis && h <= p.D0)) {
+				if (touching || (!c.hysteresis && h <= c.D0)) {
 					p.bridge          = true;
 					p.bridgeStart     = scene->time;
 					p.bridgeStartIter = scene->iter;
 					// The bridge appears with its (negative) potential: surface energy released.
-					if (energy) scene->energy->add(-pendular::bridgePotential(model, h, p), "capFormation", capFormationIx, false);
+					if (energy) scene->energy->add(-pendular::bridgePotential(model, h, c), "capFormation", capFormationIx, false);
 				}
-			} else if (h > p.D0) {
+			} else if (h > c.D0) {
 				recordEnding(id1, id2, 1, p.bridgeStart, p.bridgeStartIter);
 				p.bridge = false;
 			}
-			p.fCap = p.bridge ? model.force(math::max(h, Real(0)), pendular::coefsOf(p)) : 0;
-			if (energy && p.bridge) scene->energy->add(pendular::bridgePotential(model, h, p), "capPotential", capPotentialIx, true);
+			p.fCap = p.bridge ? model.force(math::max(h, Real(0)), c.coefs()) : 0;
+			if (energy && p.bridge) scene->energy->add(pendular::bridgePotential(model, h, c), "capPotential", capPotentialIx, true);
 		}
 		bridged = p.bridge;
 		fCap    = p.fCap;
 	}
 	if (!touching && !bridged) return false;
 
-	p.normalForce = (p.fElastic + p.fViscous + fCap) * n;
+	const Vector3r normalForce = (p.fElastic + p.fViscous + fCap) * n;
+	pendular::setNormalForce(p, normalForce);
 	// Force on body 1; torque arms to the contact point, normal parts give none.
-	out.force   = -p.normalForce - p.shearForce;
+	out.force   = -normalForce - p.shearForce;
 	out.torques = touching;
 	if (touching) {
 		out.torque1 = (geom.radius1 - 0.5 * pen) * n.cross(out.force);

@@ -68,10 +68,12 @@ namespace pendular {
 	}
 
 	namespace {
-		std::atomic<long> edits { 0 };
+		std::atomic<long> edits { 0 }, syncPoints { 0 };
 	}
 	long pairEdits() { return edits.load(); }
 	void notePairEdit() { ++edits; }
+	long syncEpoch() { return syncPoints.load(); }
+	void noteSyncPoint() { ++syncPoints; }
 
 	std::string bridgeModelNames()
 	{

@@ -114,6 +114,11 @@ namespace pendular {
 	// from the objects again when it changed.
 	long pairEdits();
 	void notePairEdit();
+	// Counts the sync points PendularSync met: after one, Python may have changed the bodies,
+	// so what the engines kept of them from the step before (the gathered body state, the
+	// integrator's check of the bodies) is not to be trusted.
+	long syncEpoch();
+	void noteSyncPoint();
 
 } // namespace pendular
 } // namespace yade

@@ -41,6 +41,17 @@ void PendularLoop::gatherBodies()
 	}
 }
 
+pendular::BodySlot* PendularLoop::bodiesToFill(size_t n)
+{
+	// Only with a PendularSync to say when Python may have moved bodies, and the same bodies.
+	if (!syncEngine || bodies.size() != n || builtScene != scene) return nullptr;
+	if (refreshNext || nextBodies.size() != n) { // kinds and radii as gathered; the integrator writes the motion
+		nextBodies  = bodies;
+		refreshNext = false;
+	}
+	return nextBodies.data();
+}
+
 void PendularLoop::prepareSums(size_t n)
 {
 #ifdef YADE_OPENMP
@@ -165,14 +176,14 @@ void PendularLoop::action()
 {
 	if (!geomFunctor || !physFunctor || !lawFunctor) throw std::invalid_argument("PendularLoop needs geomFunctor, physFunctor and lawFunctor");
 	geomFunctor->scene = physFunctor->scene = lawFunctor->scene = scene;
+	syncEngine                                = false;
+	for (const auto& e : scene->engines)
+		syncEngine = syncEngine || dynamic_cast<const PendularSync*>(e.get());
 	if (!tableCurrent()) rebuild();
 	if (wetTable) step(wetStates, wetClasses);
 	else
 		step(dryStates, dryClasses);
 	// Without a PendularSync to say when, the objects are brought up to date every step.
-	bool syncEngine = false;
-	for (const auto& e : scene->engines)
-		syncEngine = syncEngine || dynamic_cast<const PendularSync*>(e.get());
 	if (!syncEngine) sync();
 }
 
@@ -189,7 +200,13 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 	const SimpleShearServo* servo = servoToFeed();
 	// The servo's sums on the steps it updates in (and every step with energy tracking: its cell work).
 	const bool wantServo = servo && (scene->iter - servo->lastUpdate >= servo->interval || scene->trackEnergy);
-	gatherBodies();
+	if (nextBodiesIter == scene->iter && nextBodiesEpoch == pendular::syncEpoch() && nextBodies.size() == scene->bodies->size())
+		bodies.swap(nextBodies);
+	else {
+		gatherBodies();
+		refreshNext = true;
+	}
+	nextBodiesIter = -1;
 	prepareSums(bodies.size());
 	std::string badBody;
 	const long  known = bodies.size();

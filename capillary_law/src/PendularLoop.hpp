@@ -39,7 +39,12 @@ class PendularLoop : public GlobalEngine {
 	long         steppedIter = -1;   // the last step the loop ran
 	long         syncedIter  = -1;   // the step whose states the objects hold
 	long         syncs = 0, rebuilds = 0;
-	std::vector<pendular::BodySlot> bodies;
+	// The bodies as this step gathered them, and as SphereNewtonIntegrator left them for the
+	// next step (valid for step ``nextBodiesIter`` when no sync point came between).
+	std::vector<pendular::BodySlot> bodies, nextBodies;
+	long                            nextBodiesIter = -1, nextBodiesEpoch = -1;
+	bool                            refreshNext    = true; // nextBodies' kinds and radii are older than the last gather
+	bool                            syncEngine     = false; // a PendularSync is in O.engines
 	// Each thread's sums of the pairs' forces and torques, by body id, handed to the
 	// ForceContainer once per body after the loop (its addForce writes shared words that two
 	// threads calling it for every pair keep pulling from each other's cache).
@@ -63,6 +68,10 @@ class PendularLoop : public GlobalEngine {
 
 public:
 	ServoPairSums servoSums; // of the last step the servo updated in
+	// Where SphereNewtonIntegrator writes the bodies it moved, for the next step (nullptr: the
+	// loop gathers them itself), and its note that it did.
+	pendular::BodySlot* bodiesToFill(size_t n);
+	void                bodiesFilled() { nextBodiesIter = scene->iter + 1, nextBodiesEpoch = pendular::syncEpoch(); }
 	void          action() override;
 	// Write the table's pair states into YADE's objects (ScGeom, CapillaryHertzPhys), once per
 	// step at most; PendularSync calls it at the sync points.

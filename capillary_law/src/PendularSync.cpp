@@ -1,4 +1,5 @@
 #include "PendularSync.hpp"
+#include "BridgeForceModels.hpp"
 #include "PendularLoop.hpp"
 
 #include <core/Omega.hpp>
@@ -44,7 +45,9 @@ void PendularSync::action()
 		if (e == this) self = k;
 		if (!loop) loop = dynamic_cast<PendularLoop*>(e);
 	}
-	if (!loop || !syncPoint(self)) return;
+	if (!syncPoint(self)) return;
+	pendular::noteSyncPoint();
+	if (!loop) return;
 	loop->sync();
 	++syncs;
 }

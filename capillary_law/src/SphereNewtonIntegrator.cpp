@@ -1,4 +1,6 @@
 #include "SphereNewtonIntegrator.hpp"
+#include "PendularLoop.hpp"
+#include "PendularSync.hpp"
 
 #include <core/Scene.hpp>
 
@@ -18,14 +20,14 @@ bool SphereNewtonIntegrator::leanSettings() const
 	return scene->isPeriodic && damping == 0 && !scene->trackEnergy && !densityScaling && mask <= 0 && !scene->bodies->useRedirection;
 }
 
-void SphereNewtonIntegrator::action()
+bool SphereNewtonIntegrator::leanBodies()
 {
-	if (!leanSettings()) {
-		NewtonIntegrator::action();
-		return;
-	}
 	const auto& bodies = *scene->bodies;
 	const long  n      = bodies.size();
+	bool        synced = false; // a PendularSync counts the sync points: between two, the bodies did not change
+	for (const auto& e : scene->engines)
+		synced = synced || dynamic_cast<const PendularSync*>(e.get());
+	if (synced && checkedEpoch == pendular::syncEpoch() && checkedCount == n) return true;
 	// Bodies the lean path takes: free standalone spheres (a null slot is skipped, as NewtonIntegrator skips it).
 	bool other = false;
 #ifdef YADE_OPENMP
@@ -35,10 +37,27 @@ void SphereNewtonIntegrator::action()
 		const Body* b = bodies[id].get();
 		if (b && (!b->isStandalone() || b->isAspherical() || b->state->blockedDOFs != State::DOF_NONE)) other = true;
 	}
-	if (other) {
+	checkedEpoch = other ? -1 : pendular::syncEpoch();
+	checkedCount = other ? -1 : n;
+	return !other;
+}
+
+void SphereNewtonIntegrator::action()
+{
+	if (!leanSettings()) {
 		NewtonIntegrator::action();
 		return;
 	}
+	const auto& bodies = *scene->bodies;
+	const long  n      = bodies.size();
+	if (!leanBodies()) {
+		NewtonIntegrator::action();
+		return;
+	}
+	PendularLoop* loop = nullptr;
+	for (const auto& e : scene->engines)
+		if ((loop = dynamic_cast<PendularLoop*>(e.get()))) break;
+	pendular::BodySlot* next = loop ? loop->bodiesToFill(n) : nullptr;
 	// As NewtonIntegrator::action, for these bodies and settings.
 	scene->forces.sync();
 	if (warnNoForceReset && scene->forces.lastReset < scene->iter)
@@ -93,7 +112,13 @@ void SphereNewtonIntegrator::action()
 			maxV                   = math::max(maxV, (!maxDisp || maxDisp < b->bound->sweepLength) ? Real(0.5) : Real(2));
 		}
 		if (!(finite(state->pos) && finite(state->vel) && finite(state->angVel))) firstBad = std::min(firstBad, id);
+		if (next) {
+			next[id].position        = state->pos;
+			next[id].velocity        = state->vel;
+			next[id].angularVelocity = state->angVel;
+		}
 	}
+	if (next) loop->bodiesFilled();
 	maxVelocitySq = maxV;
 	prevCellSize  = cell.getSize();
 	prevVelGrad = cell.prevVelGrad = cell.velGrad;

@@ -237,11 +237,34 @@ from yade_scripts import pendular, shear
 run = shear.scene_for_shell({str(tmp_path / 'out')!r}, N=64, P_star=1.0, strain=0.05, record_every=0.005)
 O.run(1500, True)
 rows = len(plot.data["strain"])
+loop = pendular.interaction_loop(O.engines)
+
+def same_as_table():
+    # What a shell user reads of the pairs is what PendularLoop's table holds.
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        t = loop.tableState(i.id1, i.id2)
+        if t is None or t["normal"] != i.geom.normal or t["shearForce"] != i.phys.shearForce or t["fCap"] != i.phys.fCap \
+                or t["normalForce"] != i.phys.normalForce or t["bridge"] != i.phys.bridge:
+            return False
+    return True
+
+checks = [same_as_table()]
+O.step()
+checks.append(same_as_table())
+O.run()
+import time
+time.sleep(0.5)
+O.pause()
+O.wait()
+checks.append(same_as_table())
 run.set_inertial_number(0.05)
 run.set_reduced_pressure(2.0)
 O.run(1500, True)
+checks.append(same_as_table())
 changes = [c["name"] for c in run.finish()["changes"]]
-print("SHELL", rows, len(plot.data["strain"]), changes)
+print("SHELL", rows, len(plot.data["strain"]), changes, checks)
 """)
     yade = os.path.join(os.environ["YADE_PREFIX"], "bin", "yade-double")
     done = subprocess.run([yade, "-n", "-x", str(script)], env=dict(os.environ, WETGRAN_PACKINGS=cache),
@@ -249,7 +272,7 @@ print("SHELL", rows, len(plot.data["strain"]), changes)
     line = next((ln for ln in done.stdout.splitlines() if ln.startswith("SHELL")), None)
     assert line is not None, done.stdout[-2000:] + done.stderr[-2000:]
     _, before, after, changes = line.split(" ", 3)
-    assert 5 <= int(before) < int(after) and changes == "['I', 'P_star']"
+    assert 5 <= int(before) < int(after) and changes == "['I', 'P_star'] [True, True, True, True]"
 
 
 def test_a_checkpoint_loaded_with_O_load_alone_records_into_its_run(cache, tmp_path):

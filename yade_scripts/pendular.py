@@ -5,6 +5,7 @@ scene gets the plain functors and no enlarged detection range, a wet one the sam
 functors with the liquid parameters, and the enlarged range only for bridges that
 form at a distance (no hysteresis).
 """
+import sys
 
 from yade import wrapper
 
@@ -43,19 +44,22 @@ def capillary_physics(**liquid):
     return wrapper.Ip2_FrictMat_FrictMat_CapillaryHertzPhys(**{_IP2_NAMES[k]: v for k, v in liquid.items()})
 
 
-def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=VERLET_DIST, loop="fast"):
+def contact_engines(ip2, r_min, materials=(), record_endings=False, verlet_dist=VERLET_DIST, loop="fast", log=sys.stderr):
     """[collider, interaction loop] for spheres of radius >= r_min with the law of ``ip2``.
 
     ``loop``: ``fast``, the plugin's PendularLoop (the same functors called directly, for
     scenes of spheres), or ``generic``, YADE's InteractionLoop. ``fast`` falls back to the
     generic loop when the scene already holds a body that is not a sphere (one added later
-    stops the step with an error naming it). ``verlet_dist`` is passed to
-    InsertionSortCollider (negative: fraction of the smallest radius). Returns the list and
-    the Law2 functor.
+    stops the step with an error naming it); the fall-back is said on ``log``. ``verlet_dist``
+    is passed to InsertionSortCollider (negative: fraction of the smallest radius). Returns
+    the list and the Law2 functor.
     """
     if loop not in LOOPS:
         raise ValueError(f"loop must be one of {LOOPS}, got {loop!r}")
-    if loop == "fast" and any(b.shape is not None and not isinstance(b.shape, wrapper.Sphere) for b in wrapper.Omega().bodies):
+    other = next((b for b in wrapper.Omega().bodies if b.shape is not None and not isinstance(b.shape, wrapper.Sphere)), None)
+    if loop == "fast" and other is not None:
+        print(f"pendular: body {other.id} is a {type(other.shape).__name__}, not a sphere: the scene gets YADE's generic "
+              f"InteractionLoop instead of PendularLoop", file=log, flush=True)
         loop = "generic"
     check_materials(materials)
     factor = ip2.detectionFactor(r_min)

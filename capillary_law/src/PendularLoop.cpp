@@ -342,6 +342,33 @@ template <class S> void PendularLoop::writeBackAll(const std::vector<S>& states)
 	}
 }
 
+boost::python::object PendularLoop::tableState(Body::id_t id1, Body::id_t id2) const
+{
+	for (const auto& e : entries) {
+		if (!e.real || e.id1 != id1 || e.id2 != id2) continue;
+		boost::python::dict d;
+		const auto          fill = [&d](const auto& s) {
+                        d["normal"]       = s.normal;
+                        d["shearForce"]   = s.shearForce;
+                        d["normalForce"]  = pendular::normalForce(s);
+                        d["fElastic"]     = s.fElastic;
+                        d["fViscous"]     = s.fViscous;
+                        d["fCap"]         = pendular::capillaryForce(s);
+                        d["isContact"]    = s.isContact;
+                        d["contactStart"] = s.contactStart;
+                        if constexpr (pendular::HasBridge<std::decay_t<decltype(s)>>::value) {
+                                d["bridge"]      = s.bridge;
+                                d["bridgeStart"] = s.bridgeStart;
+                        }
+		};
+		if (wetTable) fill(wetStates[e.slot]);
+		else
+			fill(dryStates[e.slot]);
+		return std::move(d);
+	}
+	return boost::python::object();
+}
+
 void PendularLoop::sync()
 {
 	if (steppedIter < 0 || syncedIter == steppedIter) return; // nothing stepped since the objects were last written

@@ -78,7 +78,8 @@ public:
 	void sync();
 	// Read the table from YADE's objects at the next step (after Python edited pairs).
 	void reload() { reloadRequested = true; }
-	long bytesPerPair() const;
+	long                 bytesPerPair() const;
+	boost::python::object tableState(Body::id_t id1, Body::id_t id2) const;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(PendularLoop, GlobalEngine,
 		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, on a table of the pairs in flat arrays.
@@ -94,6 +95,7 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 		/*ctor*/,
 		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")
 		.def("reload", &PendularLoop::reload, "Read the pairs from YADE's objects again at the next step: after editing pair objects by hand between steps.")
+		.def("tableState", &PendularLoop::tableState, (boost::python::arg("id1"), boost::python::arg("id2")), "What the table holds of the real pair (id1, id2), as a dict (normal, shearForce, normalForce, fElastic, fViscous, fCap, isContact, bridge, contactStart, bridgeStart); None when the table holds no such real pair. For checking that YADE's objects read the same after a sync.")
 		.add_property("syncs", &PendularLoop::syncCount, "Number of syncs so far.")
 		.add_property("rebuilds", &PendularLoop::rebuildCount, "Number of table rebuilds so far.")
 		.add_property("bytesPerPair", &PendularLoop::bytesPerPair, "Table bytes per pair (entries and real pairs' states, over the pairs).")

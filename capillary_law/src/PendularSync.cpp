@@ -28,6 +28,9 @@ bool PendularSync::willRun(const PeriodicEngine& e) const
 bool PendularSync::syncPoint(size_t self) const
 {
 	if (!Omega::instance().isRunning()) return true; // O.step(), or a pause asked for
+	// A run without an end (O.run() from the shell) may be paused between two steps, where
+	// no engine sees it: its pairs are written back every step.
+	if (scene->stopAtIter <= 0 && scene->stopAtTime <= 0) return true;
 	if (scene->stopAtIter > 0 && scene->iter + 1 >= scene->stopAtIter) return true;
 	if (scene->stopAtTime > 0 && scene->time + scene->dt >= scene->stopAtTime) return true;
 	for (size_t k = self + 1; k < scene->engines.size(); k++)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast omp-regions demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -73,8 +73,12 @@ bench-law:
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law $(if $(QUICK),--quick)
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
-bench-shear:
+bench-shear: omp-regions
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
+
+# The preloaded counter of OpenMP parallel regions bench-shear reads (regions per step).
+omp-regions:
+	$(YADE_ENV) gcc -O2 -shared -fPIC -o capillary_law/tools/omp_regions.so capillary_law/tools/omp_regions.c -ldl
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.

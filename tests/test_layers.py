@@ -11,7 +11,7 @@ import pytest
 
 from tests.conftest import REPO
 
-DRIVER = ("shear", "shear_scene", "recorder", "scene", "pendular", "packing", "sweep", "remote_console")
+DRIVER = ("shear", "shear_scene", "recorder", "scene", "pendular", "packing", "threads", "sweep", "remote_console")
 # Imported first in a subprocess: YADE cannot be imported after it.
 NO_YADE = ("import sys\n"
            "class NoYade:\n"

@@ -30,7 +30,7 @@ import warnings
 
 from yade import wrapper
 
-from . import pendular, scene, shear_scene
+from . import pendular, scene, shear_scene, threads
 from .core import model, runfolder, states, summary, units
 from .core.params import ShearParams
 from .recorder import Recorder, divergence
@@ -265,7 +265,10 @@ class ShearRun:
             _named(label).iterPeriod = period
 
     def run(self, progress_every=10.0):
-        """Shear up to ``params.strain``; SIGINT/SIGTERM stop cleanly after a checkpoint."""
+        """Shear up to ``params.strain``; SIGINT/SIGTERM stop cleanly after a checkpoint. A run
+        asked for more threads than cores are idle says so and runs on the idle ones
+        (``threads.fit_to_idle_cores``)."""
+        threads.fit_to_idle_cores(O.engines, self.log)
         gdot = self.servo.shearRate
         chunk = max(1, int(0.02 / (gdot * O.dt)))  # 0.02 strain: signals are seen within seconds
         every = self.params.checkpoint_every

@@ -176,7 +176,11 @@ void PendularLoop::action()
 {
 	if (!geomFunctor || !physFunctor || !lawFunctor) throw std::invalid_argument("PendularLoop needs geomFunctor, physFunctor and lawFunctor");
 	geomFunctor->scene = physFunctor->scene = lawFunctor->scene = scene;
-	syncEngine                                = false;
+#ifdef YADE_OPENMP
+	// OpenMP keeps the thread count per calling thread, and YADE starts a new one for each run.
+	if (threads > 0 && omp_get_max_threads() != threads) omp_set_num_threads(threads);
+#endif
+	syncEngine = false;
 	for (const auto& e : scene->engines)
 		syncEngine = syncEngine || dynamic_cast<const PendularSync*>(e.get());
 	if (!tableCurrent()) rebuild();

@@ -91,7 +91,8 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 ``yade_scripts.pendular.contact_engines`` builds it for the package's scenes (``loop='fast'``, the default), and the generic loop on request (``loop='generic'``) or for a scene that already holds a body that is not a sphere. Such a body added later, or a material the physics functor does not take, stops the step with an error naming it.)""",
 		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` and ``avoidGranularRatcheting`` apply)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
-		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law.")),
+		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
+		((int,threads,0,,"OpenMP threads of every parallel region of the step from this engine on (and, set through the simulation's own thread at each step, of the next steps'); 0: OpenMP's default (``OMP_NUM_THREADS``). ``yade_scripts.threads.fit_to_idle_cores`` lowers it when fewer cores are idle: a parallel region ends in a barrier, which waits for a thread the busy core does not run.")),
 		/*ctor*/,
 		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")
 		.def("reload", &PendularLoop::reload, "Read the pairs from YADE's objects again at the next step: after editing pair objects by hand between steps.")

@@ -24,14 +24,15 @@ def quick_environment(argv):
             os.environ.setdefault(k, v)
 
 
-def alternate(module, rounds, threads=(1, 2)):
+def alternate(module, rounds, threads=(1, 2), env=None):
     """Rows (dicts, as the child's JSON last line) of ``python3 -m module --child`` with each
-    thread count, alternated over ``rounds``; each row gets ``round`` and ``threads``."""
+    thread count, alternated over ``rounds`` (``env``: more variables for the children); each
+    row gets ``round`` and ``threads``."""
     rows = []
     for k in range(rounds):
         for n in threads:
             out = subprocess.run([sys.executable, "-m", module, "--child"],
-                                 env=dict(os.environ, OMP_NUM_THREADS=str(n)), check=True, capture_output=True,
+                                 env=dict(os.environ, OMP_NUM_THREADS=str(n), **(env or {})), check=True, capture_output=True,
                                  text=True).stdout
             rows += [dict(r, round=k, threads=n) for r in json.loads(out.strip().splitlines()[-1])]
     return rows

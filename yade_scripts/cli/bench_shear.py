@@ -1,72 +1,118 @@
 """``make bench-shear``: speed of the whole shear driver on N = 4000 (``BENCH_N``).
 
-Starts from bench-law's sheared dry state (strain 2 at I = 0.1, cached) and runs
-ShearRun scenes, dry and wet (V = 1e-3 a^3, P* = 1), at I = 0.1 and I = 1e-3, with
-1 and 2 OpenMP threads. At I = 1e-3 the state is the I = 0.1 one with the shear rate
-lowered: per-step costs are those of a dense sheared packing, not of a steady state
-at that I. Thread counts alternate over ``BENCH_ROUNDS`` = 3 rounds of child processes
-(``bench_rounds``; ``--quick``: N = 1000, short). Printed per case: median steps/s with its
-spread, microseconds per grain-step, real interactions, the fraction of steps on which the
-collider ran, each engine's share of the time (``O.timingEnabled``), the driver's cost
-(servo + recorder) relative to the bare engine loop, and the 2-thread speed-up per round.
+Each case starts from its own steady state (``bench_states``: dry or wet, sheared at I = 0.1,
+or continued down to I = 1e-3), on the fast route (PendularLoop, SphereNewtonIntegrator,
+PendularSync) and on the generic one (InteractionLoop, NewtonIntegrator), with 1 and 2
+OpenMP threads; one more case runs the wet I = 0.1 fast route beside a busy core (a
+process spinning on one core), where the run fits its threads to the idle cores
+(``threads.fit_to_idle_cores``). Thread counts alternate over ``BENCH_ROUNDS`` = 3 rounds of
+child processes (``bench_rounds``; ``--quick``: N = 1000, short). Printed per case: median
+steps/s with its spread, microseconds per grain-step, real interactions, the fraction of
+steps on which the collider ran, syncs per 1000 steps and table bytes per pair (fast
+route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
+built: ``make omp-regions``), each engine's share of the time (``O.timingEnabled``), the
+driver's cost (servo + recorder + sync) relative to the rest, and the ratios against their
+goals.
 """
+import ctypes
 import json
-import math
 import os
+import subprocess
 import sys
 import time
 
-from yade_scripts.cli import bench_law, bench_rounds
+from yade_scripts.cli import bench_law, bench_rounds, bench_states
 
-CASES = [(wet, I, loop) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
+CASES = [(wet, I, loop, False) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
+CASES.append((True, 0.1, "fast", True))  # beside a busy core
+REGIONS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools", "omp_regions.so")
 
 
-def run_case(state, wet, I, loop, warmup, steps):
-    from yade import timing
-    from yade_scripts import shear
-    bench_law.shear_run(state, os.path.join(bench_law.OUT, "bench-shear-run"), I=I, P_star=1.0 if wet else math.inf, loop=loop)
+def case_name(wet, I, loop, busy):
+    return f"{'wet' if wet else 'dry'} I={I:g} {loop}" + (" busy core" if busy else "")
+
+
+def _regions():
+    """OpenMP parallel regions this process has started (the omp_regions preload), or None."""
+    count = getattr(ctypes.CDLL(None), "omp_regions_count", None)
+    if count is None:
+        return None
+    count.restype = ctypes.c_long
+    return count()
+
+
+def run_case(N, wet, I, loop, busy, warmup, steps):
+    from yade import timing, wrapper
+    from yade_scripts import shear, threads
+    name = case_name(wet, I, loop, busy)
+    bench_states.start(N, wet, I, loop, os.path.join(bench_law.OUT, "bench-shear-run"))
     O = shear.O
-    O.run(warmup, True)
-    O.timingEnabled = True
-    timing.reset()
-    collider = next(e for e in O.engines if e.__class__.__name__ == "InsertionSortCollider")
-    n0, t = collider.numAction, time.time()
-    O.run(steps, True)
-    wall = time.time() - t
+    spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
+    try:
+        if busy:
+            time.sleep(0.5)  # the spinner holds its core
+            threads.fit_to_idle_cores(O.engines, sys.stderr)
+        O.run(warmup, True)
+        O.timingEnabled = True
+        timing.reset()
+        collider = next(e for e in O.engines if isinstance(e, wrapper.InsertionSortCollider))
+        fast = next((e for e in O.engines if isinstance(e, wrapper.PendularLoop)), None)
+        n0, s0, r0, t = collider.numAction, fast.syncs if fast else 0, _regions(), time.time()
+        O.run(steps, True)
+        wall = time.time() - t
+        r1 = _regions()
+    finally:
+        if spinner:
+            spinner.kill()
     O.timingEnabled = False
     times = {(e.label or e.__class__.__name__): e.execTime for e in O.engines}  # the loop: PendularLoop or InteractionLoop
     total = sum(times.values())
-    driver = times.get("servo", 0) + times.get("recorder", 0)
-    return dict(case=f"{'wet' if wet else 'dry'} I={I:g} {loop}", wet=wet, I=I, loop=loop, steps_per_s=steps / wall,
+    driver = times.get("servo", 0) + times.get("recorder", 0) + times.get("sync", 0)
+    return dict(case=name, wet=wet, I=I, loop=loop, busy=busy, steps_per_s=steps / wall,
                 real=sum(1 for i in O.interactions if i.isReal), collider_fraction=(collider.numAction - n0) / steps,
+                syncs_per_1000=1000 * (fast.syncs - s0) / steps if fast else None,
+                bytes_per_pair=fast.bytesPerPair if fast else None,
+                regions_per_step=(r1 - r0) / steps if r0 is not None else None,
                 shares={k: v / total for k, v in times.items()}, driver_cost=driver / (total - driver))
 
 
 def main():
     bench_rounds.quick_environment(sys.argv)
-    N, strain = bench_law.env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
+    N = bench_law.env_int("BENCH_N", 4000)
     warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
-    state = bench_law.sheared_state(N, strain)
+    os.makedirs(bench_law.OUT, exist_ok=True)
     if "--child" in sys.argv:
-        json.dump([run_case(state, wet, I, loop, warmup, steps) for wet, I, loop in CASES], sys.stdout)
+        json.dump([run_case(N, *case, warmup, steps) for case in CASES], sys.stdout)
         return
-    rows = bench_rounds.alternate("yade_scripts.cli.bench_shear", bench_law.env_int("BENCH_ROUNDS", 3))
+    for wet in (False, True):
+        for I in (0.1, 1e-3):
+            bench_states.ensure(N, wet, I)
+    preload = dict(LD_PRELOAD=os.path.abspath(REGIONS)) if os.path.exists(REGIONS) else {}
+    rows = bench_rounds.alternate("yade_scripts.cli.bench_shear", bench_law.env_int("BENCH_ROUNDS", 3), env=preload)
     rates = bench_rounds.summarise(rows, "case")
-    lines = [f"# bench-shear: N = {N}, {len({r['round'] for r in rows})} alternated rounds", "",
-             "| case | threads | steps/s (median) | spread | us per grain-step | real | collider runs/step | driver cost | "
-             "largest time shares |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"# bench-shear: N = {N}, {len({r['round'] for r in rows})} alternated rounds, each case from its own "
+             f"steady state", "",
+             "| case | threads | steps/s (median) | spread | us per grain-step | real | collider runs/step | syncs/1000 steps | "
+             "bytes/pair | parallel regions/step | driver cost | largest time shares |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    fmt = lambda v, f: "" if v is None else format(v, f)  # noqa: E731
     for r in rows:
         if r["round"] == 0:
             rate, spread = rates[(r["case"], r["threads"])]
             top = ", ".join(f"{k} {100 * v:.0f}%" for k, v in sorted(r["shares"].items(), key=lambda kv: -kv[1])[:4])
             lines.append(f"| {r['case']} | {r['threads']} | {rate:.1f} | {100 * spread:.0f}% | {1e6 / (rate * N):.3g} | "
-                         f"{r['real']} | {r['collider_fraction']:.3f} | {100 * r['driver_cost']:.1f}% | {top} |")
+                         f"{r['real']} | {r['collider_fraction']:.3f} | {fmt(r['syncs_per_1000'], '.1f')} | "
+                         f"{fmt(r['bytes_per_pair'], 'd')} | {fmt(r['regions_per_step'], '.2f')} | "
+                         f"{100 * r['driver_cost']:.1f}% | {top} |")
     lines.append("")
-    lines += bench_rounds.speedup_lines(rows, "case")
-    for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast"):
+    lines += bench_rounds.speedup_lines([r for r in rows if not r["busy"]], "case")
+    for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast" and not r["busy"]):
         for n in (1, 2):
-            lines.append(f"- fast path / generic loop, {c[:-5]}, {n} thread(s): " + bench_rounds.verdict(
+            lines.append(f"- fast route / generic route, {c[:-5]}, {n} thread(s): " + bench_rounds.verdict(
                 bench_rounds.ratios(rows, "case", dict(case=c, threads=n), dict(case=c[:-4] + "generic", threads=n)), 2.0))
+    busy = case_name(True, 0.1, "fast", True)
+    lines.append(f"- beside a busy core, {busy}: 2 threads / 1 thread = " + bench_rounds.verdict(
+        bench_rounds.ratios(rows, "case", dict(case=busy, threads=2), dict(case=busy, threads=1)), 0.95))
     bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
 
 

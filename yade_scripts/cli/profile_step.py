@@ -1,8 +1,8 @@
 """``make profile``: where a wet N = 4000 step goes (one thread). (Not named profile.py: that
 name would shadow the standard library's profile module for scripts run from this folder.)
 
-From bench-law's sheared state (``bench_law.sheared_state``), a wet ShearRun (P* = 1,
-I = 0.1, the default PendularLoop) runs ``PROFILE_WARMUP`` = 300 steps, then
+From the wet steady state at I = 0.1 (``bench_states``: P* = 1, the fast route), the run
+goes on ``PROFILE_WARMUP`` = 300 steps, then
 ``PROFILE_STEPS`` = 2000 more under ``perf record`` (sampling this process only, so no
 timer sits in the loop), with YADE's per-engine timing (``O.timingEnabled``) beside it.
 The samples are sorted into the parts of a step by ``PARTS``. Writes
@@ -15,7 +15,7 @@ import signal
 import subprocess
 import time
 
-from yade_scripts.cli import bench_law
+from yade_scripts.cli import bench_law, bench_states
 
 OUT = os.path.join("results", "profile")
 
@@ -83,10 +83,9 @@ def parts(report, libraries=None):
 def main():
     N = bench_law.env_int("PROFILE_N", 4000)
     warmup, steps = bench_law.env_int("PROFILE_WARMUP", 300), bench_law.env_int("PROFILE_STEPS", 2000)
-    state = bench_law.sheared_state(N, 2.0)
     os.makedirs(OUT, exist_ok=True)
     from yade_scripts import shear
-    bench_law.shear_run(state, os.path.join(OUT, "run"), I=0.1, P_star=1.0)
+    bench_states.start(N, True, 0.1, "fast", os.path.join(OUT, "run"))
     O = shear.O
     O.run(warmup, True)
     data = os.path.join(OUT, "perf.data")

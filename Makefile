@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast omp-regions demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -75,6 +75,11 @@ bench-law:
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear: omp-regions
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
+
+# The fast route against the generic one on a run's numbers: mu*, Phi, z_c with error bars,
+# N = 1000, P* = 1, I = 0.1, strain 6 (one thread, ~2 min).
+bench-agreement:
+	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.bench_agreement
 
 # The preloaded counter of OpenMP parallel regions bench-shear reads (regions per step).
 omp-regions:

@@ -2,11 +2,13 @@
 #include "PairSums.hpp"
 #include "PendularSync.hpp"
 #include "SimpleShearServo.hpp"
+#include "SphereNewtonIntegrator.hpp"
 
 #include <core/Scene.hpp>
 #include <pkg/common/InsertionSortCollider.hpp>
 #include <pkg/common/Sphere.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 
 #ifdef YADE_OPENMP
@@ -55,34 +57,42 @@ pendular::BodySlot* PendularLoop::bodiesToFill(size_t n)
 void PendularLoop::prepareSums(size_t n)
 {
 #ifdef YADE_OPENMP
-	sums.resize(omp_get_max_threads());
+	const size_t threads = omp_get_max_threads();
 #else
-	sums.resize(1);
+	const size_t threads = 1;
 #endif
+	if (sums.size() == threads && sums[0].force.size() == n) return; // each thread zeroes its own in the pass
+	sums.assign(threads, ThreadSums());
 	for (auto& t : sums) {
 		t.force.assign(n, Vector3r::Zero());
 		t.torque.assign(n, Vector3r::Zero());
-		t.touched.assign(n, 0);
-		t.servo = ServoPairSums();
 	}
+}
+
+void PendularLoop::zeroSums(ThreadSums& mine)
+{
+	std::fill(mine.force.begin(), mine.force.end(), Vector3r::Zero());
+	std::fill(mine.torque.begin(), mine.torque.end(), Vector3r::Zero());
+	mine.servo = ServoPairSums();
 }
 
 void PendularLoop::handOverSums()
 {
 	const size_t n = bodies.size();
 	for (size_t id = 0; id < n; id++) {
-		bool     any = false;
-		Vector3r f = Vector3r::Zero(), t = Vector3r::Zero();
-		for (const auto& s : sums) {
-			if (!s.touched[id]) continue;
-			f += s.force[id];
-			t += s.torque[id];
-			any = true;
-		}
-		if (!any) continue;
+		const Vector3r f = pairForce(id), t = pairTorque(id);
+		if (f == Vector3r::Zero() && t == Vector3r::Zero()) continue;
 		scene->forces.addForce(id, f);
 		scene->forces.addTorque(id, t);
 	}
+	// Folded in now: ForceResetter clears only the summed forces, sync() the threads' buffers.
+	scene->forces.sync();
+	forcesPending = false;
+}
+
+void PendularLoop::handOverPending()
+{
+	if (forcesPending) handOverSums();
 }
 
 long PendularLoop::colliderRuns() const
@@ -181,8 +191,11 @@ void PendularLoop::action()
 	if (threads > 0 && omp_get_max_threads() != threads) omp_set_num_threads(threads);
 #endif
 	syncEngine = false;
-	for (const auto& e : scene->engines)
+	consumer   = nullptr;
+	for (const auto& e : scene->engines) {
 		syncEngine = syncEngine || dynamic_cast<const PendularSync*>(e.get());
+		if (!consumer) consumer = dynamic_cast<SphereNewtonIntegrator*>(e.get());
+	}
 	if (!tableCurrent()) rebuild();
 	if (wetTable) step(wetStates, wetClasses);
 	else
@@ -215,8 +228,26 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 	std::string badBody;
 	const long  known = bodies.size();
 	const long  n     = entries.size();
+	int         team  = 1;
 #ifdef YADE_OPENMP
-#pragma omp parallel for schedule(guided)
+#pragma omp parallel
+#endif
+	{
+#ifdef YADE_OPENMP
+		ThreadSums& mine = sums[omp_get_thread_num()];
+#pragma omp master
+		team = omp_get_num_threads();
+#else
+		ThreadSums& mine = sums[0];
+#endif
+		zeroSums(mine);
+#ifdef YADE_OPENMP
+#pragma omp barrier
+#endif
+		// Each thread's servo sums on its own stack, stored once (the threads' sums lie side by side).
+		ServoPairSums servo;
+#ifdef YADE_OPENMP
+#pragma omp for schedule(dynamic, 256) nowait
 #endif
 	for (long i = 0; i < n; i++) {
 		pendular::TableEntry& e   = entries[i];
@@ -285,14 +316,8 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 				continue;
 			}
 		}
-#ifdef YADE_OPENMP
-		ThreadSums& mine = sums[omp_get_thread_num()];
-#else
-		ThreadSums& mine = sums[0];
-#endif
 		mine.force[id1] += out.force;
 		mine.force[id2] -= out.force;
-		mine.touched[id1] = mine.touched[id2] = 1;
 		if (out.torques) {
 			mine.torque[id1] += out.torque1;
 			mine.torque[id2] += out.torque2;
@@ -301,16 +326,23 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
 			const S&       s      = states[e.slot];
 			const Vector3r branch = (s2.position - s1.position) + shift2;
-			mine.servo.contact += pairsums::outer(pendular::normalForce(s) + s.shearForce, branch);
+			servo.contact += pairsums::outer(pendular::normalForce(s) + s.shearForce, branch);
 			const Real b2   = branch[1] * branch[1];
 			const Real arm2 = b2 * b2 / branch.squaredNorm();
-			mine.servo.k += s.kn * arm2;
+			servo.k += s.kn * arm2;
 			const auto& c = pendular::constantsOf(s);
-			mine.servo.c += pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn) * arm2;
+			servo.c += pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn) * arm2;
 		}
 	}
+		mine.servo = servo;
+	}
+	for (size_t k = team; k < sums.size(); k++) // a smaller team than OpenMP's maximum: the rest of the sums too
+		zeroSums(sums[k]);
 	if (!badBody.empty()) throw std::invalid_argument(badBody);
-	handOverSums();
+	// SphereNewtonIntegrator takes the forces from the table's sums (they reach O.forces at the
+	// next sync point); any other integrator, from the ForceContainer.
+	forcesPending = true;
+	if (!consumer || !consumer->takesLoopSums()) handOverSums();
 	if (wantServo) {
 		ServoPairSums total;
 		for (const auto& t : sums) {
@@ -376,6 +408,7 @@ boost::python::object PendularLoop::tableState(Body::id_t id1, Body::id_t id2) c
 void PendularLoop::sync()
 {
 	if (steppedIter < 0 || syncedIter == steppedIter) return; // nothing stepped since the objects were last written
+	handOverPending(); // O.forces, for Python
 	if (!scene || builtPairs != scene->interactions->size())
 		throw std::runtime_error("PendularLoop.sync: the interaction container changed since the last step; step once more first");
 	if (wetTable) writeBackAll(wetStates);

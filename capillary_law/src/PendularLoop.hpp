@@ -11,6 +11,7 @@
 namespace yade {
 
 class SimpleShearServo;
+class SphereNewtonIntegrator;
 
 // The sums over the real pairs the shear servo needs (tension positive, not divided by the
 // volume): the contact stress, and the affine elastic and viscous answers to D_22.
@@ -45,18 +46,20 @@ class PendularLoop : public GlobalEngine {
 	long                            nextBodiesIter = -1, nextBodiesEpoch = -1;
 	bool                            refreshNext    = true; // nextBodies' kinds and radii are older than the last gather
 	bool                            syncEngine     = false; // a PendularSync is in O.engines
-	// Each thread's sums of the pairs' forces and torques, by body id, handed to the
-	// ForceContainer once per body after the loop (its addForce writes shared words that two
-	// threads calling it for every pair keep pulling from each other's cache).
-	struct ThreadSums {
+	// Each thread's sums of the pairs' forces and torques, by body id (the ForceContainer's
+	// addForce writes shared words that two threads calling it for every pair keep pulling from
+	// each other's cache). SphereNewtonIntegrator integrates with them directly; they reach the
+	// ForceContainer once per body at the next sync point, or at once for another integrator.
+	struct alignas(64) ThreadSums {
 		std::vector<Vector3r> force, torque;
-		std::vector<char>     touched;
 		ServoPairSums         servo;
 	};
-	std::vector<ThreadSums> sums;
-
+	std::vector<ThreadSums>  sums;
+	bool                     forcesPending = false;   // this step's sums are not in the ForceContainer yet
+	SphereNewtonIntegrator*  consumer      = nullptr; // the integrator that may take the sums directly
 	void gatherBodies();
 	void prepareSums(size_t bodies);
+	static void zeroSums(ThreadSums& mine);
 	void handOverSums();
 	long colliderRuns() const;
 	bool tableCurrent() const;
@@ -68,6 +71,25 @@ class PendularLoop : public GlobalEngine {
 
 public:
 	ServoPairSums servoSums; // of the last step the servo updated in
+	// The step's pair forces and torques on a body, the threads' sums added in thread order (as
+	// the ForceContainer adds its threads'): what SphereNewtonIntegrator integrates with.
+	Vector3r pairForce(size_t id) const
+	{
+		Vector3r f = sums[0].force[id];
+		for (size_t k = 1; k < sums.size(); k++)
+			f += sums[k].force[id];
+		return f;
+	}
+	Vector3r pairTorque(size_t id) const
+	{
+		Vector3r t = sums[0].torque[id];
+		for (size_t k = 1; k < sums.size(); k++)
+			t += sums[k].torque[id];
+		return t;
+	}
+	bool forcesNotHandedOver() const { return forcesPending && steppedIter == scene->iter; }
+	// The sums into the ForceContainer, if this step's are not there yet (O.forces, an integrator that reads it).
+	void handOverPending();
 	// Where SphereNewtonIntegrator writes the bodies it moved, for the next step (nullptr: the
 	// loop gathers them itself), and its note that it did.
 	pendular::BodySlot* bodiesToFill(size_t n);
@@ -92,7 +114,7 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` and ``avoidGranularRatcheting`` apply)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
 		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
-		((int,threads,0,,"OpenMP threads of every parallel region of the step from this engine on (and, set through the simulation's own thread at each step, of the next steps'); 0: OpenMP's default (``OMP_NUM_THREADS``). ``yade_scripts.threads.fit_to_idle_cores`` lowers it when fewer cores are idle: a parallel region ends in a barrier, which waits for a thread the busy core does not run.")),
+		((int,threads,0,Attr::noSave,"OpenMP threads of every parallel region of the step from this engine on (and, set through the simulation's own thread at each step, of the next steps'); 0: OpenMP's default (``OMP_NUM_THREADS``). ``yade_scripts.threads.fit_to_idle_cores`` lowers it when fewer cores are idle: a parallel region ends in a barrier, which waits for a thread the busy core does not run. Not saved: a run fits it to the machine it goes on.")),
 		/*ctor*/,
 		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")
 		.def("reload", &PendularLoop::reload, "Read the pairs from YADE's objects again at the next step: after editing pair objects by hand between steps.")

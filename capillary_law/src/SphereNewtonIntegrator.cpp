@@ -20,6 +20,11 @@ bool SphereNewtonIntegrator::leanSettings() const
 	return scene->isPeriodic && damping == 0 && !scene->trackEnergy && !densityScaling && mask <= 0 && !scene->bodies->useRedirection;
 }
 
+bool SphereNewtonIntegrator::takesLoopSums() const
+{
+	return leanSettings() && checkedEpoch == pendular::syncEpoch() && checkedCount == long(scene->bodies->size());
+}
+
 bool SphereNewtonIntegrator::leanBodies()
 {
 	const auto& bodies = *scene->bodies;
@@ -45,19 +50,24 @@ bool SphereNewtonIntegrator::leanBodies()
 void SphereNewtonIntegrator::action()
 {
 	if (!leanSettings()) {
+		for (const auto& e : scene->engines)
+			if (auto* loop = dynamic_cast<PendularLoop*>(e.get())) loop->handOverPending();
 		NewtonIntegrator::action();
 		return;
 	}
 	const auto& bodies = *scene->bodies;
 	const long  n      = bodies.size();
-	if (!leanBodies()) {
-		NewtonIntegrator::action();
-		return;
-	}
 	PendularLoop* loop = nullptr;
 	for (const auto& e : scene->engines)
 		if ((loop = dynamic_cast<PendularLoop*>(e.get()))) break;
-	pendular::BodySlot* next = loop ? loop->bodiesToFill(n) : nullptr;
+	if (!leanBodies()) {
+		if (loop) loop->handOverPending(); // NewtonIntegrator reads the ForceContainer
+		NewtonIntegrator::action();
+		return;
+	}
+	// This step's pair forces straight from the loop's sums, when it left them there.
+	const bool          fromLoop = loop && loop->forcesNotHandedOver();
+	pendular::BodySlot* next     = loop ? loop->bodiesToFill(n) : nullptr;
 	// As NewtonIntegrator::action, for these bodies and settings.
 	scene->forces.sync();
 	if (warnNoForceReset && scene->forces.lastReset < scene->iter)
@@ -84,11 +94,19 @@ void SphereNewtonIntegrator::action()
 	for (long id = 0; id < n; id++) {
 		const Body* b = bodies[id].get();
 		if (!b) continue;
-		State*   state    = b->state.get();
-		Vector3r linAccel = forces.getForce(id) / state->mass + gravity;
+		State*   state = b->state.get();
+		Vector3r f = forces.getForce(id), m = forces.getTorque(id);
+		if (fromLoop) { // the pair forces, then what other engines put into the ForceContainer
+			const Vector3r other = f, otherTorque = m;
+			f = loop->pairForce(id);
+			m = loop->pairTorque(id);
+			if (other != Vector3r::Zero()) f += other;
+			if (otherTorque != Vector3r::Zero()) m += otherTorque;
+		}
+		Vector3r linAccel = f / state->mass + gravity;
 		if (homoDeform > 1) linAccel += prevVelGrad * state->vel; // the convective term
 		state->vel += dt * linAccel;
-		const Vector3r angAccel = forces.getTorque(id).cwiseQuotient(state->inertia);
+		const Vector3r angAccel = m.cwiseQuotient(state->inertia);
 		state->angVel += dt * angAccel;
 		// leap-frog translation, with the change of the mean flow
 		if (homoDeform) {

@@ -17,6 +17,9 @@ class SphereNewtonIntegrator : public NewtonIntegrator {
 
 public:
 	void action() override;
+	// Whether this step it integrates with PendularLoop's pair sums itself (lean settings, and
+	// bodies already checked since the last sync point): the loop then leaves the ForceContainer be.
+	bool takesLoopSums() const;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS(SphereNewtonIntegrator, NewtonIntegrator,
 		R"""(:yref:`NewtonIntegrator` for a periodic cell of free spheres, in one parallel pass with OpenMP reductions: the same arithmetic, per body, as NewtonIntegrator's leap-frog with the mean-flow terms of ``Cell.homoDeform`` (the change of the velocity gradient since the previous step, its spin, the convective term) and the cell's velocity-gradient history (``prevVelGrad``, ``Cell.prevVelGrad``), so that the numbers are NewtonIntegrator's bit for bit. It gives the collider the same ``maxVelocitySq`` (the bounds' displacement flags), without NewtonIntegrator's per-thread maxima (adjacent doubles every thread writes for every body, which two threads keep pulling from each other's cache). It also checks that every body's state is finite, for :yref:`FiniteStateGuard` (which then skips its own pass).

@@ -400,7 +400,7 @@ boost::python::object PendularLoop::tableState(Body::id_t id1, Body::id_t id2) c
 		if (wetTable) fill(wetStates[e.slot]);
 		else
 			fill(dryStates[e.slot]);
-		return std::move(d);
+		return d;
 	}
 	return boost::python::object();
 }

@@ -122,9 +122,11 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 		.add_property("syncs", &PendularLoop::syncCount, "Number of syncs so far.")
 		.add_property("rebuilds", &PendularLoop::rebuildCount, "Number of table rebuilds so far.")
 		.add_property("bytesPerPair", &PendularLoop::bytesPerPair, "Table bytes per pair (entries and real pairs' states, over the pairs).")
+		.add_property("stateBytes", &PendularLoop::stateBytes, "Bytes of one real pair's state in this table (dry or wet).")
 	);
 	// clang-format on
 	long syncCount() const { return syncs; }
+	long stateBytes() const { return long(wetTable ? sizeof(pendular::WetPairState) : sizeof(pendular::DryPairState)); }
 	long rebuildCount() const { return rebuilds; }
 };
 REGISTER_SERIALIZABLE(PendularLoop);

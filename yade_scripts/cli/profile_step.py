@@ -21,13 +21,16 @@ OUT = os.path.join("results", "profile")
 
 # Part of a step -> pattern on "library symbol" of a sample; the first match wins.
 PARTS = [
-    ("geometry (Ig2_Sphere_Sphere_ScGeom, ScGeom.precompute)", r"Ig2_Sphere_Sphere_ScGeom|ScGeom::"),
+    ("geometry (the table's, or Ig2_Sphere_Sphere_ScGeom and ScGeom.precompute)",
+     r"pendular::(currentGeometry|pairGeometry)|Ig2_Sphere_Sphere_ScGeom|ScGeom::"),
     ("law (Law2 forces, bridge models)", r"Law2_ScGeom_CapillaryHertzPhys|pendular::"),
     ("physics (Ip2, an existing pair's check)", r"Ip2_FrictMat_FrictMat_CapillaryHertzPhys"),
     ("force accumulation (ForceContainer)", r"ForceContainer::|omp_get_thread_num"),
-    ("loop: iteration, pair check, body look-up, per-body force sums, shared_ptr counts",
+    ("table: rebuild after the collider, write-back at sync points",
+     r"PendularLoop::(rebuild|writeBack|sync)|PendularSync"),
+    ("loop: the pass over the pairs, distance checks, force sums, body gathering",
      r"PendularLoop::|InteractionLoop::|Body::byId|BodyContainer::|sp_counted_base|getClassIndex"),
-    ("Newton (NewtonIntegrator)", r"NewtonIntegrator"),
+    ("Newton (SphereNewtonIntegrator, NewtonIntegrator)", r"NewtonIntegrator"),
     ("collider (InsertionSortCollider, bounds)", r"InsertionSortCollider|Bo1_|Aabb"),
     ("servo and its pair sums (SimpleShearServo)", r"SimpleShearServo|ServoSums|pairsums::"),
     ("finite-state guard", r"FiniteStateGuard"),
@@ -80,6 +83,54 @@ def parts(report, libraries=None):
     return shares
 
 
+def bandwidth(megabytes=256, repeat=3):
+    """This machine's memory bandwidth for a copy (bytes read and written per second), best of ``repeat``."""
+    import numpy as np
+    a = np.ones(megabytes * 2**20 // 8)
+    b = np.empty_like(a)
+    best = min(_timed(lambda: np.copyto(b, a)) for _ in range(repeat))
+    return 2 * a.nbytes / best
+
+
+def _timed(fn):
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
+def clock_hz():
+    """The clock /proc/cpuinfo gives (the first core's), Hz."""
+    with open("/proc/cpuinfo") as fh:
+        return 1e6 * next(float(line.split(":")[1]) for line in fh if line.startswith("cpu MHz"))
+
+
+# Cycles per item of a step, from the operations of the code: a contact's geometry and law
+# take about 200 floating-point operations (2 per cycle), 7 square roots and 8 divisions
+# (about 5 cycles each); a bridge across a gap about 120 cycles; a potential pair's distance
+# check about 10; a body's leap-frog (a sine, a cosine, 2 roots, 7 divisions, quaternions)
+# about 150.
+CYCLES = dict(contact=175, distant=120, potential=10, body=150)
+
+
+def floor_lines(loop, N, pairs, contacts, distant, threads, ms):
+    """The step's cost against an estimate of its compute and memory floors (one thread)."""
+    real = contacts + distant
+    bytes_ = pairs * loop.bytesPerPair + real * loop.stateBytes + N * (160 + 400 + 96 * threads)
+    bw, hz = bandwidth(), clock_hz()
+    memory = bytes_ / bw * 1e3
+    compute = (contacts * CYCLES["contact"] + distant * CYCLES["distant"] + (pairs - real) * CYCLES["potential"]
+               + N * CYCLES["body"]) / hz * 1e3
+    return ["", "The step against its floors (estimates, one thread):", "", "| | per step |", "|---|---|",
+            f"| measured | {ms:.3f} ms |",
+            f"| memory: {bytes_ / 1e6:.2f} MB moved ({loop.bytesPerPair} B per pair of the table, {loop.stateBytes} B per "
+            f"real pair's state written, about {560 + 96 * threads} B per body) at {bw / 1e9:.1f} GB/s (a numpy copy) | "
+            f"{memory:.3f} ms |",
+            f"| compute: {contacts} contacts x {CYCLES['contact']}, {distant} distant bridges x {CYCLES['distant']}, "
+            f"{pairs - real} potential pairs x {CYCLES['potential']}, {N} bodies x {CYCLES['body']} cycles at "
+            f"{hz / 1e9:.2f} GHz | {compute:.3f} ms |", "",
+            f"The step costs {ms / max(memory, compute):.1f} times the larger floor."]
+
+
 def main():
     N = bench_law.env_int("PROFILE_N", 4000)
     warmup, steps = bench_law.env_int("PROFILE_WARMUP", 300), bench_law.env_int("PROFILE_STEPS", 2000)
@@ -117,6 +168,10 @@ def main():
               "|---|---|---|"]
     lines += [f"| {name} | {100 * t / total:.1f}% | {t / steps * 1e3:.3f} |"
               for name, t in sorted(engines.items(), key=lambda kv: -kv[1])]
+    from yade import wrapper
+    loop = next(e for e in O.engines if isinstance(e, wrapper.PendularLoop))
+    contacts = sum(1 for i in O.interactions if i.isReal and i.phys.isContact)
+    lines += floor_lines(loop, N, len(O.interactions), contacts, real - contacts, 1, wall / steps * 1e3)
     lines += ["", f"`perf report -i {data}` shows the symbols."]
     bench_law.publish(lines, os.path.join(OUT, "profile.md"))
 

@@ -5,8 +5,9 @@ Both start from bench-law's sheared dry state (strain 2 at I = 0.1: positions,
 velocities, spins, cell, time step) and run ``BENCH_WARMUP`` steps, then time
 ``BENCH_STEPS`` more (``--quick``: N = 1000, short).
 
-- This package: ``bench_shear.run_case`` (dry, I = 0.1, the default PendularLoop), the
-  whole ShearRun step: servo, Newton, guard and recorder included.
+- This package: a ShearRun from that state (dry, I = 0.1, the fast route: PendularLoop,
+  SphereNewtonIntegrator, PendularSync), the whole step: servo, integrator, guard and
+  recorder included.
 - LAMMPS (Debian 13's ``lmp``, GRANULAR package; ``make bench-lammps`` installs it into
   the YADE root): ``pair_style granular`` with ``hertz/material`` (the same E and nu),
   ``tangential mindlin_rescale`` (K_T from the material, 8 G* a, as ours; no tangential
@@ -25,10 +26,11 @@ import os
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 
-from yade_scripts.cli import bench_law, bench_rounds, bench_shear
+from yade_scripts.cli import bench_law, bench_rounds
 
 OUT = os.path.join("results", "bench-lammps")
 SKIN = 0.1  # grain diameters
@@ -118,11 +120,16 @@ def parse_log(text, steps):
 
 
 def ours_case(state, warmup, steps):
-    """bench_shear's dry I = 0.1 case, then the mean contact sigma_22 and |sigma_12|/sigma_22
+    """Our shear run (the fast route) from the same state as LAMMPS's: steps/s over ``steps``
+    timed steps after ``warmup``, then the mean contact sigma_22 and |sigma_12|/sigma_22
     over 20 samples 10 steps apart (untimed)."""
     from yade import wrapper
     from yade_scripts import shear
-    row = bench_shear.run_case(state, False, 0.1, "fast", warmup, steps)
+    bench_law.shear_run(state, os.path.join(OUT, "bench-lammps-run"), I=0.1)
+    shear.O.run(warmup, True)
+    t = time.time()
+    shear.O.run(steps, True)
+    row = dict(steps_per_s=steps / (time.time() - t))
     samples = []
     for _ in range(20):
         shear.O.run(10, True)
@@ -156,8 +163,8 @@ def main():
                      + " / ".join(f"{m['shares'].get(part, 0):.0f}%" for part in ("Pair", "Neigh", "Modify"))
                      + f" | {o['sigma22']:.3f}, {o['mu']:.3f} | {m['p22']:.3f}, {m['mu']:.3f} |")
     ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in rounds]
-    lines += ["", "- ours within 3x of LAMMPS per grain-step (ours steps/s over LAMMPS's, goal >= 1/3): "
-              + bench_rounds.verdict(ratio, round(1 / 3, 3))]
+    lines += ["", "- ours within 1.25x of LAMMPS per grain-step (ours steps/s over LAMMPS's, goal >= 0.8): "
+              + bench_rounds.verdict(ratio, 0.8)]
     bench_law.publish(lines, os.path.join(OUT, "bench-lammps.md"))
 
 

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast quasistatic-local quasistatic-replicas omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -110,7 +110,10 @@ servo-steady:
 # sweep (N = 4000, I = 0.1 ... 0.562, P* = 1, 2, 5, inf; about an hour on two cores;
 # stop it with Ctrl-C, start it again to go on), then its report. make study TABLE=... OUT=...
 # SWEEP_ARGS="--cluster slurm --jobs 40" runs the whole grid (or any table) on a cluster.
-# STUDY_UNITS: the grain and liquid of the report's geomechanics section.
+# STUDY_UNITS: the grain and liquid of the report's geomechanics section. Each P* (and each
+# variant) runs as a chain down in I, every run from the state of the one above
+# (STUDY_CONTINUATION= runs every line from a fresh packing).
+STUDY_CONTINUATION ?= --continuation
 STUDY_UNITS ?= --diameter 1e-4 --surface-tension 0.073 --young 70e9
 given = $(filter command line environment,$(origin $(1)))
 STUDY_TABLE = $(if $(call given,TABLE),$(TABLE),yade_scripts/tables/study.table)
@@ -118,9 +121,18 @@ STUDY_OUT = $(if $(call given,OUT),$(OUT),results/study)
 study-local:
 	$(MAKE) study TABLE=yade_scripts/tables/study_local.table OUT=results/study-local
 
+# The quasistatic limit here: one chain per P* = 1 and dry (N = 1000) from I = 0.1 down to
+# 3.16e-3 with the study's targets, each run from the state of the one above; the replicas'
+# table adds I = 1e-3 as 4 chains per P*. Resumable (Ctrl-C, start again). Print the cost
+# first: capillary_law/yade-env python3 -m yade_scripts.cli.plan TABLE --cores 2 --continuation
+quasistatic-local:
+	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
+quasistatic-replicas:
+	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
+
 # The report is written even when some runs failed (the sweep's exit status; they are listed).
 study:
-	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(SWEEP_ARGS)
+	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(STUDY_CONTINUATION) $(SWEEP_ARGS)
 	$(YADE_ENV) python3 -m analysis study $(STUDY_OUT) $(STUDY_UNITS)
 
 # Systematic error against cost: mu*, Phi, z_c against the time-step factor, N and the damping

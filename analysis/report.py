@@ -335,8 +335,7 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
         raise FileNotFoundError(f"no */summary.json under {path}")
     out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
-    unusable = table[table["mu_star"].isna()] if "mu_star" in table else table
-    table = table[table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
+    unusable, table = study.left_out(table), table[study.counted(table)]
     table = _with_fabrics(table.sort_values(["P_star", "I"]).reset_index(drop=True), path)
     runfolder.write_csv(os.path.join(out, "runs.csv"), table)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
@@ -344,10 +343,10 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     md += _table(cols, [tuple(f"{v:.4g}" if isinstance(v, float) else v for v in r)
                         for r in table[cols].itertuples(index=False)])
     if len(unusable):
-        md += [f"**{len(unusable)} run(s) without steady-state values** (left out of the fits):", ""]
+        md += [f"**{len(unusable)} run(s) left out of the fits** (no steady-state values, or not a steady "
+               "homogeneous flow: `analysis.study.left_out`):", ""]
         md += _table(["run", "I", "P_star", "status", "why"],
-                     [(r["run"], r["I"], r["P_star"], r.get("status"), r.get("failure") or r.get("problem") or "")
-                      for _, r in unusable.iterrows()])
+                     [(r["run"], r["I"], r["P_star"], r.get("status"), r["why"]) for _, r in unusable.iterrows()])
     runs = study.main_runs(table)
     series = study.fits_by_p_star(runs)
     md += _fit_section(series)

@@ -8,7 +8,9 @@ Plain functions, one result each, no I/O, keyed by float P*; ``analysis.study_re
 them out. The rules they follow, each stated once here:
 
 * which runs count: the main runs (``main_runs``: the standard model, family ``main``),
-  variants never (they are compared with the main run at their state point instead);
+  variants never (they are compared with the main run at their state point instead); runs
+  that ended ``unsteady`` or ``localised`` (the error-target stop, ``core.stopping``) never
+  count, and ``left_out`` lists them with why;
 * Eq. 10 per P*: needs 4 main runs with error bars (``MIN_FIT_RUNS``);
 * the Mohr-Coulomb line: through the fitted mu_0(P*) of the finite P* >=
   ``MOHR_COULOMB_MIN_P_STAR`` (the study's choice: below P* = 1 the flow localises and the
@@ -26,6 +28,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+import pandas as pd
+
+from yade_scripts.core import states
 
 from . import fits, liquid, stress
 
@@ -49,10 +54,41 @@ def _usable(rows, names):
     return rows[ok]
 
 
+LEFT_OUT_STATES = (states.UNSTEADY, states.LOCALISED)  # values, but not a steady homogeneous flow
+
+
+def counted(table):
+    """Mask of the rows with steady-state values whose state lets them count."""
+    if "mu_star" not in table:
+        return np.zeros(len(table), bool)
+    status = table["status"] if "status" in table else ""
+    return (table["mu_star"].notna() & ~pd.Series(status, index=table.index).isin(LEFT_OUT_STATES)).to_numpy()
+
+
 def main_runs(table):
-    """The runs of the standard model (``family == 'main'``) with steady-state values."""
-    t = table[(table["family"] == "main") & table["mu_star"].notna()] if "mu_star" in table else table.iloc[:0]
-    return t.sort_values(["P_star", "I"])
+    """The runs of the standard model (``family == 'main'``) with steady-state values, in a
+    state that counts (not ``LEFT_OUT_STATES``)."""
+    return table[(table["family"] == "main").to_numpy() & counted(table)].sort_values(["P_star", "I"])
+
+
+def left_out(table):
+    """The runs no fit or table of results uses: without steady-state values, or ended in
+    ``LEFT_OUT_STATES``; with ``why`` (the failure, the problem, or what drifted)."""
+    out = table[~counted(table)].copy()
+    out["why"] = [why(r) for _, r in out.iterrows()]
+    return out
+
+
+def why(row):
+    """Why a run (a row of the table) is not a complete, counted result, in words."""
+    for key in ("failure", "problem"):
+        if isinstance(row.get(key), str) and row.get(key):
+            return row[key]
+    if row.get("status") == states.UNSTEADY:
+        return f"still drifting at its largest strain ({row.get('drifting') or 'too short a window to tell'})"
+    if row.get("status") == states.LOCALISED:
+        return f"steady but localised (Delta = {row.get('Delta', float('nan')):.3g} > 0.1)"
+    return ""
 
 
 MIN_FIT_RUNS = 4  # Eq. 10 has 3 parameters: a fit with a goodness-of-fit test needs 4 runs

@@ -15,7 +15,7 @@ import numpy as np
 from yade_scripts.core import collect, model, runfolder, units
 from yade_scripts.core import study as grid
 
-from . import ages, figures, geomechanics, liquid, structure, study
+from . import ages, figures, geomechanics, liquid, replicas, structure, study
 from .markdown import figure as _figure, hours as _hours, pm as _pm, table as _table, write
 from .runs import load_run, read_snapshot, run_lifetimes, window_snapshots
 
@@ -43,11 +43,10 @@ def _overview(table, path):
           f"{_hours(table['cpu'].fillna(0).sum())} CPU hours", ""]
     md += ["Runs by part of the study (`yade_scripts.core.study.family`):", ""]
     md += _table(["part", "runs", "complete", "with steady-state values", "CPU hours"], rows)
-    bad = table[table["status"] != "complete"]
+    bad = table[(table["status"] != "complete").to_numpy() | ~study.counted(table)]
     if len(bad):
-        md += ["Runs not complete:", ""]
-        md += _table(["run", "status", "why"], [(r["run"], r["status"], r.get("failure") or r.get("problem") or "")
-                                                for _, r in bad.iterrows()])
+        md += ["Runs not complete, or left out of the results (`analysis.study.left_out`):", ""]
+        md += _table(["run", "status", "why"], [(r["run"], r["status"], study.why(r)) for _, r in bad.iterrows()])
     return md
 
 
@@ -199,6 +198,24 @@ def _ages(table, path):
     return md
 
 
+def _replicas(table):
+    """State points run as several replicas (seeds): combined (``analysis.replicas``)."""
+    runs = table[study.counted(table)]
+    if "seed" not in runs or runs.empty:
+        return []
+    combined = replicas.combine_table(runs)
+    combined = combined[combined["replicas"] > 1]
+    if combined.empty:
+        return []
+    md = ["## Replicas", "", "State points run as independent chains from different packings, combined "
+          "(`analysis.replicas`: weighted mean; error the larger of within- and between-replica; p of their "
+          "chi-square):", ""]
+    rows = [(f"{r['P_star']:g}", f"{r['I']:g}", int(r["replicas"]),
+             *(f"{_pm(r[n], r[f'{n}_error'])} ({r[f'{n}_within']:.2g} / {r[f'{n}_between']:.2g}; p {r[f'{n}_p']:.2g})"
+               for n in ("mu_star", "Phi")), _hours(r["cpu"])) for _, r in combined.iterrows()]
+    return md + _table(["P*", "I", "replicas", "mu* (within / between; p)", "Phi (within / between; p)", "CPU hours"], rows)
+
+
 def _variants(table):
     md = ["## Variants against the standard model at the same state point", ""]
     main = study.main_runs(table)
@@ -277,7 +294,7 @@ def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MI
     crit = study.critical_states(series, min_p_star)
     md = _overview(table, path) + _fits(table, series, out) + _critical(crit, out)
     md += _effective(study.effective_pressure(table, series)) + _volume(table) + _coordination(table, path)
-    md += _ages(table, path) + _variants(table)
+    md += _ages(table, path) + _variants(table) + _replicas(table)
     if material is not None:
         md += _geomechanics(table, series, crit, material, out)
     return write(out, md)

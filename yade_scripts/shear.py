@@ -31,8 +31,8 @@ import warnings
 from yade import wrapper
 
 from . import pendular, scene, shear_scene, threads
-from .core import model, runfolder, states, summary, units
-from .core.params import ShearParams
+from .core import model, runfolder, states, stopping, summary, units
+from .core.params import ShearParams, continuation_problems
 from .recorder import Recorder, divergence
 
 O = scene.O
@@ -125,6 +125,8 @@ class ShearRun:
         self.failure = None   # what diverged: no checkpoint of that state, summary marked failed
         self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
         self.liquid = None  # liquid_every > 0: the total liquid z V (a^3 per grain) kept constant
+        self.verdict = None  # target runs: the last stopping.Verdict on the window
+        self._saved_iter = None  # the iteration of the last checkpoint this process wrote
         self.token = uuid.uuid4().hex
         O.tags[RUN_TAG] = json.dumps(dict(folder=os.path.abspath(out_dir), token=self.token))
         _bound = self
@@ -140,6 +142,43 @@ class ShearRun:
             servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
             units=_units_note()))
         return cls(params, out_dir, log, live_plot)
+
+    @classmethod
+    def continue_from(cls, above, params, out_dir, log=sys.stderr):
+        """A new run in ``out_dir`` from the last checkpoint of the run in ``above``: the whole
+        scene (pairs with their tangential forces, bridges and ages), sheared at ``params.I``.
+        The velocity gradient takes the new shear rate from the first step (grains keep their
+        velocities; the integrator carries the change of mean flow into them), the time step, the servo's
+        gain and the recording periods are recomputed, and strain counts from 0 in the new
+        folder, whose ``params.json`` names the run above (``continued_from``). Only I and the
+        run's own settings (``params.RUN_SETTINGS``) may differ from the run above."""
+        meta = runfolder.RunFolder(above).read_checkpoint(_load_scene, log)
+        before = ShearParams.from_record(meta["params"])
+        problems = continuation_problems(before, params)
+        if problems:
+            raise ValueError(f"cannot continue from {above}: its state has other physics ({'; '.join(problems)})")
+        if params.loop != before.loop:
+            raise ValueError(f"cannot continue from {above} on loop {params.loop!r}: its scene runs {before.loop!r}")
+        servo, ip2, law = _engine(wrapper.SimpleShearServo), _functors()[1], _functors()[2]
+        new = scene.shear_servo(units.shear_rate(params.I), params.servo_factor)
+        servo.shearRate, servo.maxStrainRate, servo.gain, servo.strain = new.shearRate, new.maxStrainRate, new.gain, 0.0
+        L = O.cell.velGrad
+        L[0, 1] = servo.shearRate
+        O.cell.velGrad = L  # from the first step (the servo would set it only at its next update)
+        O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)  # the pairs' liquid as it is now
+        law.recordEndings = params.endings
+        O.engines = [e for e in O.engines if not (isinstance(e, wrapper.PyRunner) and e.label in shear_scene.RUNNERS)] \
+            + shear_scene.runners(params, servo.shearRate, O.dt)
+        runfolder.RunFolder(out_dir).start(dict(
+            params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER), dt=O.dt,
+            servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
+            units=_units_note(), continued_from=dict(folder=os.path.abspath(above), iter=meta["iter"], I=before.I,
+                                                     strain=meta["strain"])))
+        print(f"shear: continued from {above} (I = {before.I:g}, strain {meta['strain']:.3f}) at I = {params.I:g}",
+              file=log, flush=True)
+        run = cls(params, out_dir, log)
+        run.liquid = meta.get("liquid")
+        return run
 
     @classmethod
     def resume(cls, out_dir, strain=None, log=sys.stderr):
@@ -223,6 +262,7 @@ class ShearRun:
                     params=self.params.to_record(), changes=self.changes, liquid=self.liquid)
         O.tags[CHECKPOINT_TAG] = json.dumps(meta, default=str)
         self.folder.write_checkpoint(meta, lambda path: O.save(path, quiet=True))
+        self._saved_iter = O.iter
 
     def set_inertial_number(self, I):
         """Change I mid-run (shear rate and recording periods follow)."""
@@ -273,6 +313,8 @@ class ShearRun:
         chunk = max(1, int(0.02 / (gdot * O.dt)))  # 0.02 strain: signals are seen within seconds
         every = self.params.checkpoint_every
         next_ckpt = self.servo.strain + every if every > 0 else math.inf
+        check_every = stopping.CHECK_RECORDS * self.params.record_every
+        next_check = self.servo.strain + check_every if self.params.targets else math.inf
         last_print, last_iter, t_last = time.time(), O.iter, time.time()
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         try:
@@ -283,6 +325,12 @@ class ShearRun:
                 if self.servo.strain >= next_ckpt:
                     self.checkpoint()
                     next_ckpt += every
+                if self.servo.strain >= next_check:
+                    next_check += check_every
+                    if self.judge().met:
+                        print(f"shear: targets met at strain {self.servo.strain:.3f}: {self.verdict.describe()}",
+                              file=self.log, flush=True)
+                        break
                 now = time.time()
                 if now - last_print >= progress_every:
                     rate = (O.iter - last_iter) / (now - t_last)
@@ -297,33 +345,62 @@ class ShearRun:
             self.checkpoint()
             print(f"shear: stopped at strain {self.servo.strain:.3f} ({self._stop}); resume with ShearRun.resume",
                   file=self.log)
+        elif every > 0 and self.failure is None and self._saved_iter != O.iter:
+            self.checkpoint()  # the state the run ended in: a continuation down in I starts there
         return self.finish()
+
+    def judge(self):
+        """The ``core.stopping.Verdict`` on the window now (target runs), kept in ``verdict``."""
+        self.verdict = stopping.judge(self.folder.timeseries(), self.params.targets, self.params.averaging_start)
+        return self.verdict
 
     def _on_signal(self, signum, frame):
         self._stop = signal.Signals(signum).name
 
     def state(self):
-        """The run's state now (``core.states``)."""
+        """The run's state now (``core.states``); a target run that met its targets, or
+        reached its largest strain, is in ``stopping.verdict_state`` of its last verdict."""
         reached = self.servo.strain >= self.params.strain - self.servo.shearRate * O.dt
-        return (states.FAILED if self.failure else states.STOPPED if self._stop
-                else states.COMPLETE if reached else states.PARTIAL)
+        if self.failure or self._stop:
+            return states.FAILED if self.failure else states.STOPPED
+        if self.params.targets and self.verdict is not None and (reached or self.verdict.met):
+            return stopping.verdict_state(self.verdict)
+        return states.COMPLETE if reached else states.PARTIAL
+
+    def stopped_by(self):
+        """What ended the run: ``targets`` (met), ``strain`` (the largest strain), or None."""
+        if self.failure or self._stop:
+            return None
+        if self.params.targets and self.verdict is not None and self.verdict.met:
+            return "targets"
+        return "strain" if self.servo.strain >= self.params.strain - self.servo.shearRate * O.dt else None
 
     def finish(self):
         """Summary (steady-state averages with error bars, error against cost, from
         ``core.summary``) and figures.
 
         ``status`` is the run's state (``core.states``): ``complete`` (the target strain
-        reached), ``partial`` (finished before it, e.g. in the shell), ``stopped`` (a
-        signal; resume it) or ``failed`` (diverged: ``failure`` says what and when);
-        ``problem`` says why there are no ``values``, ``notes`` what limits them. Both are
-        printed too."""
+        reached, or a target run's targets met in a steady, homogeneous window), ``partial``
+        (finished before it, e.g. in the shell), ``stopped`` (a signal; resume it),
+        ``failed`` (diverged: ``failure`` says what and when), and for target runs
+        ``unsteady`` (the largest strain reached while drifting) or ``localised`` (steady,
+        Delta > 0.1); ``stopped_by`` says whether the targets or the strain ended it and
+        ``target_check`` holds the last verdict. ``problem`` says why there are no
+        ``values``, ``notes`` what limits them. Both are printed too."""
         self.recorder.close()
-        start = self.params.averaging_start
-        problem, notes = summary.window_problems(self.folder.timeseries(), start, summary.averaging_rule(self.params),
-                                                 self.failure, self.changes)
+        ts = self.folder.timeseries()
+        start, rule = self.params.averaging_start, summary.averaging_rule(self.params)
+        if self.params.targets and self.failure is None and len(ts):
+            if self.verdict is None or not self.verdict.met:
+                self.judge()  # the window as the run left it
+            start, rule = self.verdict.start, stopping.RULE
+        problem, notes = summary.window_problems(ts, start, rule, self.failure, self.changes)
         out = dict(params=self.params.to_record(), status=self.state(), failure=self.failure, problem=problem,
                    notes=notes, steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(), strain=self.servo.strain,
-                   stopped=self._stop, grains=self.recorder.N, changes=self.changes)
+                   stopped=self._stop, grains=self.recorder.N, changes=self.changes, stopped_by=self.stopped_by())
+        if self.verdict is not None:
+            out["target_check"] = self.verdict.as_record()
+            notes.append(stopping.ending_note(self.verdict, out["stopped_by"]))
         if problem is None:
             out.update(summary.run_summary(self.folder, start))
         for line in ([problem] if problem else []) + notes:

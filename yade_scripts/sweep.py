@@ -2,6 +2,7 @@
 
     capillary_law/yade-env python3 -m yade_scripts.sweep TABLE --out DIR
         [--workers N] [--scheduler ADDRESS | --cluster slurm|pbs --jobs N] [--tries 3] [--dashboard]
+        [--continuation]
 
 The table is a ``yade-batch`` table (``yade_scripts.core.table``), checked whole first:
 on any problem nothing starts. Each line runs in ``DIR/<description>/`` (the folder
@@ -27,6 +28,13 @@ at once. Failed runs are left alone by later starts unless ``--retry-failed``. C
 SIGTERM writes ``DIR/STOP``: each running run checkpoints and stops, the queued ones do not
 start, and a second start finishes only what is missing. ``DIR`` holds the table
 (``table.txt``) and ``summary.csv`` (``core.collect``), rewritten as runs end.
+
+``--continuation`` (the study's tables use it): lines that differ only in I and the run's
+own settings (``core.params.RUN_SETTINGS``) form a chain, run from high I to low; each
+starts from the last checkpoint of the run above it (``ShearRun.continue_from``: the whole
+scene, pairs, tangential forces and bridges), once that run has ended. Chains run in
+parallel. A run whose run above ended without a state to continue from (failed) starts
+from a fresh packing, and its log says so.
 """
 import argparse
 import json
@@ -65,13 +73,14 @@ def _die_with_parent():
     ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
 
 
-def _try(out, folder, record):
+def _try(out, folder, record, above):
     """One try of the run: its process, watched for the stop file. Returns (state after it,
     whether a STOP ended it, the process's exit status)."""
     folder.record_attempt(started=time.time(), host=socket.gethostname(), worker_pid=os.getpid())
     env = dict(os.environ, OMP_NUM_THREADS="1")
     with folder.open_log() as log:
-        child = subprocess.Popen([sys.executable, "-m", "yade_scripts.sweep", "--child", folder.path, json.dumps(record)],
+        child = subprocess.Popen([sys.executable, "-m", "yade_scripts.sweep", "--child", folder.path, json.dumps(record)]
+                                 + ([os.path.join(out, above)] if above else []),
                                  stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
         stopping = False
         while True:
@@ -87,10 +96,12 @@ def _try(out, folder, record):
     return state, stopping, child.returncode
 
 
-def run_task(out, name, record, max_tries):
+def run_task(out, name, record, max_tries, above=None):
     """Run (or resume, or skip) one line until it reaches a final state, a STOP ends it, or
     its tries run out; returns its state. A worker that dies mid-try loses the task to Dask,
-    which gives it to another worker: the killed try counts (it never ended)."""
+    which gives it to another worker: the killed try counts (it never ended). ``above``: the
+    run (name) of the chain whose state this one continues from (``--continuation``), ended
+    before this task starts."""
     folder = runfolder.RunFolder(os.path.join(out, name))
     while True:
         state = folder.state()
@@ -98,25 +109,55 @@ def run_task(out, name, record, max_tries):
             return state
         if tries_spent(folder) >= max_tries:
             return give_up(folder, record, f"{max_tries} tries ended without a summary; see {folder.file(runfolder.RUN_LOG)}")
-        state, stopping, code = _try(out, folder, record)
+        state, stopping, code = _try(out, folder, record, above)
         if state in states.FINAL or stopping:
             return state
         with folder.open_log() as log:
             print(f"sweep: the run's process ended with status {code} and state {state}; trying again", file=log)
 
 
-def child_main(folder, record):
-    """The run itself, in its own process: resume when there is a checkpoint, else start.
-    One process per folder at a time (its lock): a retry waits for a dying try to checkpoint."""
+def child_main(folder, record, above=None):
+    """The run itself, in its own process: resume when there is a checkpoint; else continue
+    from the state of the run ``above`` (a folder) when it ended with one (``CONTINUABLE``),
+    else start from a fresh packing, saying why when there was a run above. One process per
+    folder at a time (its lock): a retry waits for a dying try to checkpoint."""
     from .core.params import ShearParams
     from .shear import ShearRun
     f = runfolder.RunFolder(folder)
+    params = ShearParams.from_record(record)
     with f.lock():
         if f.exists(runfolder.CHECKPOINT_META) and f.state() not in states.FINAL:
             print(f"sweep: resuming {folder}", flush=True)
             ShearRun.resume(folder).run()
-        else:
-            ShearRun.create(ShearParams.from_record(record), folder).run()
+            return
+        if above is not None:
+            up = runfolder.RunFolder(above)
+            if up.state() in CONTINUABLE and up.exists(runfolder.CHECKPOINT_META):
+                ShearRun.continue_from(above, params, folder).run()
+                return
+            print(f"sweep: the run above, {above}, is {up.state()} without a state to continue from: "
+                  f"starting from a fresh packing", flush=True)
+        ShearRun.create(params, folder).run()
+
+
+CONTINUABLE = (states.COMPLETE, states.UNSTEADY, states.LOCALISED)  # a run below may start from these
+
+
+def chains(runs):
+    """``--continuation``: {name: the run above it, or None} for ``runs`` [(name, record)].
+    Runs whose parameters differ only in ``params.RUN_SETTINGS`` (I, strains, targets...)
+    form a chain, in decreasing I; each run continues from the one above it."""
+    from .core.params import ShearParams, chain_key
+    groups = {}
+    for name, record in runs:
+        p = ShearParams.from_record(record)
+        groups.setdefault(chain_key(p), []).append((-p.I, name))
+    above = {}
+    for members in groups.values():
+        members.sort()
+        for k, (_, name) in enumerate(members):
+            above[name] = members[k - 1][1] if k else None
+    return above
 
 
 def migrate_v2(out, names):
@@ -224,9 +265,21 @@ def sweep(args):
     client, cluster = _client(args)
     t0, finished, costs = time.time(), {}, []
     try:
-        futures = {client.submit(run_task, out, name, record, args.tries, key=f"run-{name}", pure=False): name
-                   for name, record in todo}
-        for future in as_completed(futures):
+        above = chains(runs) if args.continuation else {}
+        records, waiting, futures, queue = dict(todo), {}, {}, as_completed()
+
+        def submit(name):
+            future = client.submit(run_task, out, name, records[name], args.tries, above.get(name),
+                                   key=f"run-{name}", pure=False)
+            futures[future] = name
+            queue.add(future)
+
+        for name, _ in todo:  # a run waits for the run above it while that one is still to run
+            if above.get(name) in records:
+                waiting.setdefault(above[name], []).append(name)
+            else:
+                submit(name)
+        for future in queue:
             name = futures[future]
             folder = runfolder.RunFolder(os.path.join(out, name))
             try:
@@ -234,13 +287,16 @@ def sweep(args):
             except Exception as e:  # the worker kept dying
                 status = give_up(folder, dict(todo)[name], f"{type(e).__name__}: {e}")
             finished[name] = status
+            if not os.path.exists(os.path.join(out, STOP)):
+                for below in waiting.pop(name, []):
+                    submit(below)
             if status == states.COMPLETE:
                 costs.append(sum(a["ended"] - a["started"] for a in folder.attempts() if "ended" in a))
-            left = len(futures) - len(finished)
+            left = len(todo) - len(finished)
             workers = _workers(client)
             eta = (f"~{sum(costs) / len(costs) * left / workers:.0f} s left on {workers} worker(s)"
                    if costs and left and workers else f"{workers} worker(s)")
-            print(f"sweep: {name}: {status} ({len(finished)}/{len(futures)}; "
+            print(f"sweep: {name}: {status} ({len(finished)}/{len(todo)}; "
                   f"{sum(s == states.COMPLETE for s in finished.values())} complete, "
                   f"{sum(s == states.FAILED for s in finished.values())} failed; {eta})", flush=True)
             collect.write_summary_csv(out)
@@ -259,7 +315,7 @@ def sweep(args):
 
 def main(argv):
     if argv[:1] == ["--child"]:
-        return child_main(argv[1], json.loads(argv[2]))
+        return child_main(argv[1], json.loads(argv[2]), *argv[3:4])
     parser = argparse.ArgumentParser(prog="python3 -m yade_scripts.sweep", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("table")
@@ -271,6 +327,9 @@ def main(argv):
     parser.add_argument("--tries", type=int, default=3, help="tries per run before it is marked failed")
     parser.add_argument("--retry-failed", action="store_true", help="try runs that failed before again")
     parser.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1:8787")
+    parser.add_argument("--continuation", action="store_true",
+                        help="run the lines that differ only in I (and run settings) as chains from high I to low, "
+                             "each from the last state of the one above")
     return sweep(parser.parse_args(argv))
 
 

@@ -12,7 +12,8 @@ steps on which the collider ran, syncs per 1000 steps and table bytes per pair (
 route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
 built: ``make omp-regions``), each engine's share of the time (``O.timingEnabled``), the
 driver's cost (servo + recorder + sync) relative to the rest, and the ratios against their
-goals.
+goals. The wet I = 0.1 fast route's microseconds per grain-step by thread count go to
+``results/bench-law/costs.json``, the costs the planner (``cli.plan``) reads.
 """
 import ctypes
 import json
@@ -22,9 +23,11 @@ import sys
 import time
 
 from yade_scripts.cli import bench_law, bench_rounds, bench_states
+from yade_scripts.core import runfolder
 
 CASES = [(wet, I, loop, False) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
 CASES.append((True, 0.1, "fast", True))  # beside a busy core
+COSTS = os.path.join(bench_law.OUT, "costs.json")  # what the planner (cli.plan) reads: us per grain-step by threads
 REGIONS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools", "omp_regions.so")
 
 
@@ -114,6 +117,10 @@ def main():
     lines.append(f"- beside a busy core, {busy}: 2 threads / 1 thread = " + bench_rounds.verdict(
         bench_rounds.ratios(rows, "case", dict(case=busy, threads=2), dict(case=busy, threads=1)), 0.95))
     bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
+    wet = case_name(True, 0.1, "fast", False)
+    runfolder.write_json(COSTS, dict(what=f"bench-shear: {wet}, N = {N}, median of {len({r['round'] for r in rows})} rounds",
+                                     us_per_grain_step={t: 1e6 / (rates[(wet, t)][0] * N) for t in (1, 2)
+                                                        if (wet, t) in rates}))
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 what every report of several runs starts from.
 
 A row holds the run's parameters, its state (``states``), why it failed or has no values,
-its cost, the part of the study it belongs to (``family``, from ``study.family``) and every
+what ended it (``stopped_by``: ``targets`` or ``strain``, target runs) and what still
+drifted (``drifting``), its cost, the part of the study it belongs to (``family``, from
+``study.family``) and every
 steady-state value with its error bar (``<name>``, ``<name>_error``, ``<name>_converged``,
 ``<name>_tau_int``).
 """
@@ -20,7 +22,9 @@ def summary_row(summary, run=None):
     row.update(summary.get("params", {}))
     row.update(status=states.of_summary(summary), failure=summary.get("failure"), problem=summary.get("problem"),
                steps=summary.get("steps"), wall=summary.get("wall"), cpu=summary.get("cpu"),
-               homogeneous=summary.get("homogeneous"), family=study.family(summary.get("params", {})))
+               homogeneous=summary.get("homogeneous"), family=study.family(summary.get("params", {})),
+               stopped_by=summary.get("stopped_by"),
+               drifting=", ".join(summary.get("target_check", {}).get("drifting", [])) or None)
     for name, v in summary.get("values", {}).items():
         row[name], row[f"{name}_error"] = v["mean"], v["error"]
         row[f"{name}_converged"] = v.get("converged")

@@ -126,3 +126,10 @@ def deviation_from_linear(fluctuation, shear_rate_times_length):
     if len(u) == 0 or shear_rate_times_length == 0:
         return np.nan
     return float(12.0 * np.mean((u - u.mean()) ** 2) / shear_rate_times_length**2)
+
+
+def maugis_contact_slope(a, volume, gamma, form="radius"):
+    """``|dF/dh|`` of ``maugis_force`` as the gap opens from contact (h -> 0+):
+    ``F0 sqrt(pi a / (lambda V))`` (the time-step rule's capillary stiffness; the plugin's
+    ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.contactSlope``)."""
+    return tensile_strength(gamma, a) * np.sqrt(np.pi * a / (MAUGIS_GAP_FACTOR[form] * volume))

@@ -6,6 +6,7 @@ import warnings
 from . import model
 from .registry import DEFAULT_MODEL, FORCE_MODELS, RENAMED_MODELS
 
+MIN_START = 0.5  # strain: the earliest averaging start of a target run without steady_from
 LOOPS = ("fast", "generic")  # the plugin's PendularLoop, or YADE's InteractionLoop
 # Version of the meaning of the force-model names, recorded with every run's parameters.
 # 1 (folders without `law_version`): "maugis" was Eq. 4 as printed in the study and
@@ -28,7 +29,10 @@ class ShearParams:
     liquid z V stays at its value at the first rescaling (``V`` is then the initial volume;
     D0 follows V^(1/3), or stays put when ``D0`` is given); 0: V fixed per bridge.
     ``loop``: ``fast`` (the plugin's PendularLoop) or ``generic`` (YADE's InteractionLoop),
-    the same physics to rounding.
+    the same physics to rounding. ``target_mu``, ``target_phi``: relative error bars wanted
+    on mu* and Phi (0: off); with either on, the run stops once its window is steady and
+    meets them (``core.stopping``), ``strain`` is the largest strain allowed and
+    ``steady_from`` the earliest averaging start (None: ``MIN_START``).
     """
     N: int = 4000
     kappa: float = 8400.0
@@ -53,6 +57,8 @@ class ShearParams:
     servo_factor: float = 4.0
     liquid_every: float = 0.0
     loop: str = "fast"
+    target_mu: float = 0.0
+    target_phi: float = 0.0
 
     def __post_init__(self):
         if self.force_model in RENAMED_MODELS:
@@ -90,6 +96,8 @@ class ShearParams:
             bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0, ">= 0"),
             bad("servo_factor", finite["servo_factor"] and self.servo_factor >= 1, ">= 1"),
             bad("loop", self.loop in LOOPS, "one of " + ", ".join(LOOPS)),
+            bad("target_mu", finite["target_mu"] and 0 <= self.target_mu < 1, "0 <= target_mu < 1 (0: off)"),
+            bad("target_phi", finite["target_phi"] and 0 <= self.target_phi < 1, "0 <= target_phi < 1 (0: off)"),
             bad("liquid_every", finite["liquid_every"] and 0 <= self.liquid_every <= self.strain, "0 <= liquid_every <= strain"),
         ]
         yield from (c for c in checks if c)
@@ -115,8 +123,17 @@ class ShearParams:
         return model.rupture_distance(self.V, self.D0)
 
     @property
+    def targets(self):
+        """The error targets that are on: {"mu_star": target_mu, "Phi": target_phi}, without the zeros."""
+        return {n: t for n, t in (("mu_star", self.target_mu), ("Phi", self.target_phi)) if t > 0}
+
+    @property
     def averaging_start(self):
-        return self.strain / 2 if self.steady_from is None else self.steady_from
+        """Where averaging starts: ``steady_from``, or half the run; for a target run the
+        earliest start (``steady_from``, or ``stopping.MIN_START``), the data deciding the rest."""
+        if self.steady_from is not None:
+            return self.steady_from
+        return min(MIN_START, self.strain / 2) if self.targets else self.strain / 2
 
     @classmethod
     def from_mapping(cls, values):
@@ -152,6 +169,25 @@ class ShearParams:
     def from_record(cls, record):
         """Inverse of ``to_record``, for records of any law version (see ``upgrade_record``)."""
         return cls.from_mapping({k: v for k, v in upgrade_record(record).items() if k != "law_version"})
+
+
+# What a run continued from another's state may set for itself: the state's physics (grains,
+# liquid, model, N, seed) stays that of the run above; I and the run's settings are its own.
+RUN_SETTINGS = ("I", "strain", "steady_from", "record_every", "snapshot_every", "endings", "checkpoint_every",
+                "target_mu", "target_phi", "dt_factor", "servo_factor", "loop")
+
+
+def chain_key(params):
+    """The fields a continuation keeps (every field but ``RUN_SETTINGS``), as a hashable
+    tuple: runs with the same key form one chain down in I."""
+    return tuple((k, v) for k, v in params.as_dict().items() if k not in RUN_SETTINGS)
+
+
+def continuation_problems(above, below):
+    """Why ``below`` (ShearParams) cannot continue from the state of ``above``: the fields
+    outside ``RUN_SETTINGS`` that differ, as 'name: above -> below'."""
+    a, b = dict(chain_key(above)), dict(chain_key(below))
+    return [f"{k}: {a[k]!r} -> {b[k]!r}" for k in a if a[k] != b[k] and not (a[k] != a[k] and b[k] != b[k])]
 
 
 def upgrade_record(record):

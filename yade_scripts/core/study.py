@@ -5,15 +5,18 @@ one owner of its state points, written as parameter tables (``write_tables``).
 runs in about an hour (``make study-local``). Every line is a ``ShearParams``; ``*`` keeps a
 default (``D0`` = V^(1/3), no liquid rescaling).
 
-How long each run shears (``strain``, ``steady_from``):
+How long each run shears: to its error targets (``TARGETS``: 1% on mu*, 0.1% on Phi, the
+error-target stop of ``core.stopping``: a steady, homogeneous window whose blocking error
+bars meet them), at most to ``strain`` (10, 6 below I = 0.01), averaging from where the
+data say (MSER-5, ``steady_from`` left to the default). At N = 4000 a 6-strain window
+gives about 0.3% on mu* and 0.05% on Phi (a cell average's fluctuations fall as 1/sqrt(N)
+from the 1.1% and 0.2% of a 4-strain window at N = 400), so the targets are usually met
+well before the cap at high I. A strain costs ``1 / (gdot dt)``, about 1100/I steps at
+kappa = 8400 and the default time step (``gdot dt ~ 9e-4 I``; measured 16262 steps for 8
+strains at I = 0.562): 1.1e7 steps at I = 1e-4.
 
-* steady state: from a dense packing the transient of mu* and Phi ends (MSER-5, ``make
-  demo`` at N = 400) by a strain of 2-3; averaging starts at 4 (3 below I = 0.01);
-* error bars: at N = 400 a 4-strain window gives 1.1% on mu* and 0.2% on Phi; fluctuations
-  of a cell average fall as 1/sqrt(N), so at N = 4000 a 6-strain window gives about 0.3% on
-  mu* and 0.05% on Phi, well inside what Eq. 10's fits resolve (the study quotes 2-3
-  digits). Below I = 0.01 a strain costs 1e4/I steps (1e8 at I = 1e-4), so those runs
-  average over 3 strains (about 0.4% on mu*).
+``study_local.table`` keeps fixed strains (8, averaged from 3): it is a check that
+finishes in a known time.
 """
 import math
 import os
@@ -30,11 +33,18 @@ RUPTURE_DISTANCES = (0.01, 0.0)      # D0/a at V = 1e-3 (default V^(1/3) = 0.1)
 AGES_AT = 0.1                        # I where the runs log endings and snapshot densely
 
 COLUMNS = ("description", "N", "aspect", "kappa", "I", "P_star", "V", "D0", "hysteresis", "force_model",
-           "liquid_every", "strain", "steady_from", "snapshot_every", "endings")
+           "liquid_every", "strain", "steady_from", "target_mu", "target_phi", "snapshot_every", "endings")
+TARGETS = dict(target_mu=0.01, target_phi=0.001)  # relative error bars the study's runs stop at
 LOCAL = dict(I=(0.1, 0.178, 0.316, 0.562), P_star=(1.0, 2.0, 5.0, math.inf))
-LOCAL_STRAINS = dict(strain=8.0, steady_from=3.0)
+LOCAL_STRAINS = dict(strain=8.0, steady_from=3.0, target_mu=None, target_phi=None)
 TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of make study-local",
-          "accuracy.table": "make accuracy", "accuracy_quick.table": "make accuracy QUICK=1"}
+          "accuracy.table": "make accuracy", "accuracy_quick.table": "make accuracy QUICK=1",
+          "quasistatic_local.table": "make quasistatic-local", "quasistatic_replicas.table": "make quasistatic-replicas"}
+# make quasistatic-local: one chain per P* = 1 and dry at N = 1000, from I = 0.1 down with the
+# study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
+# replicas' table runs I = 1e-3 as K chains from K packings, each at the target times sqrt(K)
+QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
+QUASISTATIC_REPLICAS = dict(K=4, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
 FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
 
 
@@ -46,8 +56,8 @@ def _point(family, P_star, I, **changes):
     """One line as a dict of column -> value (``None``: the default)."""
     slow = I < 0.01
     row = dict(N=N, aspect=1.0, kappa=KAPPA, I=I, P_star=P_star, V=1e-3, D0=None, hysteresis=True,
-               force_model="maugis", liquid_every=None, strain=6.0 if slow else 10.0,
-               steady_from=3.0 if slow else 4.0, snapshot_every=0.1 if I == AGES_AT else 0.5, endings=I == AGES_AT)
+               force_model="maugis", liquid_every=None, strain=6.0 if slow else 10.0, steady_from=None, **TARGETS,
+               snapshot_every=0.1 if I == AGES_AT else 0.5, endings=I == AGES_AT)
     row.update(changes)
     tag = "".join(f"-{k}_{v:g}" for k, v in changes.items() if k in ("V", "D0"))
     row["description"] = f"{family}-{_p_label(P_star)}-I{I:g}{tag}"
@@ -78,6 +88,25 @@ def local_grid():
             and r["I"] in LOCAL["I"] and r["P_star"] in LOCAL["P_star"]]
 
 
+def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"]):
+    """Chains down in I (run with ``--continuation``): N = 1000, P* = 1 and dry, the study's
+    targets (times sqrt(replicas) per replica, so that the replicas combined meet them),
+    ``replicas`` seeds per state point."""
+    rows = []
+    scale = math.sqrt(replicas)
+    for p in QUASISTATIC["P_star"]:
+        for seed in range(1, replicas + 1):
+            for i in inertial_numbers:
+                row = _point("qs", p, i, N=QUASISTATIC["N"], strain=QUASISTATIC["strain"], snapshot_every=None,
+                             endings=None, target_mu=TARGETS["target_mu"] * scale,
+                             target_phi=TARGETS["target_phi"] * scale)
+                row["seed"] = seed if replicas > 1 else None
+                if replicas > 1:
+                    row["description"] += f"-seed{seed}"
+                rows.append(row)
+    return rows
+
+
 def _cell(v):
     if v is None:
         return "*"
@@ -105,7 +134,11 @@ def tables():
     return {"study.table": table_text(grid(), "The study's grid"),
             "study_local.table": table_text(local_grid(), "make study-local"),
             "accuracy.table": table_text(accuracy_grid(), "make accuracy: time step, N, damping", ACCURACY_COLUMNS),
-            "accuracy_quick.table": table_text(accuracy_grid(quick=True), "make accuracy QUICK=1", ACCURACY_COLUMNS)}
+            "accuracy_quick.table": table_text(accuracy_grid(quick=True), "make accuracy QUICK=1", ACCURACY_COLUMNS),
+            "quasistatic_local.table": table_text(quasistatic_grid(), "make quasistatic-local", COLUMNS + ("seed",)),
+            "quasistatic_replicas.table": table_text(
+                quasistatic_grid(QUASISTATIC_REPLICAS["K"], QUASISTATIC_REPLICAS["I"]), "make quasistatic-replicas",
+                COLUMNS + ("seed",))}
 
 
 def write_tables(folder=FOLDER):

@@ -1,0 +1,74 @@
+"""Replicas of one state point combined into one mean and error bar.
+
+Replicas are independent runs (chains from different packings: table lines that differ in
+``seed`` only), each with its own mean ``m_i`` and blocking error ``e_i``:
+
+* mean: the inverse-variance weighted mean ``sum(m_i / e_i^2) / sum(1 / e_i^2)``;
+* within-replica error ``1 / sqrt(sum 1 / e_i^2)``: what the replicas' own error bars
+  give;
+* between-replica error ``within sqrt(chi2 / (K - 1))``, the external error of the
+  weighted mean (``std(m_i) / sqrt(K)`` for equal error bars): what the replicas' scatter
+  gives, with no trust in the error bars' size (its relative uncertainty is about
+  ``1 / sqrt(2 (K - 1))``);
+* consistency: ``chi2 = sum((m_i - mean)^2 / e_i^2)`` on ``K - 1`` degrees of freedom and
+  its p-value. A small p-value says the error bars are too small (correlation longer than
+  the windows, or a replica not steady).
+
+The error bar reported is the larger of the two errors.
+"""
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+
+# the columns that make a state point (replicas share them, and differ in seed)
+STATE_POINT = ("family", "N", "aspect", "kappa", "I", "P_star", "V", "D0", "hysteresis", "force_model", "liquid_every")
+
+
+class Combined(NamedTuple):
+    mean: float
+    error: float      # max(within, between)
+    within: float
+    between: float    # NaN for one replica
+    chi2: float
+    p_value: float    # NaN for one replica
+    replicas: int
+
+
+def combine(means, errors):
+    """``Combined`` estimate of replicas with ``means`` and absolute ``errors`` (> 0)."""
+    m, e = np.asarray(means, dtype=float), np.asarray(errors, dtype=float)
+    if m.ndim != 1 or len(m) == 0 or m.shape != e.shape:
+        raise ValueError("combine needs equal, non-empty 1-d sequences of means and errors")
+    if not np.all(e > 0):
+        raise ValueError(f"every replica needs a positive error bar, got {e.tolist()}")
+    w = 1.0 / e**2
+    mean = float(np.sum(w * m) / np.sum(w))
+    within = float(1.0 / np.sqrt(np.sum(w)))
+    k = len(m)
+    if k == 1:
+        return Combined(mean, within, within, np.nan, 0.0, np.nan, 1)
+    chi2 = float(np.sum(w * (m - mean) ** 2))
+    between = within * float(np.sqrt(chi2 / (k - 1)))
+    return Combined(mean, max(within, between), within, between, chi2, float(stats.chi2.sf(chi2, k - 1)), k)
+
+
+def combine_table(table, names=("mu_star", "Phi", "z_c")):
+    """One row per state point of a run table (``collect.batch_table``): the runs that differ
+    in ``seed`` only, combined; columns ``<name>``, ``<name>_error``, ``<name>_within``,
+    ``<name>_between``, ``<name>_p``, ``replicas``, ``cpu`` (summed), and the parameters."""
+    keys = [c for c in STATE_POINT if c in table.columns]
+    rows = []
+    for key, g in table.groupby(keys, dropna=False):
+        row = dict(zip(keys, key if isinstance(key, tuple) else (key,)), replicas=len(g), cpu=float(g["cpu"].sum()))
+        for n in names:
+            ok = g[[n, f"{n}_error"]].dropna()
+            ok = ok[ok[f"{n}_error"] > 0]
+            if len(ok):
+                c = combine(ok[n], ok[f"{n}_error"])
+                row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
+                            f"{n}_p": c.p_value})
+        rows.append(row)
+    return pd.DataFrame(rows)

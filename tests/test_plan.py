@@ -1,0 +1,67 @@
+"""The cost planner's arithmetic (yade_scripts.core.plan) on hand-computed cases."""
+import math
+
+import pytest
+
+from yade_scripts.core import plan, units
+from yade_scripts.core.params import ShearParams
+
+
+def test_steps_per_strain_from_the_time_step_rule():
+    """Hand: Et = 8400^1.5, k = Et sqrt(a)/3, K = 1.5 k^(2/3) (10 P a^2)^(1/3),
+    dt = 0.1 sqrt(m / K); a strain takes 1 / (gdot dt) steps with gdot = I / 100."""
+    et = 8400**1.5
+    k = et / 3
+    K = 1.5 * k ** (2 / 3) * 10 ** (1 / 3)
+    dt = 0.1 * math.sqrt(units.MASS / K)
+    p = ShearParams(I=0.562)
+    assert plan.time_step(p) == pytest.approx(dt, rel=1e-12)
+    assert plan.steps_per_strain(p) == pytest.approx(100 / (0.562 * dt), rel=1e-12)
+    # the study's run at I = 0.562 took 16262 steps for 8 strains (N = 4000, dry)
+    assert 8 * plan.steps_per_strain(p) == pytest.approx(16262, rel=0.01)
+
+
+def test_a_wet_step_follows_the_capillary_slope_only_when_it_is_stiffer():
+    dry, wet = ShearParams(), ShearParams(P_star=1.0)
+    assert plan.time_step(wet) == plan.time_step(dry)  # slope F0 sqrt(pi a / 4V) = 28 << K_hertz ~ 1.3e4
+    tiny = ShearParams(P_star=0.01, V=1e-6)  # F0 = 100, slope 100 sqrt(pi / 4e-6) = 8.9e4 > K_hertz
+    assert plan.time_step(tiny) == pytest.approx(0.1 * math.sqrt(units.MASS / (100 * math.sqrt(math.pi / 4e-6))))
+
+
+def test_the_window_rule_and_measured_windows():
+    p = ShearParams(N=4000, target_mu=0.01, target_phi=0.001, strain=10)
+    w, source = plan.window(p)
+    assert source == "rule" and w == pytest.approx(max(6 * 0.3**2, 6 * 0.5**2))  # Phi's 1.5 strain governs
+    w, _ = plan.window(ShearParams(N=1000, target_mu=0.01, strain=10))
+    assert w == pytest.approx(6 * 0.3**2 * 4)  # variance of a cell average ~ 1/N
+    # measured: 2 tau (sigma / (e mean))^2 = 2 * 0.05 * (0.02 / (0.01 * 0.5))^2 = 1.6
+    w, source = plan.window(ShearParams(target_mu=0.01, strain=10), {"mu_star": (0.5, 0.02, 0.05)})
+    assert source == "measured" and w == pytest.approx(1.6)
+    assert plan.window(ShearParams(strain=10))[0] == pytest.approx(5.0)  # no targets: half the run averaged
+
+
+def test_strain_needed_has_the_transient_and_the_cap():
+    p = ShearParams(N=4000, target_mu=0.01, target_phi=0.001, strain=10)
+    assert plan.strain_needed(p)[0] == pytest.approx(3.0 + 1.5)
+    assert plan.strain_needed(p, continued=True)[0] == pytest.approx(1.0 + 1.5)
+    assert plan.strain_needed(ShearParams(N=100, target_phi=0.001, strain=10))[0] == 10  # capped
+    assert plan.strain_needed(ShearParams(strain=7))[0] == 7
+
+
+def test_cpu_and_wall_of_a_line():
+    costs = plan.Costs({1: 0.5, 2: 0.3}, "test")
+    p = ShearParams(N=1000, I=0.1, strain=2)
+    q = plan.plan_line("a", p, costs, threads=2)
+    wall = plan.steps_per_strain(p) * 2 * 1000 * 0.3e-6 / 3600
+    assert q.wall_hours == pytest.approx(wall) and q.cpu_hours == pytest.approx(2 * wall)
+    assert costs.per_grain_step(4) == 0.3  # more threads than measured: no speed-up assumed
+
+
+def test_table_wall_schedules_chains_longest_first():
+    lp = lambda name, hours: plan.LinePlan(name, 0.1, 1, 1, 1, "rule", hours, hours)  # noqa: E731
+    plans = [lp("a1", 2), lp("a2", 1), lp("b", 2), lp("c", 2), lp("d", 1)]
+    above = {"a1": None, "a2": "a1", "b": None, "c": None, "d": None}
+    assert plan.chain_lengths(plans, above) == {"a1": 3, "b": 2, "c": 2, "d": 1}
+    # LPT on 2 slots: 3 | 2, then 2 -> the slot at 2, then 1 -> the slot at 3
+    assert plan.table_wall(plans, above, cores=2) == (4, 3)
+    assert plan.table_wall(plans, above, cores=64) == (3, 3)  # the critical path

@@ -1,0 +1,59 @@
+"""Replicas combined (analysis.replicas) on cases with known answers."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import replicas
+
+
+def test_hand_computed_combination():
+    """Means 1, 2, 3 with errors 1: mean 2, within 1/sqrt(3), between std/sqrt(3) = 1/sqrt(3),
+    chi2 = 2 on 2 degrees of freedom, p = exp(-1)."""
+    c = replicas.combine([1, 2, 3], [1, 1, 1])
+    assert c.mean == 2 and c.replicas == 3
+    assert c.within == pytest.approx(1 / math.sqrt(3)) and c.between == pytest.approx(1 / math.sqrt(3))
+    assert c.chi2 == pytest.approx(2) and c.p_value == pytest.approx(math.exp(-1))
+    w = replicas.combine([1.0, 3.0], [1.0, 2.0])  # weights 1 and 1/4
+    assert w.mean == pytest.approx((1 + 3 / 4) / 1.25) and w.within == pytest.approx(1 / math.sqrt(1.25))
+
+
+def test_honest_error_bars_agree_with_the_scatter():
+    """2000 state points of 8 replicas drawn about 0.6 with their stated errors: the combined
+    mean is off by more than 2 errors in ~5% of them, the p-values are uniform."""
+    rng = np.random.default_rng(0)
+    errors = rng.uniform(0.5e-3, 2e-3, (2000, 8))
+    means = 0.6 + rng.normal(0, errors)
+    out = [replicas.combine(m, e) for m, e in zip(means, errors)]
+    miss = np.mean([abs(c.mean - 0.6) > 2 * c.within for c in out])
+    assert miss == pytest.approx(0.0455, abs=0.015)  # binomial sd of 2000 draws: 0.005
+    p = np.array([c.p_value for c in out])
+    assert np.mean(p < 0.1) == pytest.approx(0.1, abs=0.025)
+    ratio = np.median([c.between / c.within for c in out])
+    assert ratio == pytest.approx(np.sqrt(6.346 / 7), abs=0.05)  # sqrt of chi2's median on 7 dof over 7
+
+
+def test_error_bars_too_small_are_seen():
+    """Replicas whose stated errors are 3x too small: the between error takes over and the
+    p-values are small."""
+    rng = np.random.default_rng(1)
+    e = np.full(8, 1e-3)
+    out = [replicas.combine(0.6 + rng.normal(0, 3e-3, 8), e) for _ in range(200)]
+    assert np.median([c.p_value for c in out]) < 1e-6
+    assert np.median([c.error for c in out]) == pytest.approx(3e-3 / math.sqrt(8), rel=0.2)
+
+
+def test_a_table_of_replicas_is_grouped_by_state_point():
+    t = pd.DataFrame(dict(run=list("abcd"), seed=[1, 2, 1, 2], I=[0.1, 0.1, 0.01, 0.01], P_star=[1.0] * 4,
+                          family=["main"] * 4, mu_star=[0.5, 0.52, 0.4, 0.4], mu_star_error=[0.01] * 4, cpu=[1.0] * 4))
+    c = replicas.combine_table(t, names=("mu_star",)).sort_values("I")
+    assert list(c["replicas"]) == [2, 2] and list(c["cpu"]) == [2.0, 2.0]
+    assert c["mu_star"].tolist() == pytest.approx([0.4, 0.51])
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="positive"):
+        replicas.combine([1, 2], [1, 0])
+    with pytest.raises(ValueError):
+        replicas.combine([], [])

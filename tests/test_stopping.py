@@ -1,0 +1,119 @@
+"""The error-target stop (yade_scripts.core.stopping) on synthetic AR(1) series with known
+error bars, drifts, localised flow and transients; the driver's use of it on a small run."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from yade_scripts.core import states, stopping
+from yade_scripts.core.params import ShearParams
+
+PHI = 0.8  # AR(1) coefficient: tau_int = (1 + PHI) / (2 (1 - PHI)) = 4.5 records
+TAU = (1 + PHI) / (2 * (1 - PHI))
+
+
+def ar1(n, sigma, rng, phi=PHI):
+    x = np.empty(n)
+    x[0] = rng.normal(0, sigma)
+    kick = rng.normal(0, sigma * np.sqrt(1 - phi**2), n)
+    for t in range(1, n):
+        x[t] = phi * x[t - 1] + kick[t]
+    return x
+
+
+def series(n=2000, seed=1, mu=0.5, phi_mean=0.6, delta=0.05, every=0.01, drift_phi=0.0):
+    """A time series with stationary AR(1) mu* (sigma 0.02), Phi (sigma 0.002) and Delta
+    (sigma 0.01) about the given means; ``drift_phi``: Phi's linear change over the series."""
+    rng = np.random.default_rng(seed)
+    s22 = np.ones(n)
+    ts = pd.DataFrame(dict(strain=every * np.arange(1, n + 1), s11=s22, s22=s22, s33=s22, s13=0 * s22, s23=0 * s22,
+                           s12=mu + ar1(n, 0.02, rng), Phi=phi_mean + ar1(n, 0.002, rng) + drift_phi * np.linspace(-.5, .5, n),
+                           z_c=4 + ar1(n, 0.05, rng), z_d=0 * s22, Delta=delta + ar1(n, 0.01, rng)))
+    return ts
+
+
+TARGETS = {"mu_star": 0.01, "Phi": 0.001}
+
+
+def test_stationary_series_meets_targets_with_the_ar1_error_bars():
+    """2000 records: the expected error of the mean is sigma sqrt(2 tau / n), 0.27% on mu*
+    and 0.02% on Phi; blocking's own error there is ~10%, so 30% is three of them."""
+    v = stopping.judge(series(), TARGETS)
+    assert v.met and not v.drifting and v.homogeneous
+    assert stopping.verdict_state(v) == states.COMPLETE
+    for name, sigma in (("mu_star", 0.02), ("Phi", 0.002)):
+        e = v.errors[name]
+        assert e.method == "blocking"
+        assert e.error == pytest.approx(sigma * np.sqrt(2 * TAU / v.records), rel=0.3)
+    # MSER-5 of stationary noise drops little: the latest of three starts within a quarter
+    assert 0.5 <= v.start <= 5.0
+
+
+def test_error_bar_methods():
+    rng = np.random.default_rng(3)
+    assert stopping.error_bar(ar1(10, 1.0, rng)).method == "none"  # below MIN_RECORDS
+    # a trend: its blocking never levels off and its tau_int spans the series
+    assert stopping.error_bar(np.linspace(0, 1, 200) + ar1(200, 0.01, rng)).method == "none"
+    found = {}
+    for seed in range(40):  # between 2 tau MIN_INDEPENDENT (180) and 64 tau (288) records: plateaus are rare
+        e = stopping.error_bar(ar1(250, 1.0, np.random.default_rng(seed)))
+        found.setdefault(e.method, e)
+    assert {"blocking", "tau_int"} <= set(found)
+    expected = np.sqrt(2 * TAU / 250)
+    assert found["tau_int"].error == pytest.approx(expected, rel=0.5)  # tau_int of 250 records: ~25% noise
+
+
+def test_a_drift_beyond_the_error_is_seen_and_ends_the_run_unsteady():
+    """Phi changing by 0.003 over the window (1.5 sigma of its records): its halves differ
+    by 0.0015, 5.5 times the 0.00027 the noise alone gives their difference (the trend
+    lengthens tau_int and widens sigma, which shrinks that ratio or leaves too few
+    independent records to tell: drifting either way)."""
+    v = stopping.judge(series(drift_phi=0.003), TARGETS)
+    assert "Phi" in v.drifting and not v.met
+    assert stopping.verdict_state(v) == states.UNSTEADY
+    assert "Phi drifting" in stopping.ending_note(v, "strain")
+
+
+def test_stationary_halves_do_not_drift():
+    """|z| of two halves of a stationary series exceeds 3 in about 0.3% of series; 20 seeds
+    of three series each should see none."""
+    drifts = [z for seed in range(20) for z in stopping.judge(series(seed=seed), TARGETS).drifts.values()]
+    assert max(drifts) < stopping.DRIFT_SIGMAS
+
+
+def test_localised_flow_meets_targets_but_ends_localised():
+    v = stopping.judge(series(delta=0.25), TARGETS)
+    assert v.met and not v.homogeneous
+    assert stopping.verdict_state(v) == states.LOCALISED
+
+
+def test_the_averaging_start_drops_a_transient():
+    """mu* relaxing from 0.9 to 0.5 over the first 4 strains (e-folding 0.5 strain)."""
+    ts = series()
+    ts["s12"] += 0.4 * np.exp(-ts["strain"] / 0.5)
+    start = stopping.averaging_start(ts)
+    v = stopping.judge(ts, TARGETS)
+    assert v.start == start and start >= 1.0  # the excess is 0.4 e^-2 = 0.05 (2.7 sigma) at strain 1
+    # what is left of the transient biases the mean by less than its error bar
+    same = series()
+    same = same[same["strain"] >= start]
+    bias = v.errors["mu_star"].mean - float(same["s12"].mean())
+    assert abs(bias) < v.errors["mu_star"].error
+
+
+def test_too_short_a_window_meets_nothing():
+    v = stopping.judge(series(n=40), TARGETS)
+    assert not v.met and set(v.drifting) == set(stopping.STEADY_SERIES)
+
+
+def test_unmet_targets_are_named():
+    v = stopping.judge(series(n=400), {"mu_star": 0.001})
+    assert not v.met and "mu_star above target" in stopping.ending_note(v, "strain")
+
+
+def test_target_parameters():
+    p = ShearParams(strain=10, target_mu=0.01, target_phi=0.001)
+    assert p.targets == {"mu_star": 0.01, "Phi": 0.001} and p.averaging_start == 0.5
+    assert ShearParams(strain=10, target_mu=0.01, steady_from=2).averaging_start == 2
+    assert ShearParams(strain=10).targets == {} and ShearParams(strain=10).averaging_start == 5
+    with pytest.raises(ValueError, match="target_mu"):
+        ShearParams(target_mu=-0.1)

@@ -1,0 +1,42 @@
+"""The error-target stop on small real runs: a run stops once its steady window meets its
+targets, with the error bars the summary reports; an unreachable target runs to the
+largest strain and says what was missing."""
+import json
+import os
+
+import pytest
+
+from yade_scripts import shear
+from yade_scripts.core import runfolder, states
+from yade_scripts.core.params import ShearParams
+
+pytestmark = [pytest.mark.yade, pytest.mark.slow]
+
+
+def _run(cache, out, **kw):
+    p = ShearParams(N=200, I=0.1, P_star=1.0, record_every=0.01, checkpoint_every=1.0, **kw)
+    return shear.ShearRun.create(p, str(out), cache=cache, log=open(os.devnull, "w")).run()
+
+
+def test_a_run_stops_at_its_targets(cache, tmp_path):
+    # Phi's tau_int is ~0.2 strain here: its window needs ~4 strains (10 independent records)
+    s = _run(cache, tmp_path, strain=12.0, target_mu=0.05, target_phi=0.005)
+    check = s["target_check"]
+    assert s["stopped_by"] == "targets" and check["met"] and s["strain"] < 12.0
+    assert s["status"] == (states.COMPLETE if check["homogeneous"] else states.LOCALISED)
+    for name, target in (("mu_star", 0.05), ("Phi", 0.005)):
+        v = s["values"][name]
+        assert abs(v["error"] / v["mean"]) <= target or check["errors"][name]["method"] == "tau_int"
+        assert check["errors"][name]["relative"] <= target
+        assert check["errors"][name]["mean"] == pytest.approx(v["mean"], rel=1e-12)  # the same window
+    assert s["window"][0] == pytest.approx(check["start"])
+    assert any(n.startswith("the targets stopped the run") for n in s["notes"])
+    meta = json.loads((tmp_path / runfolder.CHECKPOINT_META).read_text())
+    assert meta["iter"] == s["steps"]  # the state it ended in is saved: a continuation starts there
+
+
+def test_an_unreachable_target_runs_to_the_largest_strain(cache, tmp_path):
+    s = _run(cache, tmp_path, strain=1.0, target_mu=1e-5)
+    assert s["stopped_by"] == "strain" and s["strain"] == pytest.approx(1.0, abs=0.01)
+    assert s["status"] in states.FINAL and s["status"] != states.FAILED
+    assert any("mu_star above target" in n for n in s["notes"])

@@ -1,0 +1,108 @@
+"""``python3 -m yade_scripts.cli.plan TABLE --cores C [--threads T]``: what a table of runs
+will cost (``core.plan``): per line the steps per strain, the strain its targets need, CPU
+hours and wall time; then the whole table's CPU hours and its wall time on C cores, chains
+of ``--continuation`` included.
+
+Costs per grain-step come from ``--costs FILE`` (JSON ``{"threads": us}``; default
+``results/bench-law/costs.json``, which ``make bench-shear`` writes from its wet runs on
+this machine) or ``--us US`` (one thread). ``--measured DIR``: run folders whose
+autocorrelation times replace the rule at their state points. ``--check DIR``: the
+predicted CPU time of each finished run there (its own strain) against what it measured.
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+from yade_scripts import sweep
+from yade_scripts.cli import bench_shear
+from yade_scripts.core import collect, plan, runfolder
+from yade_scripts.core.params import ShearParams, chain_key
+
+COSTS = bench_shear.COSTS
+
+
+def read_costs(args):
+    if args.us:
+        return plan.Costs({1: args.us}, "--us")
+    path = args.costs or COSTS
+    if not os.path.exists(path):
+        raise SystemExit(f"plan: no costs: {path} is missing (make bench-shear writes it), or give --us")
+    with open(path) as fh:
+        data = json.load(fh)
+    return plan.Costs({int(k): float(v) for k, v in data["us_per_grain_step"].items()}, f"{path} ({data.get('what', '')})")
+
+
+def measured_points(path):
+    """{(chain key, I): {name: (mean, sigma, tau_int)}} from the run folders under ``path``."""
+    out = {}
+    for folder in map(runfolder.RunFolder, collect.run_folders(path)):
+        s = folder.summary() or {}
+        if "values" not in s:
+            continue
+        p = ShearParams.from_record(s["params"])
+        out[(chain_key(p), p.I)] = {n: (v["mean"], v.get("sigma", np.nan), v.get("tau_int", np.nan))
+                                    for n, v in s["values"].items() if n in ("mu_star", "Phi")}
+    return out
+
+
+def check(path, costs, threads, out=sys.stdout):
+    """Predicted against measured CPU seconds of the finished runs under ``path``."""
+    ratios = []
+    print("| run | steps | measured CPU s | predicted CPU s | predicted / measured |\n|---|---|---|---|---|", file=out)
+    for folder in map(runfolder.RunFolder, collect.run_folders(path)):
+        s = folder.summary() or {}
+        if not s.get("cpu") or not s.get("steps"):
+            continue
+        p = ShearParams.from_record(s["params"])
+        steps = s["strain"] * plan.steps_per_strain(p)
+        predicted = steps * p.N * costs.per_grain_step(threads) * 1e-6 * threads
+        ratios.append(predicted / s["cpu"])
+        print(f"| {os.path.basename(folder.path)} | {steps:.0f} ({s['steps']} taken) | {s['cpu']:.0f} | {predicted:.0f} | "
+              f"{ratios[-1]:.2f} |", file=out)
+    if ratios:
+        print(f"\nmedian predicted / measured {np.median(ratios):.2f} over {len(ratios)} runs "
+              f"(range {min(ratios):.2f}-{max(ratios):.2f})", file=out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.plan", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("table")
+    ap.add_argument("--cores", type=int, required=True)
+    ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run (default 1, as the sweep runs them)")
+    ap.add_argument("--costs", help=f"JSON costs per grain-step (default {COSTS})")
+    ap.add_argument("--us", type=float, help="microseconds per grain-step on one thread, instead of --costs")
+    ap.add_argument("--continuation", action="store_true", help="the sweep runs chains down in I (as make study does)")
+    ap.add_argument("--measured", help="run folders whose autocorrelation times replace the rule")
+    ap.add_argument("--check", help="run folders whose measured CPU time the prediction is compared with")
+    args = ap.parse_args(argv)
+    costs = read_costs(args)
+    if args.check:
+        check(args.check, costs, args.threads)
+        return 0
+    runs = sweep.plan(args.table)
+    above = sweep.chains(runs) if args.continuation else {name: None for name, _ in runs}
+    measured = measured_points(args.measured) if args.measured else {}
+    plans = []
+    for name, record in runs:
+        p = ShearParams.from_record(record)
+        plans.append(plan.plan_line(name, p, costs, args.threads, continued=above.get(name) is not None,
+                                    measured=measured.get((chain_key(p), p.I))))
+    print(f"# Plan of {args.table}: {len(plans)} runs, {args.threads} thread(s) each, costs from {costs.source}\n")
+    print("| run | I | steps per strain | strain | window | from | CPU h | wall h |\n|---|---|---|---|---|---|---|---|")
+    for q in plans:
+        print(f"| {q.name} | {q.I:g} | {q.steps_per_strain:.3g} | {q.strain:.3g} | {q.window:.3g} | {q.source} | "
+              f"{q.cpu_hours:.3g} | {q.wall_hours:.3g} |")
+    wall, critical = plan.table_wall(plans, above, args.cores, args.threads)
+    slowest = max(plans, key=lambda q: q.wall_hours)
+    print(f"\nIn all {sum(q.cpu_hours for q in plans):.4g} CPU hours; on {args.cores} cores {wall:.4g} h of wall time "
+          f"(critical path {critical:.4g} h{', chains down in I' if args.continuation else ''}); the slowest run, "
+          f"{slowest.name}, {slowest.wall_hours:.4g} h.")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""What a table of runs costs before it runs: steps per strain, the strain its error targets
+need, CPU hours and wall time, for one run and for the whole table on C cores (YADE-free;
+``python3 -m yade_scripts.cli.plan`` prints it).
+
+The model, term by term:
+
+* **steps per strain** ``1 / (gdot dt)``, with ``gdot = I / t_i`` (``units``) and ``dt`` the
+  time-step rule (``timestep.time_step``, the Maugis slope at contact for wet runs);
+* **strain** a run shears: the transient (``TRANSIENT``: from a fresh packing, or
+  continued from the run above) plus the window its targets need, at least ``MIN_WINDOW``
+  and at most the run's ``strain``. The window for a relative error ``e`` is
+  ``2 tau_int (sigma / (e mean))^2`` from a measured run at the same state point where one
+  exists (``autocorrelation.records_for``); otherwise the rule ``RULE_WINDOWS``: the error
+  a window of known strain gave at N = 4000, scaled as ``1/e^2`` and ``1/N`` (a cell
+  average's variance falls as 1/N). A run without targets shears its ``strain``;
+* **cost** of a step: microseconds per grain-step at T threads (``Costs``, measured on the
+  machine by ``make bench-shear`` or given), so a run takes ``steps N us(T)`` of wall time
+  and T times that of CPU time;
+* **wall time of the table** on C cores: chains (``--continuation``: the runs of one
+  chain one after another) on ``C // T`` slots, longest first to the least loaded slot
+  (LPT, within 4/3 of the best order); never below the longest chain, the critical path.
+"""
+import math
+from typing import NamedTuple
+
+from . import autocorrelation, model, timestep, units
+from .params import MIN_START
+
+# strain a run's averaging needs before its window (the end of the transient): from a dense
+# packing the transient of mu* and Phi ends by strain 2-3 (MSER-5, study.py), continued
+# from a steady state one I above it takes about 1 (to be measured: issue 21)
+TRANSIENT = {"fresh": 3.0, "continued": 1.0}
+MIN_WINDOW = 0.5  # strain: the stop judges a window of at least ~32 records and two halves
+# (relative error, window strain) measured at N = 4000 (study.py): 0.3 % on mu*, 0.05 % on Phi in 6 strains
+RULE_WINDOWS = {"mu_star": (0.003, 6.0), "Phi": (0.0005, 6.0)}
+RULE_N = 4000
+
+
+class Costs(NamedTuple):
+    """Microseconds per grain-step by thread count ({threads: us}), and where they come from."""
+    us: dict
+    source: str
+
+    def per_grain_step(self, threads):
+        if threads in self.us:
+            return self.us[threads]
+        known = max(t for t in self.us if t <= threads) if any(t <= threads for t in self.us) else min(self.us)
+        return self.us[known]  # more threads than measured: no speed-up assumed
+
+
+class LinePlan(NamedTuple):
+    name: str
+    I: float
+    steps_per_strain: float
+    strain: float         # sheared in all (transient + window, within the cap)
+    window: float         # strain of the averaging window the targets need
+    source: str           # where the window comes from: "measured <run>", "rule", "fixed strain"
+    wall_hours: float     # on ``threads`` threads
+    cpu_hours: float
+
+
+def time_step(params):
+    """``timestep.time_step`` for ``params`` in internal units (the scene's rule, without YADE)."""
+    slope = 0.0
+    if params.wet:
+        gamma = units.surface_tension(params.P_star)
+        slope = float(model.maugis_contact_slope(units.DIAMETER, params.V, gamma))
+    return timestep.time_step(units.MASS, units.young_modulus(params.kappa, params.poisson), params.poisson,
+                              units.DIAMETER, units.PRESSURE, capillary_slope=slope, factor=params.dt_factor)
+
+
+def steps_per_strain(params):
+    return 1.0 / (units.shear_rate(params.I) * time_step(params))
+
+
+def window(params, measured=None):
+    """(strain of the window the targets of ``params`` need, its source). ``measured``:
+    {name: (mean, sigma, tau_int in strain)} of a run at the same state point, or None."""
+    if not params.targets:
+        return params.strain - params.averaging_start, "fixed strain"
+    need = []
+    for name, target in params.targets.items():
+        if measured and name in measured and all(math.isfinite(v) for v in measured[name]):
+            mean, sigma, tau = measured[name]
+            need.append(float(autocorrelation.records_for(target, mean, sigma, tau)))
+        else:
+            error, strain = RULE_WINDOWS[name]
+            need.append(strain * (error / target) ** 2 * RULE_N / params.N)
+    return max(MIN_WINDOW, *need), "measured" if measured else "rule"
+
+
+def strain_needed(params, continued=False, measured=None):
+    """(strain sheared, window, source): transient + window, within the run's cap."""
+    w, source = window(params, measured)
+    if not params.targets:
+        return params.strain, w, source
+    transient = max(TRANSIENT["continued" if continued else "fresh"], params.steady_from or MIN_START)
+    return min(params.strain, transient + w), w, source
+
+
+def plan_line(name, params, costs, threads=1, continued=False, measured=None):
+    """The ``LinePlan`` of one run."""
+    sps = steps_per_strain(params)
+    strain, w, source = strain_needed(params, continued, measured)
+    wall = sps * strain * params.N * costs.per_grain_step(threads) * 1e-6 / 3600
+    return LinePlan(name, params.I, sps, strain, w, source, wall, wall * threads)
+
+
+def chain_lengths(plans, above):
+    """Wall hours of each chain (``above``: {name: the run above or None}), keyed by its top run."""
+    by_name = {p.name: p for p in plans}
+    top = {}
+    for name in by_name:
+        t = name
+        while above.get(t):
+            t = above[t]
+        top.setdefault(t, 0.0)
+        top[t] += by_name[name].wall_hours
+    return top
+
+
+def table_wall(plans, above, cores, threads=1):
+    """(wall hours of the whole table on ``cores`` cores, the critical path in hours):
+    chains in LPT order on ``cores // threads`` slots."""
+    slots = [0.0] * max(1, cores // threads)
+    lengths = sorted(chain_lengths(plans, above).values(), reverse=True)
+    for length in lengths:
+        k = min(range(len(slots)), key=slots.__getitem__)
+        slots[k] += length
+    return max(slots), (lengths[0] if lengths else 0.0)

@@ -28,8 +28,8 @@ def _pairs():
 def test_a_run_continues_from_the_state_above(cache, tmp_path):
     log = open(os.devnull, "w")
     above = tmp_path / "I0.1"
-    shear.ShearRun.create(ShearParams(N=200, I=0.1, P_star=1.0, strain=0.6, record_every=0.01, checkpoint_every=0.3),
-                          str(above), cache=cache, log=log).run()
+    first = shear.ShearRun.create(ShearParams(N=200, I=0.1, P_star=1.0, strain=0.6, record_every=0.01,
+                                              checkpoint_every=0.3), str(above), cache=cache, log=log).run()
     end = _pairs()  # the run saved the state it ended in
     ts_above = runfolder.RunFolder(str(above)).timeseries()
     below = tmp_path / "I0.05"
@@ -50,6 +50,7 @@ def test_a_run_continues_from_the_state_above(cache, tmp_path):
     mu_above, mu_first = ts_above["s12"] / ts_above["s22"], ts["s12"].iloc[0] / ts["s22"].iloc[0]
     assert abs(mu_first - mu_above.iloc[-20:].mean()) < 3 * mu_above.iloc[-20:].std()
     assert s["status"] == "complete" and s["strain"] == pytest.approx(0.3, abs=0.01)
+    assert s["steps"] == O.iter - first["steps"]  # its own steps, not the run above's
 
 
 def test_other_physics_cannot_continue(cache, tmp_path):

@@ -117,3 +117,14 @@ def test_target_parameters():
     assert ShearParams(strain=10).targets == {} and ShearParams(strain=10).averaging_start == 5
     with pytest.raises(ValueError, match="target_mu"):
         ShearParams(target_mu=-0.1)
+
+
+def test_a_stop_needs_a_long_enough_window():
+    """The errors of 1000 records of mu* (sigma 0.02) meet 5% long before the window spans
+    one strain; a localised flow needs three."""
+    short = stopping.judge(series(n=130, every=0.005), {"mu_star": 0.05})  # ~0.4 strain after the minimum start
+    assert not short.met and short.errors["mu_star"].error / 0.5 < 0.05 and "too short" in short.describe()
+    banded = stopping.judge(series(n=300, delta=0.25), TARGETS | {"Phi": 0.01})  # ~2.5 strain window
+    assert 1.0 < banded.span < stopping.LOCALISED_WINDOW and not banded.met
+    homogeneous = stopping.judge(series(n=300), TARGETS | {"Phi": 0.01})
+    assert homogeneous.met

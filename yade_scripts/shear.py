@@ -124,6 +124,7 @@ class ShearRun:
         self._stop = None     # why the run stopped cleanly (a signal), checkpointed
         self.failure = None   # what diverged: no checkpoint of that state, summary marked failed
         self.changes = []  # parameters changed mid-run: dicts of iter, strain, name, value
+        self.first_iter = 0  # the scene's iteration when this run began (a continuation: the run above's last)
         self.liquid = None  # liquid_every > 0: the total liquid z V (a^3 per grain) kept constant
         self.verdict = None  # target runs: the last stopping.Verdict on the window
         self._saved_iter = None  # the iteration of the last checkpoint this process wrote
@@ -178,6 +179,7 @@ class ShearRun:
               file=log, flush=True)
         run = cls(params, out_dir, log)
         run.liquid = meta.get("liquid")
+        run.first_iter = O.iter
         return run
 
     @classmethod
@@ -205,6 +207,7 @@ class ShearRun:
         run = cls(params, out_dir, log)
         run.wall_before, run.cpu_before = meta["wall"], meta["cpu"]
         run.changes = meta.get("changes", [])
+        run.first_iter = meta.get("first_iter", 0)
         run.liquid = meta.get("liquid")
         if run.liquid is not None:
             run.conserve_liquid()  # change_liquid gave the pairs the initial V
@@ -258,7 +261,7 @@ class ShearRun:
         ``checkpoint.json`` (``runfolder.RunFolder.write_checkpoint``). Endings still in the
         law's buffer are written first: the saved scene no longer holds them."""
         self.recorder.write_endings()
-        meta = dict(iter=O.iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
+        meta = dict(iter=O.iter, first_iter=self.first_iter, strain=self.servo.strain, wall=self.wall(), cpu=self.cpu(),
                     params=self.params.to_record(), changes=self.changes, liquid=self.liquid)
         O.tags[CHECKPOINT_TAG] = json.dumps(meta, default=str)
         self.folder.write_checkpoint(meta, lambda path: O.save(path, quiet=True))
@@ -396,7 +399,7 @@ class ShearRun:
             start, rule = self.verdict.start, stopping.RULE
         problem, notes = summary.window_problems(ts, start, rule, self.failure, self.changes)
         out = dict(params=self.params.to_record(), status=self.state(), failure=self.failure, problem=problem,
-                   notes=notes, steps=O.iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(), strain=self.servo.strain,
+                   notes=notes, steps=O.iter - self.first_iter, dt=O.dt, wall=self.wall(), cpu=self.cpu(), strain=self.servo.strain,
                    stopped=self._stop, grains=self.recorder.N, changes=self.changes, stopped_by=self.stopped_by())
         if self.verdict is not None:
             out["target_check"] = self.verdict.as_record()

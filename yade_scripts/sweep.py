@@ -47,6 +47,8 @@ import sys
 import time
 
 from .core import collect, runfolder, states
+from .core import plan as costs
+from .core.params import ShearParams
 from .core import table as param_table
 
 STOP = "STOP"
@@ -121,7 +123,6 @@ def child_main(folder, record, above=None):
     from the state of the run ``above`` (a folder) when it ended with one (``CONTINUABLE``),
     else start from a fresh packing, saying why when there was a run above. One process per
     folder at a time (its lock): a retry waits for a dying try to checkpoint."""
-    from .core.params import ShearParams
     from .shear import ShearRun
     f = runfolder.RunFolder(folder)
     params = ShearParams.from_record(record)
@@ -147,7 +148,7 @@ def chains(runs):
     """``--continuation``: {name: the run above it, or None} for ``runs`` [(name, record)].
     Runs whose parameters differ only in ``params.RUN_SETTINGS`` (I, strains, targets...)
     form a chain, in decreasing I; each run continues from the one above it."""
-    from .core.params import ShearParams, chain_key
+    from .core.params import chain_key
     groups = {}
     for name, record in runs:
         p = ShearParams.from_record(record)
@@ -263,10 +264,11 @@ def sweep(args):
     # here: with --scheduler, that scheduler's setting holds).
     dask.config.set({"distributed.scheduler.allowed-failures": args.tries})
     client, cluster = _client(args)
-    t0, finished, costs = time.time(), {}, []
+    t0, finished, spent = time.time(), {}, []
     try:
         above = chains(runs) if args.continuation else {}
         records, waiting, futures, queue = dict(todo), {}, {}, as_completed()
+        work = {name: costs.work(ShearParams.from_record(r), continued=above.get(name) is not None) for name, r in todo}
 
         def submit(name):
             future = client.submit(run_task, out, name, records[name], args.tries, above.get(name),
@@ -291,11 +293,12 @@ def sweep(args):
                 for below in waiting.pop(name, []):
                     submit(below)
             if status == states.COMPLETE:
-                costs.append(sum(a["ended"] - a["started"] for a in folder.attempts() if "ended" in a))
-            left = len(todo) - len(finished)
+                spent.append((sum(a["ended"] - a["started"] for a in folder.attempts() if "ended" in a), work[name]))
+            left = sum(work[n] for n in records if n not in finished)
             workers = _workers(client)
-            eta = (f"~{sum(costs) / len(costs) * left / workers:.0f} s left on {workers} worker(s)"
-                   if costs and left and workers else f"{workers} worker(s)")
+            # seconds per unit of the planner's work (steps x grains) of the finished runs, times what is left
+            eta = (f"~{sum(c for c, _ in spent) / sum(w for _, w in spent) * left / workers:.0f} s left on {workers} "
+                   f"worker(s)" if spent and left and workers else f"{workers} worker(s)")
             print(f"sweep: {name}: {status} ({len(finished)}/{len(todo)}; "
                   f"{sum(s == states.COMPLETE for s in finished.values())} complete, "
                   f"{sum(s == states.FAILED for s in finished.values())} failed; {eta})", flush=True)

@@ -8,7 +8,8 @@ The model, term by term:
   time-step rule (``timestep.time_step``, the Maugis slope at contact for wet runs);
 * **strain** a run shears: the transient (``TRANSIENT``: from a fresh packing, or
   continued from the run above) plus the window its targets need, at least ``MIN_WINDOW``
-  and at most the run's ``strain``. The window for a relative error ``e`` is
+  (the shortest window the stop takes, ``core.stopping``) and at most the run's
+  ``strain``. The window for a relative error ``e`` is
   ``2 tau_int (sigma / (e mean))^2`` from a measured run at the same state point where one
   exists (``autocorrelation.records_for``); otherwise the rule ``RULE_WINDOWS``: the error
   a window of known strain gave at N = 4000, scaled as ``1/e^2`` and ``1/N`` (a cell
@@ -25,12 +26,12 @@ from typing import NamedTuple
 
 from . import autocorrelation, model, timestep, units
 from .params import MIN_START
+from .stopping import MIN_WINDOW
 
 # strain a run's averaging needs before its window (the end of the transient): from a dense
 # packing the transient of mu* and Phi ends by strain 2-3 (MSER-5, study.py), continued
 # from a steady state one I above it takes about 1 (to be measured: issue 21)
 TRANSIENT = {"fresh": 3.0, "continued": 1.0}
-MIN_WINDOW = 0.5  # strain: the stop judges a window of at least ~32 records and two halves
 # (relative error, window strain) measured at N = 4000 (study.py): 0.3 % on mu*, 0.05 % on Phi in 6 strains
 RULE_WINDOWS = {"mu_star": (0.003, 6.0), "Phi": (0.0005, 6.0)}
 RULE_N = 4000
@@ -96,6 +97,12 @@ def strain_needed(params, continued=False, measured=None):
         return params.strain, w, source
     transient = max(TRANSIENT["continued" if continued else "fresh"], params.steady_from or MIN_START)
     return min(params.strain, transient + w), w, source
+
+
+def work(params, continued=False):
+    """The planner's measure of a run's cost: grain-steps (steps to its strain, times N);
+    the sweep's time left weighs the runs still to go with it."""
+    return steps_per_strain(params) * strain_needed(params, continued)[0] * params.N
 
 
 def plan_line(name, params, costs, threads=1, continued=False, measured=None):

@@ -17,6 +17,8 @@ The rule, in order:
    window where none drifts.
 4. **Homogeneous.** Mean Delta <= 0.1 (``model.is_homogeneous``). A window that meets its
    targets but is not homogeneous ends the run ``localised``.
+5. **Long enough.** A stop needs a window of ``MIN_WINDOW`` strain, a localised one of
+   ``LOCALISED_WINDOW``: short windows have little power against slow drifts.
 
 At the largest strain a run still drifting ends ``unsteady`` (``verdict_state``).
 """
@@ -34,6 +36,11 @@ STEADY_SERIES = ("mu_star", "Phi", "Delta")  # the series that must be stationar
 DRIFT_SIGMAS = 3.0  # two halves further apart than this many standard errors: a drift
 MIN_INDEPENDENT = 10  # independent records (n / 2 tau_int) a tau_int error bar or a drift test needs
 RULE = "MSER-5 of mu*, Phi and Delta (core.stopping)"  # the averaging start's rule, as summaries name it
+MIN_WINDOW = 1.0  # strain: the shortest window a target may stop the run on
+# strain: the shortest window that may end a run localised. Bands form, drift and dissolve
+# over strains at low I (P* = 0.436, I = 0.01, N = 4000: Delta 0.45 up to strain 1.5, 0.29 at
+# 3, 0.15-0.19 from 6.3), and a short window cannot tell a band from one passing by.
+LOCALISED_WINDOW = 3.0
 CHECK_RECORDS = 10  # a target run judges its window every this many records
 
 
@@ -45,6 +52,7 @@ class ErrorBar(NamedTuple):
 
 class Verdict(NamedTuple):
     start: float        # averaging start, strain
+    span: float         # strain the window spans
     records: int        # records in the window
     errors: dict        # target name -> ErrorBar
     targets: dict       # target name -> relative error wanted
@@ -57,13 +65,19 @@ class Verdict(NamedTuple):
         return tuple(n for n, z in self.drifts.items() if not z <= DRIFT_SIGMAS)
 
     @property
+    def long_enough(self):
+        """The window spans ``MIN_WINDOW``, and ``LOCALISED_WINDOW`` when the flow is not homogeneous."""
+        return self.span >= (MIN_WINDOW if self.homogeneous else LOCALISED_WINDOW)
+
+    @property
     def met(self):
-        """Every target met, in a window where nothing drifts."""
-        return not self.drifting and all(_relative(self.errors[n]) <= t for n, t in self.targets.items())
+        """Every target met, in a window long enough where nothing drifts."""
+        return (self.long_enough and not self.drifting
+                and all(_relative(self.errors[n]) <= t for n, t in self.targets.items()))
 
     def as_record(self):
         """The verdict as the summary stores it."""
-        return dict(start=self.start, records=self.records, homogeneous=self.homogeneous, met=self.met,
+        return dict(start=self.start, span=self.span, records=self.records, homogeneous=self.homogeneous, met=self.met,
                     drifting=list(self.drifting), drifts={n: _finite(z) for n, z in self.drifts.items()},
                     errors={n: dict(mean=e.mean, error=_finite(e.error), relative=_finite(_relative(e)), method=e.method,
                                     target=self.targets[n]) for n, e in self.errors.items()})
@@ -74,7 +88,9 @@ class Verdict(NamedTuple):
         parts.append("drifting: " + ", ".join(self.drifting) if self.drifting else "stationary")
         if not self.homogeneous:
             parts.append("localised (Delta > 0.1)")
-        return f"window from strain {self.start:.3g} ({self.records} records): " + "; ".join(parts)
+        if not self.long_enough:
+            parts.append(f"too short (a stop needs {MIN_WINDOW if self.homogeneous else LOCALISED_WINDOW:g} strain)")
+        return f"window from strain {self.start:.3g}, {self.span:.3g} long ({self.records} records): " + "; ".join(parts)
 
 
 def _relative(e):
@@ -135,7 +151,8 @@ def judge(ts, targets, minimum=MIN_START):
     start = averaging_start(ts, minimum)
     w = ts[ts["strain"] >= start]
     d = derived_series(w)
-    return Verdict(start=start, records=len(w), errors={n: error_bar(d[n]) for n in targets}, targets=dict(targets),
+    span = float(w["strain"].iloc[-1] - w["strain"].iloc[0]) if len(w) > 1 else 0.0
+    return Verdict(start=start, span=span, records=len(w), errors={n: error_bar(d[n]) for n in targets}, targets=dict(targets),
                    drifts={n: drift(d[n]) for n in STEADY_SERIES},
                    homogeneous=bool(len(w)) and is_homogeneous(float(d["Delta"].mean())))
 

@@ -49,12 +49,14 @@ def test_strain_needed_has_the_transient_and_the_cap():
 
 
 def test_cpu_and_wall_of_a_line():
-    costs = plan.Costs({1: 0.5, 2: 0.3}, "test")
-    p = ShearParams(N=1000, I=0.1, strain=2)
+    costs = plan.Costs({"wet": {1: 0.5, 2: 0.3}, "dry": {1: 0.4}}, "test")
+    p = ShearParams(N=1000, I=0.1, P_star=1.0, strain=2)
     q = plan.plan_line("a", p, costs, threads=2)
     wall = plan.steps_per_strain(p) * 2 * 1000 * 0.3e-6 / 3600
     assert q.wall_hours == pytest.approx(wall) and q.cpu_hours == pytest.approx(2 * wall)
     assert costs.per_grain_step(4) == 0.3  # more threads than measured: no speed-up assumed
+    assert costs.per_grain_step(1, wet=False) == 0.4 and costs.per_grain_step(2, wet=False) == 0.4
+    assert plan.Costs({"wet": {1: 0.5}}, "test").per_grain_step(1, wet=False) == 0.5  # a kind missing: the other's
 
 
 def test_table_wall_schedules_chains_longest_first():

@@ -70,7 +70,8 @@ def test_a_drift_beyond_the_error_is_seen_and_ends_the_run_unsteady():
     v = stopping.judge(series(drift_phi=0.003), TARGETS)
     assert "Phi" in v.drifting and not v.met
     assert stopping.verdict_state(v) == states.UNSTEADY
-    assert "Phi drifting" in stopping.ending_note(v, "strain")
+    note = stopping.ending_note(v, "strain")
+    assert "Phi drifting" in note and ("Phi (halves" in note or "to tell if steady: Phi" in note)
 
 
 def test_stationary_halves_do_not_drift():
@@ -103,6 +104,7 @@ def test_the_averaging_start_drops_a_transient():
 def test_too_short_a_window_meets_nothing():
     v = stopping.judge(series(n=40), TARGETS)
     assert not v.met and set(v.drifting) == set(stopping.STEADY_SERIES)
+    assert "too few independent records to tell if steady: mu_star, Phi, Delta" in v.describe()
 
 
 def test_unmet_targets_are_named():

@@ -12,7 +12,7 @@ steps on which the collider ran, syncs per 1000 steps and table bytes per pair (
 route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
 built: ``make omp-regions``), each engine's share of the time (``O.timingEnabled``), the
 driver's cost (servo + recorder + sync) relative to the rest, and the ratios against their
-goals. The wet I = 0.1 fast route's microseconds per grain-step by thread count go to
+goals. The I = 0.1 fast route's microseconds per grain-step, wet and dry, by thread count go to
 ``results/bench-law/costs.json``, the costs the planner (``cli.plan``) reads.
 """
 import ctypes
@@ -117,10 +117,11 @@ def main():
     lines.append(f"- beside a busy core, {busy}: 2 threads / 1 thread = " + bench_rounds.verdict(
         bench_rounds.ratios(rows, "case", dict(case=busy, threads=2), dict(case=busy, threads=1)), 0.95))
     bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
-    wet = case_name(True, 0.1, "fast", False)
-    runfolder.write_json(COSTS, dict(what=f"bench-shear: {wet}, N = {N}, median of {len({r['round'] for r in rows})} rounds",
-                                     us_per_grain_step={t: 1e6 / (rates[(wet, t)][0] * N) for t in (1, 2)
-                                                        if (wet, t) in rates}))
+    cases = {kind: case_name(kind == "wet", 0.1, "fast", False) for kind in ("wet", "dry")}
+    runfolder.write_json(COSTS, dict(what=f"bench-shear: I = 0.1, fast route, N = {N}, medians of "
+                                          f"{len({r['round'] for r in rows})} rounds",
+                                     us_per_grain_step={kind: {t: 1e6 / (rates[(c, t)][0] * N) for t in (1, 2)
+                                                               if (c, t) in rates} for kind, c in cases.items()}))
 
 
 if __name__ == "__main__":

@@ -3,16 +3,20 @@ will cost (``core.plan``): per line the steps per strain, the strain its targets
 hours and wall time; then the whole table's CPU hours and its wall time on C cores, chains
 of ``--continuation`` included.
 
-Costs per grain-step come from ``--costs FILE`` (JSON ``{"threads": us}``; default
-``results/bench-law/costs.json``, which ``make bench-shear`` writes from its wet runs on
-this machine) or ``--us US`` (one thread). ``--measured DIR``: run folders whose
+Costs per grain-step come from ``--costs FILE`` (JSON ``{"us_per_grain_step": {"wet":
+{"threads": us}, "dry": ...}}``; default ``results/bench-law/costs.json``, which ``make
+bench-shear`` writes from its I = 0.1 fast-route cases on this machine), ``--us US`` (one
+thread, wet and dry), or ``--calibrate``: a wet and a dry run at the table's N, measured
+first (about a minute). ``--measured DIR``: run folders whose
 autocorrelation times replace the rule at their state points. ``--check DIR``: the
 predicted CPU time of each finished run there (its own strain) against what it measured.
 """
 import argparse
 import json
 import os
+import subprocess
 import sys
+import time
 
 import numpy as np
 
@@ -24,15 +28,42 @@ from yade_scripts.core.params import ShearParams, chain_key
 COSTS = bench_shear.COSTS
 
 
-def read_costs(args):
+def read_costs(args, N):
+    if args.calibrate:
+        return calibrate(N, args.threads)
     if args.us:
-        return plan.Costs({1: args.us}, "--us")
+        return plan.Costs({"wet": {1: args.us}}, "--us")
     path = args.costs or COSTS
     if not os.path.exists(path):
         raise SystemExit(f"plan: no costs: {path} is missing (make bench-shear writes it), or give --us")
     with open(path) as fh:
         data = json.load(fh)
-    return plan.Costs({int(k): float(v) for k, v in data["us_per_grain_step"].items()}, f"{path} ({data.get('what', '')})")
+    return plan.Costs({kind: {int(k): float(v) for k, v in us.items()} for kind, us in data["us_per_grain_step"].items()},
+                      f"{path} ({data.get('what', '')})")
+
+
+def calibrate(N, threads, steps=1000, out=os.path.join("results", "plan-calibration")):
+    """Costs measured here and now: a wet (P* = 1) and a dry run of N grains at I = 0.1 from
+    the cached dense packing, ``steps`` timed steps after as many untimed, on each thread
+    count up to ``threads`` (each in a child process: its OpenMP threads are set at start)."""
+    us = {"wet": {}, "dry": {}}
+    for t in range(1, threads + 1):
+        for kind in us:
+            r = subprocess.run([sys.executable, "-m", "yade_scripts.cli.plan", "--calibration-child", str(N), kind,
+                                str(steps), out], check=True, capture_output=True, text=True,
+                               env=dict(os.environ, OMP_NUM_THREADS=str(t)))
+            us[kind][t] = float(r.stdout.split()[-1])
+    return plan.Costs(us, f"a calibration here (N = {N}, I = 0.1, {steps} steps)")
+
+
+def _calibration_child(N, kind, steps, out):
+    from yade_scripts import shear
+    p = ShearParams(N=N, I=0.1, P_star=1.0 if kind == "wet" else float("inf"), strain=1e3, checkpoint_every=0)
+    shear.ShearRun.create(p, os.path.join(out, kind), log=open(os.devnull, "w"))
+    shear.O.run(steps, True)
+    t = time.time()
+    shear.O.run(steps, True)
+    print(1e6 * (time.time() - t) / (steps * N))
 
 
 def measured_points(path):
@@ -58,7 +89,7 @@ def check(path, costs, threads, out=sys.stdout):
             continue
         p = ShearParams.from_record(s["params"])
         steps = s["strain"] * plan.steps_per_strain(p)
-        predicted = steps * p.N * costs.per_grain_step(threads) * 1e-6 * threads
+        predicted = steps * p.N * costs.per_grain_step(threads, p.wet) * 1e-6 * threads
         ratios.append(predicted / s["cpu"])
         print(f"| {os.path.basename(folder.path)} | {steps:.0f} ({s['steps']} taken) | {s['cpu']:.0f} | {predicted:.0f} | "
               f"{ratios[-1]:.2f} |", file=out)
@@ -76,14 +107,22 @@ def main(argv=None):
     ap.add_argument("--costs", help=f"JSON costs per grain-step (default {COSTS})")
     ap.add_argument("--us", type=float, help="microseconds per grain-step on one thread, instead of --costs")
     ap.add_argument("--continuation", action="store_true", help="the sweep runs chains down in I (as make study does)")
+    ap.add_argument("--calibrate", action="store_true",
+                    help="measure the costs here first (a wet and a dry run at the table's first N, about a minute)")
     ap.add_argument("--measured", help="run folders whose autocorrelation times replace the rule")
     ap.add_argument("--check", help="run folders whose measured CPU time the prediction is compared with")
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["--calibration-child"]:
+        return _calibration_child(int(argv[1]), argv[2], int(argv[3]), argv[4])
     args = ap.parse_args(argv)
-    costs = read_costs(args)
     if args.check:
-        check(args.check, costs, args.threads)
+        first = next((f for f in map(runfolder.RunFolder, collect.run_folders(args.check)) if f.summary()), None)
+        if first is None:
+            raise SystemExit(f"plan: no finished runs under {args.check}")
+        check(args.check, read_costs(args, int(first.summary()["params"]["N"])), args.threads)
         return 0
     runs = sweep.plan(args.table)
+    costs = read_costs(args, runs[0][1]["N"])
     above = sweep.chains(runs) if args.continuation else {name: None for name, _ in runs}
     measured = measured_points(args.measured) if args.measured else {}
     plans = []

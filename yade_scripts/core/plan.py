@@ -14,8 +14,8 @@ The model, term by term:
   exists (``autocorrelation.records_for``); otherwise the rule ``RULE_WINDOWS``: the error
   a window of known strain gave at N = 4000, scaled as ``1/e^2`` and ``1/N`` (a cell
   average's variance falls as 1/N). A run without targets shears its ``strain``;
-* **cost** of a step: microseconds per grain-step at T threads (``Costs``, measured on the
-  machine by ``make bench-shear`` or given), so a run takes ``steps N us(T)`` of wall time
+* **cost** of a step: microseconds per grain-step at T threads, wet or dry (``Costs``,
+  measured on the machine by ``make bench-shear`` or given), so a run takes ``steps N us(T)`` of wall time
   and T times that of CPU time;
 * **wall time of the table** on C cores: chains (``--continuation``: the runs of one
   chain one after another) on ``C // T`` slots, longest first to the least loaded slot
@@ -38,15 +38,17 @@ RULE_N = 4000
 
 
 class Costs(NamedTuple):
-    """Microseconds per grain-step by thread count ({threads: us}), and where they come from."""
+    """Microseconds per grain-step by kind and thread count ({"wet"/"dry": {threads: us}};
+    a kind missing takes the other's), and where they come from."""
     us: dict
     source: str
 
-    def per_grain_step(self, threads):
-        if threads in self.us:
-            return self.us[threads]
-        known = max(t for t in self.us if t <= threads) if any(t <= threads for t in self.us) else min(self.us)
-        return self.us[known]  # more threads than measured: no speed-up assumed
+    def per_grain_step(self, threads, wet=True):
+        us = self.us.get("wet" if wet else "dry") or self.us.get("dry" if wet else "wet")
+        if threads in us:
+            return us[threads]
+        known = max(t for t in us if t <= threads) if any(t <= threads for t in us) else min(us)
+        return us[known]  # more threads than measured: no speed-up assumed
 
 
 class LinePlan(NamedTuple):
@@ -109,7 +111,7 @@ def plan_line(name, params, costs, threads=1, continued=False, measured=None):
     """The ``LinePlan`` of one run."""
     sps = steps_per_strain(params)
     strain, w, source = strain_needed(params, continued, measured)
-    wall = sps * strain * params.N * costs.per_grain_step(threads) * 1e-6 / 3600
+    wall = sps * strain * params.N * costs.per_grain_step(threads, params.wet) * 1e-6 / 3600
     return LinePlan(name, params.I, sps, strain, w, source, wall, wall * threads)
 
 

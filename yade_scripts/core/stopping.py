@@ -61,7 +61,8 @@ class Verdict(NamedTuple):
 
     @property
     def drifting(self):
-        """The series whose halves disagree (all of them when the window is too short to tell)."""
+        """The series whose halves disagree, or that the window is too short to tell steady
+        (``drifts`` inf: fewer than ``MIN_INDEPENDENT`` independent records)."""
         return tuple(n for n, z in self.drifts.items() if not z <= DRIFT_SIGMAS)
 
     @property
@@ -85,7 +86,14 @@ class Verdict(NamedTuple):
     def describe(self):
         """One line: the errors against their targets, what drifts, the flow's homogeneity."""
         parts = [f"{n} {100 * _relative(e):.3g}% ({e.method}) for {100 * self.targets[n]:g}%" for n, e in self.errors.items()]
-        parts.append("drifting: " + ", ".join(self.drifting) if self.drifting else "stationary")
+        drifts = [n for n in self.drifting if np.isfinite(self.drifts[n])]
+        untold = [n for n in self.drifting if not np.isfinite(self.drifts[n])]
+        if drifts:
+            parts.append("drifting: " + ", ".join(f"{n} (halves {self.drifts[n]:.1f} sigma apart)" for n in drifts))
+        if untold:
+            parts.append("too few independent records to tell if steady: " + ", ".join(untold))
+        if not self.drifting:
+            parts.append("stationary")
         if not self.homogeneous:
             parts.append("localised (Delta > 0.1)")
         if not self.long_enough:

@@ -43,7 +43,7 @@ def test_the_window_rule_and_measured_windows():
 def test_strain_needed_has_the_transient_and_the_cap():
     p = ShearParams(N=4000, target_mu=0.01, target_phi=0.001, strain=10)
     assert plan.strain_needed(p)[0] == pytest.approx(3.0 + 1.5)
-    assert plan.strain_needed(p, continued=True)[0] == pytest.approx(1.0 + 1.5)
+    assert plan.strain_needed(p, continued=True)[0] == pytest.approx(1.5 + 1.5)
     assert plan.strain_needed(ShearParams(N=100, target_phi=0.001, strain=10))[0] == 10  # capped
     assert plan.strain_needed(ShearParams(strain=7))[0] == 7
 

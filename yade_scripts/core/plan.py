@@ -28,10 +28,10 @@ from . import autocorrelation, model, timestep, units
 from .params import MIN_START
 from .stopping import MIN_WINDOW
 
-# strain a run's averaging needs before its window (the end of the transient): from a dense
-# packing the transient of mu* and Phi ends by strain 2-3 (MSER-5, study.py), continued
-# from a steady state one I above it takes about 1 (to be measured: issue 21)
-TRANSIENT = {"fresh": 3.0, "continued": 1.0}
+# strain before a run's window (the end of its transient, MSER-5 starts measured at N = 1000,
+# MODEL.md section 3): from a dense packing 0.9-2.2 at I >= 0.01 (but over 8 at P* = 0.436,
+# I = 0.01, localised); continued from the run above 0.56-2.26, median 1.2
+TRANSIENT = {"fresh": 3.0, "continued": 1.5}
 # (relative error, window strain) measured at N = 4000 (study.py): 0.3 % on mu*, 0.05 % on Phi in 6 strains
 RULE_WINDOWS = {"mu_star": (0.003, 6.0), "Phi": (0.0005, 6.0)}
 RULE_N = 4000

@@ -145,26 +145,33 @@ namespace pendular {
 		}
 	};
 
+	// The fields a table state of type S and CapillaryHertzPhys share by name, copied either
+	// way (adopt reads them from the objects, writeBack writes them there).
+	template <class S, class From, class To> void copySharedState(const From& f, To& t)
+	{
+		t.shearForce       = f.shearForce;
+		t.ks               = f.ks;
+		t.kn               = f.kn;
+		t.fElastic         = f.fElastic;
+		t.fViscous         = f.fViscous;
+		t.contactStart     = f.contactStart;
+		t.contactStartIter = f.contactStartIter;
+		t.isContact        = f.isContact;
+		t.isSliding        = f.isSliding;
+		if constexpr (HasBridge<S>::value) {
+			t.fCap            = f.fCap;
+			t.bridgeStart     = f.bridgeStart;
+			t.bridgeStartIter = f.bridgeStartIter;
+			t.bridge          = f.bridge;
+		}
+	}
+
 	// A pair's state read from YADE's objects (its class looked up in ``classes``).
 	template <class S> void adopt(S& s, const CapillaryHertzPhys& p, const ScGeom& g, PairClasses<typename S::Class>& classes)
 	{
 		s.cls              = classes.find(classOf(p, static_cast<const typename S::Class*>(nullptr)));
-		s.shearForce       = p.shearForce;
-		s.normal           = g.normal;
-		s.ks               = p.ks;
-		s.kn               = p.kn;
-		s.fElastic         = p.fElastic;
-		s.fViscous         = p.fViscous;
-		s.contactStart     = p.contactStart;
-		s.contactStartIter = p.contactStartIter;
-		s.isContact        = p.isContact;
-		s.isSliding        = p.isSliding;
-		if constexpr (HasBridge<S>::value) {
-			s.fCap            = p.fCap;
-			s.bridgeStart     = p.bridgeStart;
-			s.bridgeStartIter = p.bridgeStartIter;
-			s.bridge          = p.bridge;
-		}
+		s.normal = g.normal;
+		copySharedState<S>(p, s);
 	}
 
 	// The geometry of a pair from gathered body state, as Ig2_Sphere_Sphere_ScGeom::go and
@@ -220,22 +227,8 @@ namespace pendular {
 		sg.contactPoint     = g.contactPoint;
 		sg.shearInc         = g.shearInc;
 		sg.penetrationDepth = g.penetrationDepth;
-		p.shearForce        = s.shearForce;
 		p.normalForce       = normalForce(s);
-		p.ks                = s.ks;
-		p.kn                = s.kn;
-		p.fElastic          = s.fElastic;
-		p.fViscous          = s.fViscous;
-		p.contactStart      = s.contactStart;
-		p.contactStartIter  = s.contactStartIter;
-		p.isContact         = s.isContact;
-		p.isSliding         = s.isSliding;
-		if constexpr (HasBridge<S>::value) {
-			p.fCap            = s.fCap;
-			p.bridgeStart     = s.bridgeStart;
-			p.bridgeStartIter = s.bridgeStartIter;
-			p.bridge          = s.bridge;
-		}
+		copySharedState<S>(s, p);
 	}
 
 } // namespace pendular

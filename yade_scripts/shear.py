@@ -100,6 +100,19 @@ def _guard():
     return next(e for e in O.engines if isinstance(e, wrapper.FiniteStateGuard))
 
 
+def _shear_at(servo, params):
+    """The servo's shear rate, strain-rate cap and gain for ``params.I`` (``scene.shear_servo``)."""
+    new = scene.shear_servo(units.shear_rate(params.I), params.servo_factor)
+    servo.shearRate, servo.maxStrainRate, servo.gain = new.shearRate, new.maxStrainRate, new.gain
+
+
+def _start_record(params, servo):
+    """What ``params.json`` of a new run holds: the parameters and the scene's start."""
+    return dict(params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER),
+                dt=O.dt, servo_gain=servo.gain, averaging_start=params.averaging_start,
+                rupture_distance=params.rupture_distance, units=_units_note())
+
+
 def _units_note():
     return (f"a = {units.DIAMETER}, P = {units.PRESSURE}, m = {units.MASS:g}: inertial time "
             f"{units.INERTIAL_TIME:g} time units, gdot = I/{units.INERTIAL_TIME:g}")
@@ -138,10 +151,7 @@ class ShearRun:
         """A new scene sheared from the cached dense packing, or from ``start``
         (``shear_scene.build``), recording into ``out_dir``."""
         servo = shear_scene.build(params, cache, log, start)
-        runfolder.RunFolder(out_dir).start(dict(
-            params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER), dt=O.dt,
-            servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
-            units=_units_note()))
+        runfolder.RunFolder(out_dir).start(_start_record(params, servo))
         return cls(params, out_dir, log, live_plot)
 
     @classmethod
@@ -161,8 +171,8 @@ class ShearRun:
         if params.loop != before.loop:
             raise ValueError(f"cannot continue from {above} on loop {params.loop!r}: its scene runs {before.loop!r}")
         servo, ip2, law = _engine(wrapper.SimpleShearServo), _functors()[1], _functors()[2]
-        new = scene.shear_servo(units.shear_rate(params.I), params.servo_factor)
-        servo.shearRate, servo.maxStrainRate, servo.gain, servo.strain = new.shearRate, new.maxStrainRate, new.gain, 0.0
+        _shear_at(servo, params)
+        servo.strain = 0.0
         L = O.cell.velGrad
         L[0, 1] = servo.shearRate
         O.cell.velGrad = L  # from the first step (the servo would set it only at its next update)
@@ -171,10 +181,8 @@ class ShearRun:
         O.engines = [e for e in O.engines if not (isinstance(e, wrapper.PyRunner) and e.label in shear_scene.RUNNERS)] \
             + shear_scene.runners(params, servo.shearRate, O.dt)
         runfolder.RunFolder(out_dir).start(dict(
-            params.to_record(), packing_fraction=model.solid_fraction(params.N, O.cell.volume, units.DIAMETER), dt=O.dt,
-            servo_gain=servo.gain, averaging_start=params.averaging_start, rupture_distance=params.rupture_distance,
-            units=_units_note(), continued_from=dict(folder=os.path.abspath(above), iter=meta["iter"], I=before.I,
-                                                     strain=meta["strain"])))
+            _start_record(params, servo),
+            continued_from=dict(folder=os.path.abspath(above), iter=meta["iter"], I=before.I, strain=meta["strain"])))
         print(f"shear: continued from {above} (I = {before.I:g}, strain {meta['strain']:.3f}) at I = {params.I:g}",
               file=log, flush=True)
         run = cls(params, out_dir, log)
@@ -270,8 +278,7 @@ class ShearRun:
     def set_inertial_number(self, I):
         """Change I mid-run (shear rate and recording periods follow)."""
         self._change(I=I)
-        new = scene.shear_servo(units.shear_rate(I), self.params.servo_factor)
-        self.servo.shearRate, self.servo.maxStrainRate, self.servo.gain = new.shearRate, new.maxStrainRate, new.gain
+        _shear_at(self.servo, self.params)
         self._retime()
 
     def set_capillary_number(self, P_star):
@@ -360,10 +367,14 @@ class ShearRun:
     def _on_signal(self, signum, frame):
         self._stop = signal.Signals(signum).name
 
+    def _reached(self):
+        """The run has sheared to its ``strain`` (within a step)."""
+        return self.servo.strain >= self.params.strain - self.servo.shearRate * O.dt
+
     def state(self):
         """The run's state now (``core.states``); a target run that met its targets, or
         reached its largest strain, is in ``stopping.verdict_state`` of its last verdict."""
-        reached = self.servo.strain >= self.params.strain - self.servo.shearRate * O.dt
+        reached = self._reached()
         if self.failure or self._stop:
             return states.FAILED if self.failure else states.STOPPED
         if self.params.targets and self.verdict is not None and (reached or self.verdict.met):
@@ -376,7 +387,7 @@ class ShearRun:
             return None
         if self.params.targets and self.verdict is not None and self.verdict.met:
             return "targets"
-        return "strain" if self.servo.strain >= self.params.strain - self.servo.shearRate * O.dt else None
+        return "strain" if self._reached() else None
 
     def finish(self):
         """Summary (steady-state averages with error bars, error against cost, from

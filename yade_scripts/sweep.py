@@ -48,7 +48,7 @@ import time
 
 from .core import collect, runfolder, states
 from .core import plan as costs
-from .core.params import ShearParams
+from .core.params import ShearParams, chain_key
 from .core import table as param_table
 
 STOP = "STOP"
@@ -148,7 +148,6 @@ def chains(runs):
     """``--continuation``: {name: the run above it, or None} for ``runs`` [(name, record)].
     Runs whose parameters differ only in ``params.RUN_SETTINGS`` (I, strains, targets...)
     form a chain, in decreasing I; each run continues from the one above it."""
-    from .core.params import chain_key
     groups = {}
     for name, record in runs:
         p = ShearParams.from_record(record)
@@ -287,7 +286,7 @@ def sweep(args):
             try:
                 status = future.result()
             except Exception as e:  # the worker kept dying
-                status = give_up(folder, dict(todo)[name], f"{type(e).__name__}: {e}")
+                status = give_up(folder, records[name], f"{type(e).__name__}: {e}")
             finished[name] = status
             if not os.path.exists(os.path.join(out, STOP)):
                 for below in waiting.pop(name, []):

@@ -4,8 +4,7 @@ what every report of several runs starts from.
 A row holds the run's parameters, its state (``states``), why it failed or has no values,
 what ended it (``stopped_by``: ``targets`` or ``strain``, target runs) and what still
 drifted (``drifting``), its cost, the part of the study it belongs to (``family``, from
-``study.family``) and every
-steady-state value with its error bar (``<name>``, ``<name>_error``, ``<name>_converged``,
+``study.family``) and every steady-state value with its error bar (``<name>``, ``<name>_error``, ``<name>_converged``,
 ``<name>_tau_int``).
 """
 import glob

@@ -25,7 +25,6 @@ import math
 from typing import NamedTuple
 
 from . import autocorrelation, model, timestep, units
-from .params import MIN_START
 from .stopping import MIN_WINDOW
 
 # strain before a run's window (the end of its transient, MSER-5 starts measured at N = 1000,
@@ -97,7 +96,7 @@ def strain_needed(params, continued=False, measured=None):
     w, source = window(params, measured)
     if not params.targets:
         return params.strain, w, source
-    transient = max(TRANSIENT["continued" if continued else "fresh"], params.steady_from or MIN_START)
+    transient = max(TRANSIENT["continued" if continued else "fresh"], params.averaging_start)
     return min(params.strain, transient + w), w, source
 
 

@@ -14,17 +14,19 @@ def test_steps_per_strain_from_the_time_step_rule():
     k = et / 3
     K = 1.5 * k ** (2 / 3) * 10 ** (1 / 3)
     dt = 0.1 * math.sqrt(units.MASS / K)
-    p = ShearParams(I=0.562)
+    p = ShearParams(I=0.562, impact_fraction=0.0)  # the static limit alone, the rule of the study's run
     assert plan.time_step(p) == pytest.approx(dt, rel=1e-12)
     assert plan.steps_per_strain(p) == pytest.approx(100 / (0.562 * dt), rel=1e-12)
     # the study's run at I = 0.562 took 16262 steps for 8 strains (N = 4000, dry)
     assert 8 * plan.steps_per_strain(p) == pytest.approx(16262, rel=0.01)
+    # today's rule: the collision limit (tests/test_timestep.py), 0.0238 at I = 0.562
+    assert plan.time_step(ShearParams(I=0.562)) == pytest.approx(0.02382, rel=1e-3)
 
 
 def test_a_wet_step_follows_the_capillary_slope_only_when_it_is_stiffer():
     dry, wet = ShearParams(), ShearParams(P_star=1.0)
     assert plan.time_step(wet) == plan.time_step(dry)  # slope F0 sqrt(pi a / 4V) = 28 << K_hertz ~ 1.3e4
-    tiny = ShearParams(P_star=0.01, V=1e-6)  # F0 = 100, slope 100 sqrt(pi / 4e-6) = 8.9e4 > K_hertz
+    tiny = ShearParams(P_star=0.01, V=1e-6, impact_fraction=0.0)  # the static limits alone; F0 = 100, slope 100 sqrt(pi / 4e-6) = 8.9e4 > K_hertz
     assert plan.time_step(tiny) == pytest.approx(0.1 * math.sqrt(units.MASS / (100 * math.sqrt(math.pi / 4e-6))))
 
 

@@ -11,7 +11,7 @@ import pytest
 from yade import utils, wrapper
 
 from yade_scripts import pendular, shear
-from yade_scripts.core import runfolder, units
+from yade_scripts.core import runfolder, timestep, units
 from yade_scripts.core.params import ShearParams
 
 pytestmark = pytest.mark.yade
@@ -187,7 +187,8 @@ def _wet_pairs():
 
 @pytest.mark.slow
 def test_changing_P_star_mid_run_keeps_the_contact_network(cache, tmp_path):
-    run = _run(cache, tmp_path, N=128, P_star=1.0, strain=1.0, checkpoint_every=0)
+    # the static limits of the step alone (no collision limit), so that the bridges' slope can set it
+    run = _run(cache, tmp_path, N=128, P_star=1.0, strain=1.0, checkpoint_every=0, impact_fraction=0.0)
     O.run(300, True)
     contacts = {(i.id1, i.id2): tuple(i.phys.shearForce) for i in O.interactions if i.isReal and i.phys.isContact}
     ages = {(i.id1, i.id2): i.phys.bridgeStart for i in _wet_pairs() if i.phys.bridge}
@@ -220,7 +221,11 @@ def test_a_run_goes_on_after_its_summary(cache, tmp_path):
     run = _run(cache, tmp_path, N=64, strain=0.05, record_every=0.01, checkpoint_every=0)
     run.run()
     rows = len(pd.read_csv(tmp_path / "timeseries.csv"))
+    dt = O.dt
     run.set_inertial_number(0.05)
+    # the collision limit follows the flow: (0.1 / 0.05)^(3/20) longer (v_c ~ I^(3/4), t_H ~ v^(-1/5))
+    assert O.dt == pytest.approx(timestep.run_step(run.params, 0.0), rel=1e-12)
+    assert O.dt / dt == pytest.approx(2 ** 0.15, rel=1e-9)
     run.params = shear.dataclasses.replace(run.params, strain=0.1)
     run.run()
     ts = pd.read_csv(tmp_path / "timeseries.csv")

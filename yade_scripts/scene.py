@@ -6,7 +6,7 @@ import numpy as np
 from yade import utils, wrapper
 from yade.wrapper import Omega
 
-from .core import units
+from .core import timestep, units
 from .core.timestep import time_step
 from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
@@ -72,9 +72,16 @@ def shear_servo(shear_rate, servo_factor):
 
 
 def step_size(ip2, kappa, poisson, dt_factor):
-    """Time step of the documented rule (``timestep.time_step``) for this scene's law."""
+    """Time step of the static limit of the documented rule (``timestep.time_step``) for this
+    scene's law: a scene without flow (packing preparation)."""
     return time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
                      capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
+
+
+def run_step(ip2, params):
+    """Time step of a shear run (``timestep.run_step``: the static and the collision limit at
+    ``params.I``) for this scene's law, its pairs' liquid as it is now."""
+    return timestep.run_step(params, ip2.contactSlope(RADIUS, RADIUS))
 
 
 def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):

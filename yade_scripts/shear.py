@@ -176,7 +176,7 @@ class ShearRun:
         L = O.cell.velGrad
         L[0, 1] = servo.shearRate
         O.cell.velGrad = L  # from the first step (the servo would set it only at its next update)
-        O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)  # the pairs' liquid as it is now
+        O.dt = scene.run_step(ip2, params)
         law.recordEndings = params.endings
         O.engines = [e for e in O.engines if not (isinstance(e, wrapper.PyRunner) and e.label in shear_scene.RUNNERS)] \
             + shear_scene.runners(params, servo.shearRate, O.dt)
@@ -258,7 +258,7 @@ class ShearRun:
         if self.params.D0 is not None:  # a given D0 stays put; the default follows V^(1/3)
             ip2.ruptureFactor = self.params.D0 / volume ** (1.0 / 3.0)
         ip2.updateLiquidAll()
-        dt = scene.step_size(ip2, self.params.kappa, self.params.poisson, self.params.dt_factor)
+        dt = scene.run_step(ip2, self.params)
         if dt < O.dt:
             O.dt = dt
             self._retime()
@@ -276,9 +276,11 @@ class ShearRun:
         self._saved_iter = O.iter
 
     def set_inertial_number(self, I):
-        """Change I mid-run (shear rate and recording periods follow)."""
+        """Change I mid-run: the shear rate, the time step (its collision limit follows the
+        flow, ``core.timestep``) and the recording periods follow."""
         self._change(I=I)
         _shear_at(self.servo, self.params)
+        O.dt = scene.run_step(_functors()[1], self.params)
         self._retime()
 
     def set_capillary_number(self, P_star):
@@ -294,7 +296,7 @@ class ShearRun:
         the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
         _apply_liquid(self.params)
-        O.dt = scene.step_size(_functors()[1], self.params.kappa, self.params.poisson, self.params.dt_factor)
+        O.dt = scene.run_step(_functors()[1], self.params)
         self._retime()
 
     def _change(self, **values):

@@ -28,9 +28,10 @@ def runner_command(label):
 
 def runner_periods(params, shear_rate, dt):
     """{label: iterPeriod} of the runners ``params`` asks for, at this shear rate and step
-    (their periods are set in strain)."""
+    (their periods are set in strain, rounded down: the k-th call comes at or before k
+    periods of strain, so a run of a whole number of periods gets its last one)."""
     every = {"recorder": params.record_every, "snapshotter": params.snapshot_every, "liquid": params.liquid_every}
-    return {label: max(1, int(round(every[label] / (shear_rate * dt)))) for label in RUNNERS if every[label] > 0}
+    return {label: max(1, int(every[label] / (shear_rate * dt) + 1e-6)) for label in RUNNERS if every[label] > 0}
 
 
 def runners(params, shear_rate, dt):
@@ -58,7 +59,7 @@ def build(params, cache=None, log=sys.stderr, start=None):
     O.cell.flipFlippable = True
     ip2 = scene.liquid_physics(params)
     gdot = units.shear_rate(params.I)
-    O.dt = scene.step_size(ip2, params.kappa, params.poisson, params.dt_factor)
+    O.dt = scene.run_step(ip2, params)
     servo = scene.shear_servo(gdot, params.servo_factor)
     O.engines, _ = scene.engines(ip2, servo, record_endings=params.endings, extra=runners(params, gdot, O.dt),
                                  loop=params.loop)

@@ -5,6 +5,7 @@ import warnings
 
 from . import model
 from .registry import DEFAULT_MODEL, FORCE_MODELS, RENAMED_MODELS
+from .timestep import IMPACT_FRACTION
 
 MIN_START = 0.5  # strain: the earliest averaging start of a target run without steady_from
 LOOPS = ("fast", "generic")  # the plugin's PendularLoop, or YADE's InteractionLoop
@@ -32,7 +33,10 @@ class ShearParams:
     the same physics to rounding. ``target_mu``, ``target_phi``: relative error bars wanted
     on mu* and Phi (0: off); with either on, the run stops once its window is steady and
     meets them (``core.stopping``), ``strain`` is the largest strain allowed and
-    ``steady_from`` the earliest averaging start (None: ``MIN_START``).
+    ``steady_from`` the earliest averaging start (None: ``MIN_START``). ``dt_factor`` and
+    ``impact_fraction``: the time step, the smaller of ``dt_factor`` of the static contact
+    time and ``impact_fraction`` of the fastest collision's (``core.timestep``; 0: no
+    collision limit, the rule of records written before it).
     """
     N: int = 4000
     kappa: float = 8400.0
@@ -51,6 +55,7 @@ class ShearParams:
     snapshot_every: float = 0.0
     endings: bool = False
     dt_factor: float = 0.1
+    impact_fraction: float = IMPACT_FRACTION
     aspect: float = 1.0
     steady_from: float = None
     checkpoint_every: float = 1.0
@@ -91,6 +96,8 @@ class ShearParams:
             bad("record_every", finite["record_every"] and 0 < self.record_every <= self.strain, "0 < record_every <= strain"),
             bad("snapshot_every", finite["snapshot_every"] and self.snapshot_every >= 0, ">= 0"),
             bad("dt_factor", finite["dt_factor"] and 0 < self.dt_factor <= 0.3, "0 < dt_factor <= 0.3"),
+            bad("impact_fraction", finite["impact_fraction"] and 0 <= self.impact_fraction <= 0.1,
+                "0 <= impact_fraction <= 0.1 (0: no impact limit)"),
             bad("aspect", finite["aspect"] and 0.25 <= self.aspect <= 8, "0.25 <= aspect <= 8"),
             bad("steady_from", self.steady_from is None or 0 <= self.steady_from < self.strain, "0 <= steady_from < strain"),
             bad("checkpoint_every", finite["checkpoint_every"] and self.checkpoint_every >= 0, ">= 0"),
@@ -174,7 +181,7 @@ class ShearParams:
 # What a run continued from another's state may set for itself: the state's physics (grains,
 # liquid, model, N, seed) stays that of the run above; I and the run's settings are its own.
 RUN_SETTINGS = ("I", "strain", "steady_from", "record_every", "snapshot_every", "endings", "checkpoint_every",
-                "target_mu", "target_phi", "dt_factor", "servo_factor", "loop")
+                "target_mu", "target_phi", "dt_factor", "impact_fraction", "servo_factor", "loop")
 
 
 def chain_key(params):
@@ -201,6 +208,8 @@ def upgrade_record(record):
     if version > LAW_VERSION:
         raise ValueError(f"parameters written with law version {version}; this package knows versions <= {LAW_VERSION}")
     out = dict(record, law_version=LAW_VERSION)
+    if "dt_factor" in out:  # a run recorded before the collision limit ran without it
+        out.setdefault("impact_fraction", 0.0)
     if "force_model" not in out:
         return out
     old = out["force_model"]

@@ -5,7 +5,7 @@ need, CPU hours and wall time, for one run and for the whole table on C cores (Y
 The model, term by term:
 
 * **steps per strain** ``1 / (gdot dt)``, with ``gdot = I / t_i`` (``units``) and ``dt`` the
-  time-step rule (``timestep.time_step``, the Maugis slope at contact for wet runs);
+  time-step rule (``timestep.run_step``, the Maugis slope at contact for wet runs);
 * **strain** a run shears: the transient (``TRANSIENT``: from a fresh packing, or
   continued from the run above) plus the window its targets need, at least ``MIN_WINDOW``
   (the shortest window the stop takes, ``core.stopping``) and at most the run's
@@ -62,13 +62,12 @@ class LinePlan(NamedTuple):
 
 
 def time_step(params):
-    """``timestep.time_step`` for ``params`` in internal units (the scene's rule, without YADE)."""
+    """``timestep.run_step`` for ``params`` in internal units (the scene's rule, without YADE)."""
     slope = 0.0
     if params.wet:
         gamma = units.surface_tension(params.P_star)
         slope = float(model.maugis_contact_slope(units.DIAMETER, params.V, gamma))
-    return timestep.time_step(units.MASS, units.young_modulus(params.kappa, params.poisson), params.poisson,
-                              units.DIAMETER, units.PRESSURE, capillary_slope=slope, factor=params.dt_factor)
+    return timestep.run_step(params, slope)
 
 
 def steps_per_strain(params):

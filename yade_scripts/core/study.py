@@ -11,9 +11,10 @@ bars meet them), at most to ``strain`` (10, 6 below I = 0.01), averaging from wh
 data say (MSER-5, ``steady_from`` left to the default). At N = 4000 a 6-strain window
 gives about 0.3% on mu* and 0.05% on Phi (a cell average's fluctuations fall as 1/sqrt(N)
 from the 1.1% and 0.2% of a 4-strain window at N = 400), so the targets are usually met
-well before the cap at high I. A strain costs ``1 / (gdot dt)``, about 1100/I steps at
-kappa = 8400 and the default time step (``gdot dt ~ 9e-4 I``; measured 16262 steps for 8
-strains at I = 0.562): 1.1e7 steps at I = 1e-4.
+well before the cap at high I. A strain costs ``1 / (gdot dt)`` steps: at kappa = 8400
+the static limit of the step alone gives about 1100/I (measured 16262 steps for 8 strains at
+I = 0.562), and the collision limit (``core.timestep``) adds a factor 3.7 at I = 0.562, 2.0
+at 0.01, 1.4 at 1e-3 and none at 1e-4 (1.1e7 steps).
 
 ``study_local.table`` keeps fixed strains (8, averaged from 3): it is a check that
 finishes in a known time.
@@ -172,9 +173,11 @@ def family(record):
 
 # ---- the accuracy study (make accuracy): systematic error against cost ----------------------
 ACCURACY_POINTS = tuple((p, i) for p in (1.0, math.inf) for i in (0.1, 0.01))
-ACCURACY_REFERENCE = dict(N=1000, dt_factor=0.1, damping=1.5)
+# impact_fraction 0: the factor alone sets the step, so that its scan is one of the step
+# (MODEL.md section 6; with the collision limit on it would set the step at I = 0.1)
+ACCURACY_REFERENCE = dict(N=1000, dt_factor=0.1, impact_fraction=0.0, damping=1.5)
 ACCURACY_SETTINGS = dict(dt_factor=(0.05, 0.1, 0.2, 0.3), N=(500, 1000, 2000, 4000, 8000), damping=(0.5, 1.0, 1.5, 3.0))
-ACCURACY_COLUMNS = ("description", "N", "I", "P_star", "dt_factor", "damping", "strain", "steady_from")
+ACCURACY_COLUMNS = ("description", "N", "I", "P_star", "dt_factor", "impact_fraction", "damping", "strain", "steady_from")
 # make accuracy QUICK=1: what this machine runs in about half an hour (I = 0.1, N <= 1000).
 ACCURACY_QUICK = dict(I=(0.1,), N=(500, 1000), strain=6.0, steady_from=2.0)
 

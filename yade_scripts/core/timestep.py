@@ -1,35 +1,96 @@
 """The time-step rule (pure arithmetic, no YADE).
 
-``dt = factor * sqrt(m / K_max)`` with ``m`` the grain mass and ``K_max`` the
-largest stiffness a grain meets:
+``dt = min(factor sqrt(m / K_max), impact_fraction t_H(v_c))``, the smaller of two limits:
 
-* Hertz: the tangent stiffness ``K_N = 3/2 k^(2/3) F^(1/3)`` (``k = Et sqrt(a)/3``)
-  at the reference force ``F = force_ratio * P a^2``. The mean contact force is
-  about ``P a^2``; ``force_ratio = 10`` covers the exponential tail of the force
-  distribution, so stiffer (more loaded) contacts are rare and still resolved.
-* Capillary: the slope ``|dF_cap/dh|`` at contact (Maugis, default form: ``F0 / sqrt(4V/(pi a))``),
-  steepest for small volumes; a bridge just off contact is a stiff spring too.
+* **static stiffness**: ``m`` the grain mass and ``K_max`` the largest stiffness a grain meets,
+  the Hertz tangent stiffness ``K_N = 3/2 k^(2/3) F^(1/3)`` (``k = Et sqrt(a)/3``) at the
+  reference force ``F = force_ratio * P a^2`` (the mean contact force is about ``P a^2``;
+  ``force_ratio = 10`` covers the exponential tail of the force distribution), or the
+  capillary slope ``|dF_cap/dh|`` at contact (Maugis, default form: ``F0 / sqrt(4V/(pi a))``),
+  steepest for small volumes. With ``factor = 0.1`` and ``kappa = 8400`` this gives
+  ``dt ~ 9e-4 sqrt(m/(aP))``; rotations (moment of inertia ``m a^2/10``, arm ``a/2``) are
+  resolved too, since ``K_T < K_N``.
+* **fastest collisions**: the duration of a head-on Hertz impact, which shortens as
+  ``v^(-1/5)`` with the impact speed ``v`` (``hertz_impact_time``; LIGGGHTS'
+  ``fix check/timestep/gran`` checks the same time), at the speed ``impact_speed`` that the
+  flow gives its fastest approaches, ``IMPACT_SPEED gdot a I^(-1/4)``.
 
-With ``factor = 0.1`` and ``kappa = 8400`` this gives ``dt ~ 9e-4 sqrt(m/(aP))``,
-the ``gdot dt ~ 1e-3 I`` of MODEL.md; rotations (moment of inertia ``m a^2/10``,
-arm ``a/2``) are resolved too, since ``K_T < K_N``.
+Both constants are measured (MODEL.md section 6): ``IMPACT_SPEED`` bounds the largest
+approach speed at contact, and ``IMPACT_FRACTION`` keeps the energy balance of the stiff cases
+at I = 0.562 (``make stability``) within 2 % of the turnover.
 """
 import math
 
+from . import units
 from .model import hertz_prefactor
 
+# v_c / (gdot a I^(-1/4)): the largest normal approach speed of just-formed contacts, over
+# 20 instants of N = 1000 in steady shear, was 1.35 (dry) and 1.64 (P* = 1) gdot a at
+# I = 0.562, 3.47 and 4.42 at I = 0.01: 1.17-1.42 and 1.10-1.40 in these units.
+IMPACT_SPEED = 2.0
+# Fraction of the impact time per step (MODEL.md section 6).
+IMPACT_FRACTION = 0.015
+# t_H = HERTZ_IMPACT (m*^2 / (r* Y*^2 v))^(1/5) for m* x'' = -(4/3) Y* sqrt(r*) x^(3/2) from x' = v:
+# twice the time to the deepest overlap, 2 int_0^1 (1 - s^(5/2))^(-1/2) ds x_max / v with
+# x_max = (15 m* v^2 / (16 Y* sqrt(r*)))^(2/5), and the integral (2/5) B(2/5, 1/2).
+HERTZ_IMPACT = (2 * 0.4 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9)) * (15.0 / 16.0) ** 0.4
 
-def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1, force_ratio=10.0):
+
+def _positive(**values):
+    for name, v in values.items():
+        if not (v > 0 and math.isfinite(v)):
+            raise ValueError(f"{name} must be finite and > 0, got {v}")
+
+
+def hertz_impact_time(m_eff, r_eff, y_eff, speed):
+    """Duration of an undamped head-on Hertz impact at approach speed ``speed``, for the
+    effective mass ``m_eff``, radius ``r_eff`` and modulus ``y_eff`` (``1/Y* = sum (1 - nu^2)/E``):
+    ``t_H = 2.868 (m*^2 / (r* Y*^2 v))^(1/5)`` (Johnson, Contact Mechanics, 1985, section 11.4)."""
+    _positive(m_eff=m_eff, r_eff=r_eff, y_eff=y_eff, speed=speed)
+    return HERTZ_IMPACT * (m_eff**2 / (r_eff * y_eff**2 * speed)) ** 0.2
+
+
+def impact_speed(shear_rate, a, inertial_number):
+    """The fastest approach speed of the flow, ``IMPACT_SPEED gdot a I^(-1/4)``: the grains'
+    velocity fluctuations grow relative to ``gdot a`` as I falls (measured, ``IMPACT_SPEED``)."""
+    _positive(shear_rate=shear_rate, a=a, inertial_number=inertial_number)
+    return IMPACT_SPEED * shear_rate * a * inertial_number ** -0.25
+
+
+def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1, force_ratio=10.0,
+              shear_rate=0.0, inertial_number=None, impact_fraction=0.0):
     """Time step for grains of mass ``mass``, diameter ``a`` at normal stress ``pressure``.
 
     ``capillary_slope`` is ``|dF/dh|`` of the bridge law at contact (0 when dry), e.g.
-    ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.contactSlope(a/2, a/2)``.
+    ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.contactSlope(a/2, a/2)``. With
+    ``impact_fraction > 0`` and a flow (``shear_rate > 0`` at ``inertial_number``), the step
+    is also at most ``impact_fraction`` of the Hertz impact time at ``impact_speed``.
     """
-    for name, v in dict(mass=mass, young=young, a=a, pressure=pressure, factor=factor, force_ratio=force_ratio).items():
-        if not (v > 0 and math.isfinite(v)):
-            raise ValueError(f"{name} must be finite and > 0, got {v}")
-    if not (capillary_slope >= 0 and math.isfinite(capillary_slope)):
-        raise ValueError(f"capillary_slope must be finite and >= 0, got {capillary_slope}")
+    _positive(mass=mass, young=young, a=a, pressure=pressure, factor=factor, force_ratio=force_ratio)
+    for name, v in dict(capillary_slope=capillary_slope, shear_rate=shear_rate, impact_fraction=impact_fraction).items():
+        if not (v >= 0 and math.isfinite(v)):
+            raise ValueError(f"{name} must be finite and >= 0, got {v}")
     k = hertz_prefactor(young, poisson, a)
     k_hertz = 1.5 * k ** (2.0 / 3.0) * (force_ratio * pressure * a * a) ** (1.0 / 3.0)
-    return factor * math.sqrt(mass / max(k_hertz, capillary_slope))
+    dt = factor * math.sqrt(mass / max(k_hertz, capillary_slope))
+    if impact_fraction > 0 and shear_rate > 0:
+        v = impact_speed(shear_rate, a, inertial_number)
+        dt = min(dt, impact_fraction * hertz_impact_time(mass / 2, a / 4, young / (2 * (1 - poisson**2)), v))
+    return dt
+
+
+def flow_impact_time(params):
+    """The Hertz impact time at the flow's fastest approach speed (``impact_speed``) for
+    ShearParams ``params``, in internal units: the collision limit is ``impact_fraction`` of it."""
+    young = units.young_modulus(params.kappa, params.poisson)
+    v = impact_speed(units.shear_rate(params.I), units.DIAMETER, params.I)
+    return hertz_impact_time(units.MASS / 2, units.DIAMETER / 4, young / (2 * (1 - params.poisson**2)), v)
+
+
+def run_step(params, capillary_slope):
+    """The step of a shear run with ShearParams ``params`` (its kappa, I, ``dt_factor`` and
+    ``impact_fraction``) in internal units (``units``), ``capillary_slope`` its law's slope at contact."""
+    return time_step(units.MASS, units.young_modulus(params.kappa, params.poisson), params.poisson, units.DIAMETER,
+                     units.PRESSURE, capillary_slope=capillary_slope, factor=params.dt_factor,
+                     shear_rate=units.shear_rate(params.I), inertial_number=params.I,
+                     impact_fraction=params.impact_fraction)

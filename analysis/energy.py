@@ -12,11 +12,12 @@ DISSIPATIONS = ("plastDissip", "viscDissip", "tangStiffDissip", "capFormation")
 WORK = "cellWork"
 # Largest accepted imbalance, as a fraction of the energy turnover over the stretch, the
 # mean of the work put in and the energy dissipated (equal in steady shear; a stretch
-# near rest where bridges form does little work but dissipates their surface energy). Measured
-# (N = 256, strain 0.2 at I = 0.1, dt factor 0.1): 0.6% (kappa 8400, P* = 1) to 2.7%
-# (kappa 1e5, dry); it falls with the time step (9.1%, 2.7%, 1.6% at dt factor 0.2, 0.1,
-# 0.05, kappa 1e5 dry): the leapfrog's kinetic energy lags half a step.
-TOLERANCE = 0.05
+# near rest where bridges form does little work but dissipates their surface energy). It
+# falls with the time step (the leapfrog's kinetic energy lags half a step): at I = 0.562
+# (make stability, N = 256) the static step alone, factors 0.1 / 0.05 / 0.025, left
+# 6.0-10.5 % / 2.1-3.7 % / 0.1-1.9 % dry and 1.9-3.0 % / 0.5-1.3 % / up to 2.3 % wet; the
+# rule with its collision limit (core.timestep) 0.1-1.6 % over the 18 cases (MODEL.md section 6).
+TOLERANCE = 0.02
 
 
 class Balance(NamedTuple):

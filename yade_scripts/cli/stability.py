@@ -4,8 +4,9 @@ packing with energy tracking, and a verdict per case (``analysis.stability``).
 Cases: kappa in {8400, 39000, 1e5} x P* in {0.1, inf} x V/a^3 in {1e-6, 1e-2} (wet only)
 x I in {1e-4, 0.562}: 18 runs of N = 256 (``STABILITY_N``), each warmed up for half of
 ``STABILITY_STEPS`` = 6000 steps or up to strain 2 (the start-up dilation at I = 0.562),
-whichever is longer but at most 4 ``STABILITY_STEPS`` (strain 2 at I = 1e-4 would take 2e7
-steps), then measured over the other half: the largest overlap over a, the
+whichever is longer but at most ``WARM_UP_CAP`` ``STABILITY_STEPS`` (strain 2 at I = 1e-4 would
+take 2e7 steps; at I = 0.562 and kappa = 1e5 the collision limit of the step makes it 6.6e4),
+then measured over the other half: the largest overlap over a, the
 steps per oscillation period of the stiffest contact, the sigma_22 error, and the energy
 balance (``analysis.energy``). Resumable: a case already in ``results/stability/cases.csv`` is
 not run again. Writes that table and ``report.md``.
@@ -25,6 +26,7 @@ CASES = [dict(kappa=k, P_star=p, V=v, I=i) for k in (8400.0, 39000.0, 1e5) for p
          for v in ((1e-6, 1e-2) if math.isfinite(p) else (1e-3,)) for i in (1e-4, 0.562)]
 SAMPLES = 30
 WARM_UP_STRAIN = 2.0
+WARM_UP_CAP = 20
 
 
 def _probe(O):
@@ -44,7 +46,7 @@ def run_case(case, N, steps):
     run.record_every_steps(steps // 100)
     O = shear.O
     to_strain = int(WARM_UP_STRAIN / (run.servo.shearRate * O.dt))
-    O.run(max(steps // 2, min(to_strain, 4 * steps)), True)
+    O.run(max(steps // 2, min(to_strain, WARM_UP_CAP * steps)), True)
     O.trackEnergy = True
     O.step()
     start, probes, errors = dict(O.energy.items()), [], []

@@ -147,3 +147,16 @@ def bars(values, errors, ylabel, path):
     ax.set_ylabel(ylabel)
     ax.tick_params(axis="x", rotation=30)
     return _save(fig, path)
+
+
+def intervals(series, setting, path):
+    """Relative differences with their intervals against a setting, one panel per quantity,
+    and the band of +- its target: ``series`` maps a name to ``(x, centre, half width, target)``."""
+    fig, axes = plt.subplots(1, len(series), figsize=(4 * len(series), 3.5))
+    for ax, (name, (x, c, h, target)) in zip(np.atleast_1d(axes), series.items()):
+        ax.axhspan(-target, target, color="0.9")
+        ax.errorbar(x, c, yerr=h, fmt="o", ms=4, capsize=3)
+        ax.axhline(0, color="0.5", lw=0.8)
+        ax.set_xlabel(setting)
+        ax.set_ylabel(f"relative difference of {name}")
+    return _save(fig, path)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast quasistatic-local quasistatic-replicas omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -129,6 +129,26 @@ quasistatic-local:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
 quasistatic-replicas:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
+
+# The time step against the study's targets (MODEL.md section 6), at N = 1000, P* = 1 and dry,
+# from the chains of make quasistatic-local (run it first), one thread per scan (make -j2 on
+# two cores), resumable, reports in results/step-scan/<P*>-I<I>/report.md:
+# * I = 0.562, after a lead-in of 2 strains from I = 0.1: the collision limit halved, as it
+#   is, doubled and off (factor 0.1 alone);
+# * I = 0.01, from the chains' steady states: factors 0.05 (the reference) to 0.3, no collision
+#   limit; STEP_SCAN_STRAIN extends the runs (36: about 1.5 CPU hours per P*);
+# * I = 1e-3, after a lead-in of 1 strain from I = 3.16e-3: the same factors (10 times the
+#   cost of I = 0.01 for the same strain).
+STEP_SCAN = OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.step_scan
+STEP_SCAN_STRAIN ?= 36
+step-scan: step-scan-P1-I0.562 step-scan-Pinf-I0.562 step-scan-P1-I0.01 step-scan-Pinf-I0.01
+step-scan-%-I0.562:
+	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.1 results/step-scan/$*-I0.562 --I 0.562 --lead-in 2 --strain 40 \
+		--factors 0.05,0.1,0.1,0.1 --impact 0.0075,0.015,0.03,0
+step-scan-%-I0.01:
+	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.01 results/step-scan/$*-I0.01 --strain $(STEP_SCAN_STRAIN)
+step-scan-%-I0.001:
+	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.00316 results/step-scan/$*-I0.001 --I 0.001 --strain $(STEP_SCAN_STRAIN) --lead-in 1
 
 # The report is written even when some runs failed (the sweep's exit status; they are listed).
 study:

@@ -1,7 +1,8 @@
 """Parameter sweeps on Dask: one run per table line, each in its own OS process.
 
     capillary_law/yade-env python3 -m yade_scripts.sweep TABLE --out DIR
-        [--workers N] [--scheduler ADDRESS | --cluster slurm|pbs --jobs N] [--tries 3] [--dashboard]
+        [--workers N] [--scheduler ADDRESS | --cluster slurm|pbs --jobs N [--worker-wait S]] [--tries 3]
+        [--dashboard]
         [--continuation]
 
 The table is a ``yade-batch`` table (``yade_scripts.core.table``), checked whole first:
@@ -14,8 +15,12 @@ single-threaded worker process per core, listening on 127.0.0.1 only (the dashbo
 with ``--dashboard``, on 127.0.0.1:8787). ``--scheduler ADDRESS`` sends the runs to a
 running Dask scheduler; ``--cluster slurm|pbs`` starts dask-jobqueue's ``SLURMCluster`` or
 ``PBSCluster`` from the Dask configuration (``jobqueue.slurm`` / ``jobqueue.pbs``, e.g.
-``yade_scripts/tables/dask-jobqueue.yaml``) and asks for ``--jobs`` jobs. Workers elsewhere
-must run inside the package's environment (the configuration's ``python`` setting).
+``yade_scripts/tables/dask-jobqueue.yaml``) and keeps ``--jobs`` jobs (``adapt`` with that
+minimum: a job cancelled, pre-empted or over its walltime is replaced, and its run is tried
+again from its checkpoint). A refused submission stops the sweep at once with the batch
+system's message, and so does ``--worker-wait`` seconds without any worker
+(``job_watch``); the runs keep their state and the same command resumes them. Workers
+elsewhere must run inside the package's environment (the configuration's ``python`` setting).
 
 Restartable, with the state of each run in its own folder (``core.runfolder``; nothing
 else keeps it): a run in a final state (``core.states``: complete, failed, ...) is skipped;
@@ -46,6 +51,7 @@ import subprocess
 import sys
 import time
 
+from . import job_watch
 from .core import collect, runfolder, states
 from .core import plan as costs
 from .core.params import ShearParams, chain_key
@@ -201,14 +207,36 @@ def _client(args):
         return Client(args.scheduler), None
     if args.cluster:
         import dask_jobqueue
-        cluster = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[args.cluster]()
-        cluster.scale(jobs=args.jobs)
+        import dask
+        kind = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[args.cluster]
+        # The dashboard only when asked for, and on loopback (reach it through ssh -L).
+        options = dict(dask.config.get(f"jobqueue.{args.cluster}.scheduler-options", {}) or {},
+                       dashboard_address="127.0.0.1:8787" if args.dashboard else None)
+        cluster = kind(scheduler_options=options)
+        cluster.adapt(minimum_jobs=args.jobs, maximum_jobs=args.jobs)  # a job that ends is replaced
         return Client(cluster), cluster
     cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:8787" if args.dashboard else None)
     if args.dashboard:
         print(f"sweep: dashboard at {cluster.dashboard_link}", flush=True)
     return Client(cluster), cluster
+
+
+class NoWorkers(RuntimeError):
+    """The cluster has no worker and will not get one (``job_watch.Watch``)."""
+
+
+def _completed(queue, check, poll=1.0):
+    """The futures of ``queue`` (``as_completed``) as they finish; between them, every
+    ``poll`` seconds, ``check()`` (None: no check) may name a reason to stop (``NoWorkers``)."""
+    while not queue.is_empty():
+        batch = queue.next_batch(block=False) if check is not None else [next(queue)]
+        if not batch:
+            problem = check()
+            if problem:
+                raise NoWorkers(problem)
+            time.sleep(poll)
+        yield from batch
 
 
 def _workers(client):
@@ -262,6 +290,7 @@ def sweep(args):
     # to give up (run_task), so Dask's own limit must not come first (a scheduler started
     # here: with --scheduler, that scheduler's setting holds).
     dask.config.set({"distributed.scheduler.allowed-failures": args.tries})
+    watch = job_watch.Watch(args.worker_wait) if args.cluster else None
     client, cluster = _client(args)
     t0, finished, spent = time.time(), {}, []
     try:
@@ -280,7 +309,7 @@ def sweep(args):
                 waiting.setdefault(above[name], []).append(name)
             else:
                 submit(name)
-        for future in queue:
+        for future in _completed(queue, watch and (lambda: watch.problem(_workers(client)))):
             name = futures[future]
             folder = runfolder.RunFolder(os.path.join(out, name))
             try:
@@ -302,7 +331,13 @@ def sweep(args):
                   f"{sum(s == states.COMPLETE for s in finished.values())} complete, "
                   f"{sum(s == states.FAILED for s in finished.values())} failed; {eta})", flush=True)
             collect.write_summary_csv(out)
+    except NoWorkers as e:
+        print(f"sweep: stopped: {e}\nsweep: the runs keep their state; the same command resumes them", flush=True)
+        client.cancel(list(futures))
+        open(os.path.join(out, STOP), "w").close()
     finally:
+        if watch is not None:
+            watch.close()
         client.close()
         if cluster is not None:
             cluster.close()
@@ -325,7 +360,10 @@ def main(argv):
     parser.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     parser.add_argument("--scheduler", help="address of a running Dask scheduler")
     parser.add_argument("--cluster", choices=("slurm", "pbs"), help="start a dask-jobqueue cluster from the Dask config")
-    parser.add_argument("--jobs", type=int, default=1, help="with --cluster: batch jobs to ask for")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="with --cluster: batch jobs to keep (one that ends is replaced)")
+    parser.add_argument("--worker-wait", type=float, default=3600.0,
+                        help="with --cluster: seconds without any worker before the sweep stops (default 3600)")
     parser.add_argument("--tries", type=int, default=3, help="tries per run before it is marked failed")
     parser.add_argument("--retry-failed", action="store_true", help="try runs that failed before again")
     parser.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1:8787")

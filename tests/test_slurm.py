@@ -1,0 +1,126 @@
+"""The sweep on a real SLURM: a single-node cluster on loopback inside the root
+(``yade_scripts.slurm_local``), jobs submitted by dask-jobqueue's SLURMCluster. Where SLURM
+cannot start the module skips with the reason; under ``CI=true`` that fails instead."""
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tests.sockets import is_loopback, listening
+from yade_scripts import slurm_local
+
+pytestmark = [pytest.mark.yade, pytest.mark.slow]
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TABLE = "description N I P_star strain record_every checkpoint_every\n{rows}"
+
+
+@pytest.fixture(scope="module")
+def slurm():
+    reason = slurm_local.unavailable_reason()
+    if reason:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"SLURM cannot start here ({reason}); under CI a skip would hide it")
+        pytest.skip(reason)
+    cluster = slurm_local.LocalSlurm(cpus=2, memory_mb=4000).start()
+    pids = list(cluster._pids().values())
+    yield cluster
+    cluster.stop()
+    # nothing left behind: no daemon, no job step, no mount
+    assert not [p for p in pids if slurm_local._alive(p)] and not slurm_local.step_daemons()
+    assert " /etc/hosts " not in open("/proc/self/mountinfo").read()
+
+
+def _sweep(slurm, table, out, cache, tmp, *extra, memory="1GB", timeout=600, wait=True):
+    cfg = slurm.write_jobqueue(str(tmp / "dask-config"), memory=memory)
+    env = dict(slurm.env(), DASK_CONFIG=cfg, WETGRAN_PACKINGS=cache)
+    cmd = [sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--cluster", "slurm", *extra]
+    if not wait:
+        return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def test_two_jobs_run_three_runs_and_leave_the_queue_empty(slurm, cache, tmp_path):
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.2 0.02 0.1\nb 64 0.1 1 0.2 0.02 0.1\nc 64 0.2 inf 0.2 0.02 0.1\n"))
+    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    rows = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert sorted(rows["run"]) == ["a", "b", "c"] and (rows["status"] == "complete").all()
+    assert slurm.jobs() == []  # the sweep's close cancelled its jobs
+    listeners = listening(slurm._pids().values())
+    assert listeners and all(is_loopback(address) for _, _, address, _ in listeners), listeners
+
+
+def _wait_for(predicate, proc, seconds, what):
+    end = time.time() + seconds
+    while not predicate():
+        assert proc.poll() is None, f"the sweep ended before {what}: " + proc.stdout.read()[-3000:]
+        assert time.time() < end, f"no {what} within {seconds} s"
+        time.sleep(0.5)
+
+
+def _strain_of_checkpoint(folder):
+    try:
+        return json.loads((folder / "checkpoint.json").read_text())["strain"]
+    except (OSError, ValueError):
+        return 0.0
+
+
+def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_path):
+    """scancel of every job mid-run: adapt submits new ones, each run is tried again from its
+    checkpoint, and no record is lost or doubled."""
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="p 64 0.01 inf 0.6 0.01 0.2\nq 64 0.01 1 0.6 0.01 0.2\n"))
+    out = tmp_path / "out"
+    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False)
+    try:
+        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+        before = slurm.jobs()
+        slurm.command("scancel", "--user=root")
+        _wait_for(lambda: set(slurm.jobs()) - set(before), proc, 120, "replacement jobs")
+        stdout, _ = proc.communicate(timeout=600)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stdout[-3000:]
+    rows = pd.read_csv(out / "summary.csv")
+    assert sorted(rows["run"]) == ["p", "q"] and (rows["status"] == "complete").all()
+    for n in "pq":
+        tries = json.loads((out / n / "attempts.json").read_text())
+        assert len(tries) == 2, tries  # the cancelled try and the one that finished
+        strain = pd.read_csv(out / n / "timeseries.csv")["strain"].to_numpy()
+        gaps = np.diff(strain)
+        assert (gaps > 0).all() and gaps.max() < 1.5 * np.median(gaps), gaps  # none doubled, none lost
+    assert slurm.jobs() == []
+
+
+def test_a_refused_submission_stops_the_sweep_with_the_batch_systems_message(slurm, cache, tmp_path):
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.1 0.02 0.1\n"))
+    t0 = time.time()
+    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "1", memory="999GB", timeout=120)
+    assert done.returncode == 1 and time.time() - t0 < 60
+    assert "Memory specification can not be satisfied" in done.stdout, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "the same command resumes them" in done.stdout
+    assert slurm.jobs() == []  # nothing left queued
+
+
+def test_no_workers_for_the_stated_time_stops_the_sweep(slurm, cache, tmp_path):
+    """Jobs that never start (the node drained): the sweep stops after --worker-wait."""
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.1 0.02 0.1\n"))
+    slurm.command("scontrol", "update", "nodename=localhost", "state=drain", "reason=test")
+    try:
+        t0 = time.time()
+        done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "1", "--worker-wait", "15", timeout=120)
+        took = time.time() - t0
+    finally:
+        slurm.command("scontrol", "update", "nodename=localhost", "state=resume")
+    assert done.returncode == 1 and 15 <= took < 60, (took, done.stdout[-2000:])
+    assert "no worker for" in done.stdout and "the same command resumes them" in done.stdout
+    assert slurm.jobs() == []

@@ -1,0 +1,60 @@
+"""``make slurm-up`` / ``make slurm-down``: the single-node SLURM on loopback
+(``yade_scripts.slurm_local``) left running for a demonstration sweep, and ended.
+
+    capillary_law/yade-env --with <the Makefile's SLURM_PACKAGES> python3 -m yade_scripts.cli.slurm up|down
+
+``up`` starts it in ``slurm_local.DEMO_FOLDER`` (inside the root) with a dask-jobqueue
+configuration beside it, and prints the command line of a sweep on it; ``down`` cancels
+every job, ends the daemons and removes the folder.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+from yade_scripts import slurm_local
+
+
+def up(folder=slurm_local.DEMO_FOLDER):
+    if os.path.exists(os.path.join(folder, slurm_local.STATE)):
+        sys.exit(f"slurm: a cluster is up in {folder} already (make slurm-down ends it)")
+    cluster = slurm_local.LocalSlurm(cpus=os.cpu_count(), memory_mb=4000, folder=folder).start()
+    dask = cluster.write_jobqueue(os.path.join(folder, "dask"))
+    print(f"slurm: up, {os.cpu_count()} CPUs on localhost (127.0.0.1), configuration {cluster.conf}\n"
+          f"  a sweep on it: make sweep TABLE=yade_scripts/tables/demo_batch.table OUT=results/demo-slurm "
+          f"SWEEP_ARGS='--cluster slurm --jobs 2' SLURM_CONF={cluster.conf} DASK_CONFIG={dask}\n"
+          f"  end it: make slurm-down")
+
+
+def down(folder=slurm_local.DEMO_FOLDER):
+    path = os.path.join(folder, slurm_local.STATE)
+    if not os.path.exists(path):
+        print(f"slurm: no cluster up in {folder}")
+        return
+    with open(path) as fh:
+        state = json.load(fh)
+    env = dict(os.environ, SLURM_CONF=state["conf"])
+    subprocess.run(["scancel", "--user=root"], env=env, check=False, timeout=10)
+    end = time.time() + slurm_local.DRAIN
+    while time.time() < end and subprocess.run(["squeue", "-h"], env=env, capture_output=True, text=True,
+                                               timeout=10).stdout.strip():
+        time.sleep(0.5)
+    slurm_local.end_processes(state["pids"].values())
+    shutil.rmtree(folder, ignore_errors=True)
+    print("slurm: down")
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv not in (["up"], ["down"]):
+        sys.exit("usage: python3 -m yade_scripts.cli.slurm up|down")
+    reason = slurm_local.unavailable_reason()
+    if reason:
+        sys.exit(f"slurm: cannot start here: {reason}")
+    (up if argv[0] == "up" else down)()
+
+
+if __name__ == "__main__":
+    main()

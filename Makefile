@@ -10,7 +10,7 @@ PYTEST_ARGS ?=
 # packages, the rest (and all of them otherwise) inside the YADE environment.
 HOST_PYTHON_OK := $(shell python3 -c 'import numpy, pandas, scipy, matplotlib, h5py' 2>/dev/null && echo yes)
 test:
-	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
+	$(YADE_ENV) --try-with $(SLURM_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 test-fast:
 ifeq ($(HOST_PYTHON_OK),yes)

@@ -115,9 +115,9 @@ def report_lines(table, costs):
     lines = ["# Time-step scan", "",
              "Each run continued from one steady state; difference = run - reference over the same strains, "
              "paired record by record; it passes when its 95 % interval lies inside +- the target.", ""]
-    lines += md_table(["setting", "dt_factor", "impact_fraction", "dt", "dt / t_H(v_c)", "CPU-s per strain", "state"],
+    lines += md_table(["setting", "dt_factor", "impact_fraction", "dt", "dt / t_H(v_c)", "strain", "CPU-s per strain", "state"],
                       [(r.setting, f"{r.dt_factor:g}", f"{r.impact_fraction:g}", f"{r.dt:.4g}", f"{r.dt_over_impact:.3g}",
-                        f"{r.cpu_per_strain:.3g}", r.status) for r in costs.itertuples()])
+                        f"{r.strain:.3g}", f"{r.cpu_per_strain:.3g}", r.status) for r in costs.itertuples()])
     lines += md_table(["setting", "quantity", "reference", "difference", "95 % interval (relative)", "target", "passes"],
                       [(r.setting, r.quantity, f"{r.reference:.5g}", f"{r.difference:+.3g} ± {r.error:.2g} ({r.method})",
                         f"[{100 * r.low:+.3g} %, {100 * r.high:+.3g} %]", f"± {100 * r.target:g} %", "yes" if r.passes else "no")

@@ -15,7 +15,8 @@ settings continue from its end. Each run shears a fixed ``--strain``, averaged f
 ``--start``. Resumable: a run that reached ``--strain`` is kept, one with a checkpoint
 resumes, and a larger ``--strain`` extends the runs (a scan grows until its intervals are
 narrow enough). Writes
-``OUT/scan.csv`` and ``OUT/report.md``. One thread per run (``OMP_NUM_THREADS``, the
+``OUT/scan.csv`` and ``OUT/report.md`` (``--report-only``: of the runs as they are, e.g. some
+stopped short of ``--strain``). One thread per run (``OMP_NUM_THREADS``, the
 Makefile's 1).
 """
 import argparse
@@ -43,7 +44,10 @@ def _run(name, above, params, out):
             ShearRun.resume(folder, strain=params.strain, log=log).run()
         else:
             ShearRun.continue_from(above, params, folder, log=log).run()
-    print(f"step-scan: {name}: {runfolder.RunFolder(folder).state()}", flush=True)
+    state = runfolder.RunFolder(folder).state()
+    print(f"step-scan: {name}: {state}", flush=True)
+    if state == states.STOPPED:  # Ctrl-C or SIGTERM: the scan stops with it
+        raise SystemExit(f"step-scan: stopped in {name}; the same command resumes the scan")
     return folder
 
 
@@ -57,8 +61,11 @@ def settings(factors, impact):
     return [(f"dt{a:g}" + (f"-impact{b:g}" if b else ""), a, b) for a, b in zip(f, i)]
 
 
-def scan(source, out, steps, I=None, strain=3.0, start=1.0, lead_in=1.5):
-    """Run the scan (``_run`` per setting of ``steps``, see ``settings``); {label: run folder}."""
+def scan(source, out, steps, I=None, strain=3.0, start=1.0, lead_in=1.5, run=True):
+    """Run the scan (``_run`` per setting of ``steps``, see ``settings``); {label: run folder}.
+    ``run`` False: the folders as they are (``--report-only``)."""
+    if not run:
+        return {label: os.path.join(out, label) for label, _, _ in steps}
     base = ShearParams.from_record(runfolder.RunFolder(source).checkpoint_meta()["params"])
     I = base.I if I is None else I
     fixed = dict(I=I, target_mu=0.0, target_phi=0.0, checkpoint_every=1.0)
@@ -82,9 +89,10 @@ def main(argv=None):
     ap.add_argument("--strain", type=float, default=3.0)
     ap.add_argument("--start", type=float, default=1.0)
     ap.add_argument("--lead-in", type=float, default=1.5)
+    ap.add_argument("--report-only", action="store_true", help="the report of the runs as they are, running nothing")
     a = ap.parse_args(argv)
     steps = settings(a.factors, a.impact)
-    folders = scan(a.source, a.out, steps, a.I, a.strain, a.start, a.lead_in)
+    folders = scan(a.source, a.out, steps, a.I, a.strain, a.start, a.lead_in, run=not a.report_only)
     runs = {label: runfolder.RunFolder(d) for label, d in folders.items()}
     table = step_scan.scan_table({label: r.timeseries() for label, r in runs.items()}, steps[0][0], a.start)
     costs = pd.DataFrame([step_scan.run_cost(label, r.summary()) for label, r in runs.items()])

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tests.sockets import is_loopback, listening
+from tests.sockets import is_loopback, listening, process_tree
 from yade_scripts import slurm_local
 
 pytestmark = [pytest.mark.yade, pytest.mark.slow]
@@ -81,6 +81,12 @@ def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_pa
     proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False)
     try:
         _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+        # what the jobs (workers, nannies, runs) and the sweep (the scheduler) listen on: loopback only
+        jobs = set().union(*(process_tree(p) for p in slurm_local.step_daemons()))
+        listeners = listening(jobs | process_tree(proc.pid))
+        outside = [(pid, open(f"/proc/{pid}/cmdline").read().replace("\0", " ")[:120], str(a), port)
+                   for pid, _, a, port in listeners if not is_loopback(a)]
+        assert len(listeners) >= 3 and not outside, outside
         before = slurm.jobs()
         slurm.command("scancel", "--user=root")
         _wait_for(lambda: set(slurm.jobs()) - set(before), proc, 120, "replacement jobs")

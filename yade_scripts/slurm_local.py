@@ -8,8 +8,8 @@ It needs root inside the root (``capillary_law/yade-env``'s chroot route) and De
 * gives the machine's host name the loopback address in a private ``/etc/hosts`` (bound over
   the root's in the command's own mount namespace): SLURM resolves its host name, and the
   lookup would otherwise go to DNS;
-* starts ``munged`` as user munge with a fresh key, and ``slurmctld -D -i`` and ``slurmd -D``
-  as child processes, on two loopback ports chosen free, bound to 127.0.0.1 only
+* starts ``munged`` as user munge with a fresh key, ``slurmctld -D -i`` and ``slurmd -D``, all
+  three in the foreground as child processes that die with their owner, on two loopback ports chosen free, bound to 127.0.0.1 only
   (``CommunicationParameters=NoInAddrAny,NoCtldInAddrAny``);
 * waits for the node to be idle.
 
@@ -31,7 +31,9 @@ STATE = "daemons.json"
 DEMO_FOLDER = "/tmp/wetgran-slurm"  # make slurm-up's cluster, inside the root
 # dask-jobqueue's configuration for this cluster: one single-threaded worker per job, the
 # scheduler and the workers on loopback, each job's python the checkout's yade-env (which,
-# inside the root, runs it straight away).
+# inside the root, runs it straight away). A worker's HTTP server (its dashboard, or with
+# --no-dashboard its /health and /metrics) binds every interface unless --dashboard-address
+# names one: its log says 127.0.0.1, ss said 0.0.0.0.
 JOBQUEUE = """jobqueue:
   slurm:
     name: wetgran-local
@@ -41,7 +43,7 @@ JOBQUEUE = """jobqueue:
     walltime: "{walltime}"
     interface: lo
     python: {repo}/capillary_law/yade-env python3
-    worker-extra-args: ["--nthreads", "1"]
+    worker-extra-args: ["--nthreads", "1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
     local-directory: {folder}/dask-local
     log-directory: {folder}/job-logs
 """  # the daemons' pids, for ``stop`` from another process (``make slurm-down``)
@@ -118,9 +120,12 @@ def slurm_conf(folder, ctld_port, slurmd_port, cpus, memory_mb):
 class LocalSlurm:
     """One node of ``cpus`` CPUs and ``memory_mb`` MB; a context manager (start, stop)."""
 
-    def __init__(self, cpus=2, memory_mb=4000, folder=None):
+    def __init__(self, cpus=2, memory_mb=4000, folder=None, die_with_owner=True):
+        """``die_with_owner``: the daemons get SIGTERM when this process dies, however it
+        dies (``PR_SET_PDEATHSIG``); False for a cluster left up (``make slurm-up``)."""
         self.cpus, self.memory_mb = cpus, memory_mb
         self.folder = folder
+        self.die_with_owner = die_with_owner
         self.children = {}
         self._hosts_bound = False
 
@@ -153,6 +158,7 @@ class LocalSlurm:
         os.makedirs(self.folder, exist_ok=True)
         os.chmod(self.folder, 0o755)
         try:
+            os.makedirs(os.path.join(self.folder, "log"), exist_ok=True)
             self._bind_hosts()
             self._start_munge()
             ctld, slurmd = free_ports(2)
@@ -163,9 +169,7 @@ class LocalSlurm:
             for d in ("state", "spool", "log"):
                 os.makedirs(os.path.join(self.folder, d), exist_ok=True)
             for name, args in (("slurmctld", ["-D", "-i"]), ("slurmd", ["-D", "-N", "localhost"])):
-                out = open(os.path.join(self.folder, "log", name + ".out"), "w")
-                self.children[name] = subprocess.Popen([DAEMONS[name], *args, "-f", self.conf], env=self.env(),
-                                                       stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+                self._spawn(name, [DAEMONS[name], *args, "-f", self.conf])
             self._write_state()
             self._wait_idle(timeout)
         except BaseException:
@@ -194,16 +198,28 @@ class LocalSlurm:
             fh.write(os.urandom(1024))
         shutil.chown(key, "munge", "munge")
         os.chmod(key, 0o400)
-        subprocess.run(["/usr/sbin/runuser", "-u", "munge", "--", DAEMONS["munged"], f"--socket={sock_dir}/munge.socket",
-                        f"--key-file={key}", f"--pid-file={sock_dir}/munged.pid", f"--log-file={sock_dir}/munged.log",
-                        f"--seed-file={sock_dir}/munged.seed", "--origin=127.0.0.1"], check=True, capture_output=True)
+        socket_path = f"{sock_dir}/munge.socket"
+        # setpriv sets the parent-death signal again after its change of user, which clears it
+        death = ["--pdeathsig=TERM"] if self.die_with_owner else []
+        self._spawn("munged", ["setpriv", "--reuid=munge", "--regid=munge", "--clear-groups", *death, DAEMONS["munged"],
+                               "--foreground", f"--socket={socket_path}", f"--key-file={key}",
+                               f"--pid-file={sock_dir}/munged.pid", f"--log-file={sock_dir}/munged.log",
+                               f"--seed-file={sock_dir}/munged.seed", "--origin=127.0.0.1"])
+        end = time.time() + 10
+        while not os.path.exists(socket_path):
+            if self.children["munged"].poll() is not None or time.time() > end:
+                raise RuntimeError(f"munged did not start: {self.log_tail('munged')}")
+            time.sleep(0.1)
+
+    def _spawn(self, name, argv):
+        """A daemon as a child process in its own session, its output in ``log/<name>.out``."""
+        out = open(os.path.join(self.folder, "log", name + ".out"), "w")
+        self.children[name] = subprocess.Popen(argv, env=self.env(), stdout=out, stderr=subprocess.STDOUT,
+                                               start_new_session=True,
+                                               preexec_fn=_die_with_parent if self.die_with_owner else None)
 
     def _pids(self):
-        pids = {n: p.pid for n, p in self.children.items()}
-        pid_file = os.path.join(self.folder, "munge", "munged.pid")
-        if os.path.exists(pid_file):
-            pids["munged"] = int(open(pid_file).read().split()[0])
-        return pids
+        return {n: p.pid for n, p in self.children.items()}
 
     def _write_state(self):
         with open(os.path.join(self.folder, STATE), "w") as fh:
@@ -281,6 +297,12 @@ def end_processes(pids, children=(), grace=10.0):
             os.kill(p, signal.SIGKILL)
     for c in children:
         c.wait()
+
+
+def _die_with_parent():
+    """In a child before exec: SIGTERM when the parent dies (Linux prctl PR_SET_PDEATHSIG)."""
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)
 
 
 def step_daemons():

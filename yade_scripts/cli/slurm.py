@@ -20,7 +20,7 @@ from yade_scripts import slurm_local
 def up(folder=slurm_local.DEMO_FOLDER):
     if os.path.exists(os.path.join(folder, slurm_local.STATE)):
         sys.exit(f"slurm: a cluster is up in {folder} already (make slurm-down ends it)")
-    cluster = slurm_local.LocalSlurm(cpus=os.cpu_count(), memory_mb=4000, folder=folder).start()
+    cluster = slurm_local.LocalSlurm(cpus=os.cpu_count(), memory_mb=4000, folder=folder, die_with_owner=False).start()
     dask = cluster.write_jobqueue(os.path.join(folder, "dask"))
     print(f"slurm: up, {os.cpu_count()} CPUs on localhost (127.0.0.1), configuration {cluster.conf}\n"
           f"  a sweep on it: make sweep TABLE=yade_scripts/tables/demo_batch.table OUT=results/demo-slurm "

@@ -5,7 +5,9 @@
 # workers must run in the package's environment: `python` is the checkout's yade-env (use
 # the checkout's absolute path on the cluster's shared file system). The scheduler runs
 # where the sweep is started and must be reachable from the compute nodes: set `interface`
-# (e.g. ib0) or scheduler-options: host to that network.
+# (e.g. ib0) or scheduler-options: host to that network. Each worker also serves HTTP
+# (/health, /metrics; its dashboard is off: --no-dashboard) on every interface of its node,
+# unless worker-extra-args add "--dashboard-address", "<the node's cluster address>:0".
 jobqueue:
   slurm:
     name: wetgran
@@ -16,7 +18,7 @@ jobqueue:
     queue: null
     account: null
     python: capillary_law/yade-env python3
-    worker-extra-args: ["--nthreads", "1"]
+    worker-extra-args: ["--nthreads", "1", "--no-dashboard"]
     job-extra-directives: []
   pbs:
     name: wetgran
@@ -26,4 +28,4 @@ jobqueue:
     walltime: "24:00:00"
     queue: null
     python: capillary_law/yade-env python3
-    worker-extra-args: ["--nthreads", "1"]
+    worker-extra-args: ["--nthreads", "1", "--no-dashboard"]

@@ -21,8 +21,10 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from yade_scripts.core.params import ShearParams
 from yade_scripts.core.steady import derived_series
 from yade_scripts.core.stopping import error_bar
+from yade_scripts.core.timestep import flow_impact_time
 
 TARGETS = {"mu_star": 0.01, "Phi": 0.001, "z_c": 0.01}
 Z95 = 1.959964  # two-sided 95 % quantile of the normal distribution
@@ -34,7 +36,7 @@ class Difference(NamedTuple):
     value: float         # mean over the window of the tested run
     difference: float    # value - reference (paired: mean of the record-by-record difference)
     error: float         # standard error of ``difference``
-    method: str          # how ``error`` was found (``stopping.ErrorBar.method``), "+ combined" unpaired
+    method: str          # how ``error`` was found (``stopping.ErrorBar.method``)
 
     @property
     def interval(self):
@@ -62,8 +64,7 @@ def difference(reference, test, quantity, start):
     ref, tst = ref[ref["strain"] <= end], whole[(whole["strain"] >= start) & (whole["strain"] <= end)]
     on_ref = np.interp(ref["strain"], whole["strain"], whole[quantity])
     d = error_bar(on_ref - ref[quantity].to_numpy())
-    a, b = error_bar(ref[quantity]), error_bar(tst[quantity])
-    return Difference(quantity, a.mean, b.mean, d.mean, d.error, d.method)
+    return Difference(quantity, float(np.nanmean(ref[quantity])), float(np.nanmean(tst[quantity])), d.mean, d.error, d.method)
 
 
 def scan_table(runs, reference, start, targets=TARGETS):
@@ -100,11 +101,9 @@ def largest_passing(table):
 def run_cost(setting, summary):
     """A run's step and cost from its summary: ``dt``, its fraction of the flow's Hertz
     impact time (``timestep.flow_impact_time``), CPU seconds per unit strain."""
-    from yade_scripts.core.params import ShearParams
-    from yade_scripts.core.timestep import flow_impact_time
     p = ShearParams.from_record(summary["params"])
-    return dict(setting=setting, dt_factor=p.dt_factor, impact_fraction=p.impact_fraction, dt=summary["dt"], dt_over_impact=summary["dt"] / flow_impact_time(p),
-                strain=summary["strain"], cpu_per_strain=summary["cpu"] / summary["strain"], status=summary["status"])
+    return dict(setting=setting, dt_factor=p.dt_factor, impact_fraction=p.impact_fraction, dt=summary["dt"],
+                dt_over_impact=summary["dt"] / flow_impact_time(p), strain=summary["strain"], cpu_per_strain=summary["cpu"] / summary["strain"], status=summary["status"])
 
 
 def report_lines(table, costs):

@@ -7,7 +7,6 @@ from yade import utils, wrapper
 from yade.wrapper import Omega
 
 from .core import timestep, units
-from .core.timestep import time_step
 from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
 O = Omega()
@@ -74,8 +73,8 @@ def shear_servo(shear_rate, servo_factor):
 def step_size(ip2, kappa, poisson, dt_factor):
     """Time step of the static limit of the documented rule (``timestep.time_step``) for this
     scene's law: a scene without flow (packing preparation)."""
-    return time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
-                     capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
+    return timestep.time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
+                              capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
 
 
 def run_step(ip2, params):

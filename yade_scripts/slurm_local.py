@@ -127,6 +127,7 @@ class LocalSlurm:
         self.folder = folder
         self.die_with_owner = die_with_owner
         self.children = {}
+        self.attached = {}  # daemons another process started (``attach``): name -> pid
         self._hosts_bound = False
 
     @property
@@ -218,8 +219,20 @@ class LocalSlurm:
                                                start_new_session=True,
                                                preexec_fn=_die_with_parent if self.die_with_owner else None)
 
+    @classmethod
+    def attach(cls, folder):
+        """The cluster another process left up in ``folder`` (``make slurm-up``), to ``stop``;
+        None when there is none."""
+        path = os.path.join(folder, STATE)
+        if not os.path.exists(path):
+            return None
+        cluster = cls(folder=folder)
+        with open(path) as fh:
+            cluster.attached = json.load(fh)["pids"]
+        return cluster
+
     def _pids(self):
-        return {n: p.pid for n, p in self.children.items()}
+        return dict(self.attached, **{n: p.pid for n, p in self.children.items()})
 
     def _write_state(self):
         with open(os.path.join(self.folder, STATE), "w") as fh:
@@ -251,7 +264,7 @@ class LocalSlurm:
     def stop(self):
         """Cancel every job, end the daemons (TERM, then KILL after 10 s), unbind ``/etc/hosts``
         and remove the folder."""
-        if self.folder and os.path.exists(self.conf) and "slurmctld" in self.children:
+        if self.folder and os.path.exists(self.conf) and "slurmctld" in self._pids():
             try:
                 self.command("scancel", "--user=root", timeout=10, check=False)
                 end = time.time() + DRAIN
@@ -267,7 +280,7 @@ class LocalSlurm:
             self._hosts_bound = False
         if self.folder:
             shutil.rmtree(self.folder, ignore_errors=True)
-        self.children = {}
+        self.children, self.attached = {}, {}
 
     def __enter__(self):
         return self.start()

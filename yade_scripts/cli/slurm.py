@@ -7,12 +7,8 @@
 configuration beside it, and prints the command line of a sweep on it; ``down`` cancels
 every job, ends the daemons and removes the folder.
 """
-import json
 import os
-import shutil
-import subprocess
 import sys
-import time
 
 from yade_scripts import slurm_local
 
@@ -29,20 +25,11 @@ def up(folder=slurm_local.DEMO_FOLDER):
 
 
 def down(folder=slurm_local.DEMO_FOLDER):
-    path = os.path.join(folder, slurm_local.STATE)
-    if not os.path.exists(path):
+    cluster = slurm_local.LocalSlurm.attach(folder)
+    if cluster is None:
         print(f"slurm: no cluster up in {folder}")
         return
-    with open(path) as fh:
-        state = json.load(fh)
-    env = dict(os.environ, SLURM_CONF=state["conf"])
-    subprocess.run(["scancel", "--user=root"], env=env, check=False, timeout=10)
-    end = time.time() + slurm_local.DRAIN
-    while time.time() < end and subprocess.run(["squeue", "-h"], env=env, capture_output=True, text=True,
-                                               timeout=10).stdout.strip():
-        time.sleep(0.5)
-    slurm_local.end_processes(state["pids"].values())
-    shutil.rmtree(folder, ignore_errors=True)
+    cluster.stop()
     print("slurm: down")
 
 

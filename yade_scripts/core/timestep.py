@@ -74,17 +74,21 @@ def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1
     k_hertz = 1.5 * k ** (2.0 / 3.0) * (force_ratio * pressure * a * a) ** (1.0 / 3.0)
     dt = factor * math.sqrt(mass / max(k_hertz, capillary_slope))
     if impact_fraction > 0 and shear_rate > 0:
-        v = impact_speed(shear_rate, a, inertial_number)
-        dt = min(dt, impact_fraction * hertz_impact_time(mass / 2, a / 4, young / (2 * (1 - poisson**2)), v))
+        dt = min(dt, impact_fraction * _grain_impact_time(mass, young, poisson, a, shear_rate, inertial_number))
     return dt
+
+
+def _grain_impact_time(mass, young, poisson, a, shear_rate, inertial_number):
+    """``hertz_impact_time`` of two equal grains (``m* = m/2``, ``r* = a/4``,
+    ``Y* = E / (2 (1 - nu^2))``) at the flow's ``impact_speed``."""
+    return hertz_impact_time(mass / 2, a / 4, young / (2 * (1 - poisson**2)), impact_speed(shear_rate, a, inertial_number))
 
 
 def flow_impact_time(params):
     """The Hertz impact time at the flow's fastest approach speed (``impact_speed``) for
     ShearParams ``params``, in internal units: the collision limit is ``impact_fraction`` of it."""
-    young = units.young_modulus(params.kappa, params.poisson)
-    v = impact_speed(units.shear_rate(params.I), units.DIAMETER, params.I)
-    return hertz_impact_time(units.MASS / 2, units.DIAMETER / 4, young / (2 * (1 - params.poisson**2)), v)
+    return _grain_impact_time(units.MASS, units.young_modulus(params.kappa, params.poisson), params.poisson,
+                              units.DIAMETER, units.shear_rate(params.I), params.I)
 
 
 def run_step(params, capillary_slope):

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast test-slurm slurm-up slurm-down quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast test-slurm slurm-up slurm-down tls-check quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -174,13 +174,15 @@ stability:
 # The sweep on a real SLURM (tests/test_slurm.py, part of make test): a single-node cluster on
 # loopback inside the root, Debian's SLURM installed into it on first use. slurm-up leaves
 # one running for a demonstration sweep (it prints the command line); slurm-down ends it.
-SLURM_PACKAGES = slurmctld,slurmd,slurm-client,slurm-wlm-basic-plugins,munge,iproute2
+SLURM_PACKAGES = slurmctld,slurmd,slurm-client,slurm-wlm-basic-plugins,slurm-wlm-torque,munge,iproute2
 test-slurm:
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m pytest -q tests/test_slurm.py $(PYTEST_ARGS)
 slurm-up:
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm up
 slurm-down:
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm down
+tls-check:
+	$(YADE_ENV) python3 -m yade_scripts.cli.tls_check
 
 setup:
 	$(YADE_ENV) --setup

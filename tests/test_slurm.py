@@ -36,23 +36,26 @@ def slurm():
     assert " /etc/hosts " not in open("/proc/self/mountinfo").read()
 
 
-def _sweep(slurm, table, out, cache, tmp, *extra, memory="1GB", timeout=600, wait=True):
+def _sweep(slurm, table, out, cache, tmp, *extra, memory="1GB", timeout=600, wait=True, kind="slurm"):
     cfg = slurm.write_jobqueue(str(tmp / "dask-config"), memory=memory)
-    env = dict(slurm.env(), DASK_CONFIG=cfg, WETGRAN_PACKINGS=cache)
-    cmd = [sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--cluster", "slurm", *extra]
+    # started in tmp: the Torque wrappers' qsub writes each job's output files where it is called
+    env = dict(slurm.env(), DASK_CONFIG=cfg, WETGRAN_PACKINGS=cache,
+               PYTHONPATH=os.pathsep.join(filter(None, (REPO, os.environ.get("PYTHONPATH")))))
+    cmd = [sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--cluster", kind, *extra]
     if not wait:
-        return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=timeout)
+        return subprocess.Popen(cmd, cwd=tmp, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True, timeout=timeout)
 
 
-def test_two_jobs_run_three_runs_and_leave_the_queue_empty(slurm, cache, tmp_path):
+def test_two_jobs_run_three_runs_over_tls_and_leave_the_queue_empty(slurm, cache, tmp_path):
     table = tmp_path / "t.table"
     table.write_text(TABLE.format(rows="a 64 0.1 inf 0.2 0.02 0.1\nb 64 0.1 1 0.2 0.02 0.1\nc 64 0.2 inf 0.2 0.02 0.1\n"))
-    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2")
+    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2", "--tls")
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     rows = pd.read_csv(tmp_path / "out" / "summary.csv")
     assert sorted(rows["run"]) == ["a", "b", "c"] and (rows["status"] == "complete").all()
     assert slurm.jobs() == []  # the sweep's close cancelled its jobs
+    assert "scheduler at tls://127.0.0.1:" in done.stdout  # TLS, with the sweep's temporary credentials
     listeners = listening(slurm._pids().values())
     assert listeners and all(is_loopback(address) for _, _, address, _ in listeners), listeners
 
@@ -70,6 +73,13 @@ def _strain_of_checkpoint(folder):
         return json.loads((folder / "checkpoint.json").read_text())["strain"]
     except (OSError, ValueError):
         return 0.0
+
+
+def _assert_records_whole(folder):
+    """A run's records after a retry: strain increasing at its recording period, none doubled
+    (a gap of 0 or less) and none lost (a gap of 1.5 periods or more)."""
+    gaps = np.diff(pd.read_csv(folder / "timeseries.csv")["strain"].to_numpy())
+    assert (gaps > 0).all() and gaps.max() < 1.5 * np.median(gaps), gaps
 
 
 def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_path):
@@ -99,9 +109,40 @@ def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_pa
     for n in "pq":
         tries = json.loads((out / n / "attempts.json").read_text())
         assert len(tries) == 2, tries  # the cancelled try and the one that finished
-        strain = pd.read_csv(out / n / "timeseries.csv")["strain"].to_numpy()
-        gaps = np.diff(strain)
-        assert (gaps > 0).all() and gaps.max() < 1.5 * np.median(gaps), gaps  # none doubled, none lost
+        _assert_records_whole(out / n)
+    assert slurm.jobs() == []
+
+
+def _job_of(pid):
+    """The SLURM job id a process runs in (its environment's SLURM_JOB_ID)."""
+    env = open(f"/proc/{pid}/environ", "rb").read().split(b"\0")
+    return next(v.split(b"=", 1)[1].decode() for v in env if v.startswith(b"SLURM_JOB_ID="))
+
+
+def test_one_cancelled_job_is_replaced_and_only_its_run_tried_again(slurm, cache, tmp_path):
+    """scancel of the job running p, the other job left alone: p is tried again from its
+    checkpoint on a replacement job, and its records have no gap and no double."""
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="p 64 0.01 inf 1.2 0.01 0.2\nq 64 0.01 1 1.2 0.01 0.2\n"))
+    out = tmp_path / "out"
+    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False)
+    try:
+        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+        job = _job_of(json.loads((out / "p" / "attempts.json").read_text())[-1]["worker_pid"])
+        others = set(slurm.jobs()) - {job}
+        slurm.command("scancel", job)
+        _wait_for(lambda: set(slurm.jobs()) - others - {job}, proc, 120, "a replacement job")
+        assert others <= set(slurm.jobs()), "the other job was cancelled too"
+        stdout, _ = proc.communicate(timeout=600)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stdout[-3000:]
+    rows = pd.read_csv(out / "summary.csv")
+    assert sorted(rows["run"]) == ["p", "q"] and (rows["status"] == "complete").all()
+    tries = json.loads((out / "p" / "attempts.json").read_text())
+    assert len(tries) == 2 and tries[0]["worker_pid"] != tries[1]["worker_pid"], tries
+    for n in "pq":
+        _assert_records_whole(out / n)
     assert slurm.jobs() == []
 
 
@@ -129,4 +170,29 @@ def test_no_workers_for_the_stated_time_stops_the_sweep(slurm, cache, tmp_path):
         slurm.command("scontrol", "update", "nodename=localhost", "state=resume")
     assert done.returncode == 1 and 15 <= took < 60, (took, done.stdout[-2000:])
     assert "no worker for" in done.stdout and "the same command resumes them" in done.stdout
+    assert slurm.jobs() == []
+
+
+def test_pbs_through_the_torque_wrappers_submits_cancels_and_refuses(slurm, cache, tmp_path):
+    """--cluster pbs with SLURM's qsub/qdel: the jobs run, qdel of one job has its run tried
+    again, and memory above the node's is refused with the message (so the #PBS lines count)."""
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="p 64 0.01 inf 1.2 0.01 0.2\nq 64 0.01 1 1.2 0.01 0.2\n"))
+    out = tmp_path / "out"
+    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False, kind="pbs")
+    try:
+        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+        job = _job_of(json.loads((out / "p" / "attempts.json").read_text())[-1]["worker_pid"])
+        slurm.command("qdel", job)
+        stdout, _ = proc.communicate(timeout=600)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0 and "keeping 2 pbs job(s)" in stdout, stdout[-3000:]
+    assert len(json.loads((out / "p" / "attempts.json").read_text())) == 2
+    for n in "pq":
+        _assert_records_whole(out / n)
+    refused = _sweep(slurm, table, tmp_path / "big", cache, tmp_path, "--jobs", "1", memory="999GB", timeout=120,
+                     kind="pbs")
+    assert refused.returncode == 1 and "Memory specification can not be satisfied" in refused.stdout, refused.stdout[-2000:]
+    assert list(tmp_path.glob("tmp*.sh.o*")), "qsub's job output files, in the folder it was called in"
     assert slurm.jobs() == []

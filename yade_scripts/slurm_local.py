@@ -34,8 +34,7 @@ DEMO_FOLDER = "/tmp/wetgran-slurm"  # make slurm-up's cluster, inside the root
 # inside the root, runs it straight away). A worker's HTTP server (its dashboard, or with
 # --no-dashboard its /health and /metrics) binds every interface unless --dashboard-address
 # names one: its log says 127.0.0.1, ss said 0.0.0.0.
-JOBQUEUE = """jobqueue:
-  slurm:
+JOBQUEUE = """  {kind}:
     name: wetgran-local
     cores: 1
     processes: 1
@@ -60,7 +59,7 @@ def unavailable_reason():
     if os.geteuid() != 0:
         return "the daemons need root inside the root"
     missing = [n for n, p in DAEMONS.items() if not os.access(p, os.X_OK)] + \
-        [n for n in ("sbatch", "squeue", "scancel", "sinfo", "ss") if shutil.which(n) is None]
+        [n for n in ("sbatch", "squeue", "scancel", "sinfo", "ss", "qsub", "qdel") if shutil.which(n) is None]
     if missing:
         return (f"missing {', '.join(missing)}: make test-slurm (or slurm-up) installs SLURM into the root "
                 "(the Makefile's SLURM_PACKAGES, through capillary_law/yade-env --with)")
@@ -139,12 +138,14 @@ class LocalSlurm:
         return dict(os.environ, SLURM_CONF=self.conf)
 
     def write_jobqueue(self, folder, memory="1GB", walltime="00:20:00"):
-        """``folder/jobqueue.yaml`` for the sweep's ``--cluster slurm`` on this cluster (point
-        ``DASK_CONFIG`` at ``folder``); returns ``folder``."""
+        """``folder/jobqueue.yaml`` for the sweep's ``--cluster slurm`` on this cluster, and for
+        ``--cluster pbs`` through SLURM's Torque wrappers (``qsub``, ``qdel``; sbatch reads the
+        ``#PBS`` lines); point ``DASK_CONFIG`` at ``folder``. Returns ``folder``."""
         os.makedirs(folder, exist_ok=True)
         repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         with open(os.path.join(folder, "jobqueue.yaml"), "w") as fh:
-            fh.write(JOBQUEUE.format(memory=memory, walltime=walltime, repo=repo, folder=folder))
+            fh.write("jobqueue:\n" + "".join(JOBQUEUE.format(kind=k, memory=memory, walltime=walltime, repo=repo,
+                                                              folder=folder) for k in ("slurm", "pbs")))
         return folder
 
     def command(self, *args, timeout=20, check=True):

@@ -2,8 +2,7 @@
 
     capillary_law/yade-env python3 -m yade_scripts.sweep TABLE --out DIR
         [--workers N] [--scheduler ADDRESS | --cluster slurm|pbs --jobs N [--worker-wait S]] [--tries 3]
-        [--dashboard]
-        [--continuation]
+        [--tls] [--dashboard] [--continuation]
 
 The table is a ``yade-batch`` table (``yade_scripts.core.table``), checked whole first:
 on any problem nothing starts. Each line runs in ``DIR/<description>/`` (the folder
@@ -58,6 +57,8 @@ from .core.params import ShearParams, chain_key
 from .core import table as param_table
 
 STOP = "STOP"
+CONNECTION_LOST = "scheduler-connection-lost"  # distributed's reason for futures cancelled by a lost connection
+TLS_FOLDER = ".tls"  # --tls: the sweep's temporary credentials, for the jobs to read (shared file system)
 POLL = 0.5  # seconds between a task's looks at its child and at the stop file
 V2_STATE = "state"  # format 2: the sweep's state files, state/<name>.json, moved into the runs by migrate_v2
 
@@ -212,8 +213,13 @@ def _client(args):
         # The dashboard only when asked for, and on loopback (reach it through ssh -L).
         options = dict(dask.config.get(f"jobqueue.{args.cluster}.scheduler-options", {}) or {},
                        dashboard_address="127.0.0.1:8787" if args.dashboard else None)
-        cluster = kind(scheduler_options=options)
+        tls = {}
+        if args.tls:  # temporary credentials, handed to the jobs through a folder of the sweep's (shared FS)
+            tls = dict(security=True, shared_temp_directory=os.path.join(os.path.abspath(args.out), TLS_FOLDER))
+            os.makedirs(tls["shared_temp_directory"], mode=0o700, exist_ok=True)
+        cluster = kind(scheduler_options=options, **tls)
         cluster.adapt(minimum_jobs=args.jobs, maximum_jobs=args.jobs)  # a job that ends is replaced
+        print(f"sweep: scheduler at {cluster.scheduler_address}, keeping {args.jobs} {args.cluster} job(s)", flush=True)
         return Client(cluster), cluster
     cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:8787" if args.dashboard else None)
@@ -286,6 +292,7 @@ def sweep(args):
     old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
     import dask
     from dask.distributed import as_completed
+    from distributed.client import FutureCancelledError
     # Dask gives a task whose worker died to another one; the run's own tries decide when
     # to give up (run_task), so Dask's own limit must not come first (a scheduler started
     # here: with --scheduler, that scheduler's setting holds).
@@ -295,7 +302,7 @@ def sweep(args):
     t0, finished, spent = time.time(), {}, []
     try:
         above = chains(runs) if args.continuation else {}
-        records, waiting, futures, queue = dict(todo), {}, {}, as_completed()
+        records, waiting, futures, queue, resubmitted = dict(todo), {}, {}, as_completed(), {}
         work = {name: costs.work(ShearParams.from_record(r), continued=above.get(name) is not None) for name, r in todo}
 
         def submit(name):
@@ -314,6 +321,16 @@ def sweep(args):
             folder = runfolder.RunFolder(os.path.join(out, name))
             try:
                 status = future.result()
+            except FutureCancelledError as e:
+                # The client lost the scheduler and reconnected (a network fault; with --tls,
+                # a worker's connection dying broke the others): the run is not at fault.
+                if e.reason == CONNECTION_LOST and resubmitted.get(name, 0) < args.tries \
+                        and not os.path.exists(os.path.join(out, STOP)):
+                    resubmitted[name] = resubmitted.get(name, 0) + 1
+                    print(f"sweep: {name}: the connection to the scheduler was lost; submitted again", flush=True)
+                    submit(name)
+                    continue
+                status = give_up(folder, records[name], f"{type(e).__name__}: {e}")
             except Exception as e:  # the worker kept dying
                 status = give_up(folder, records[name], f"{type(e).__name__}: {e}")
             finished[name] = status
@@ -364,6 +381,9 @@ def main(argv):
                         help="with --cluster: batch jobs to keep (one that ends is replaced)")
     parser.add_argument("--worker-wait", type=float, default=3600.0,
                         help="with --cluster: seconds without any worker before the sweep stops (default 3600)")
+    parser.add_argument("--tls", action="store_true",
+                        help="with --cluster: TLS between the scheduler and the jobs, with temporary credentials "
+                             "(see the README: on Debian 13's Python a worker that dies breaks the others' connections)")
     parser.add_argument("--tries", type=int, default=3, help="tries per run before it is marked failed")
     parser.add_argument("--retry-failed", action="store_true", help="try runs that failed before again")
     parser.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1:8787")

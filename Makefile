@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast test-slurm slurm-up slurm-down tls-check quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -50,6 +50,16 @@ check-table:
 
 # 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
 # batch report with the fits of Eq. 10 and the yield locus (~10 min on two cores).
+# A material card (physical units) -> runs -> a report in kPa and degrees beside the
+# example's illustrative data: 3 runs at N = 256, I = 0.1, a few minutes on 2 cores.
+CARD ?= yade_scripts/tables/glass_beads_water.card.toml
+CARD_DATA ?= yade_scripts/tables/glass_beads_water.data.csv
+CARD_OUT ?= results/card-demo
+card-demo:
+	$(YADE_ENV) python3 -m yade_scripts.cli.card $(CARD) --out $(CARD_OUT)
+	$(YADE_ENV) python3 -m yade_scripts.sweep $(CARD_OUT)/card.table --out $(CARD_OUT) --workers 2
+	$(YADE_ENV) python3 -m analysis report $(CARD_OUT) --data $(CARD_DATA)
+
 demo-batch:
 	$(MAKE) batch TABLE=yade_scripts/tables/demo_batch.table OUT=results/demo-batch
 	$(YADE_ENV) python3 -m analysis report results/demo-batch

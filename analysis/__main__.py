@@ -5,11 +5,17 @@ the study's tables from a sweep folder, and in geomechanics units when a grain a
 are given. Both draw the Mohr-Coulomb line by one rule (``analysis.study``: through the Eq. 10
 limits of the finite P* >= X, default 1). ``python -m analysis accuracy
 DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on mu*. ``python -m analysis
-export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``)."""
+export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``).
+``report`` and ``study`` add a section in a material card's units (``--card CARD``, or the
+folder's own ``card.toml``), with ``--data FILE.csv`` (the user's tests) beside it."""
 import argparse
 import sys
 
+from yade_scripts.core import card as cards
+
 from .accuracy import accuracy_report
+from .card_report import find_card
+from .card_results import read_lab_data
 from .geomechanics import Material
 from .report import report
 from .study import MOHR_COULOMB_MIN_P_STAR
@@ -30,6 +36,9 @@ def main(argv=None):
         p.add_argument("--mc-min-p-star", type=float, default=MOHR_COULOMB_MIN_P_STAR,
                        help="the Mohr-Coulomb line goes through the fits of the finite P* >= this "
                             f"(default {MOHR_COULOMB_MIN_P_STAR:g}, the study's)")
+        p.add_argument("--card", help="a material card (TOML): results in its units (default: the folder's card.toml)")
+        p.add_argument("--data", help="CSV of the user's own tests beside the simulation (analysis.card_results)")
+        p.add_argument("--data-units", help="the data's stress unit when its header names none (Pa, kPa, MPa)")
     units = st.add_argument_group("geomechanics units (all SI; --diameter, --surface-tension and --young together)")
     units.add_argument("--diameter", type=float, help="grain diameter a, m (e.g. 1e-4)")
     units.add_argument("--surface-tension", type=float, help="Gamma, N/m (water: 0.073)")
@@ -45,10 +54,11 @@ def main(argv=None):
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
     args = parser.parse_args(argv)
     try:
+        card, data = _card_and_data(parser, args)
         if args.command == "study":
-            target = study_report(args.path, args.out, _material(parser, args), args.mc_min_p_star)
+            target = study_report(args.path, args.out, _material(parser, args), args.mc_min_p_star, card, data)
         elif args.command == "report":
-            target = report(args.path, args.out, args.mc_min_p_star)
+            target = report(args.path, args.out, args.mc_min_p_star, card, data)
         elif args.command == "accuracy":
             target = accuracy_report(args.path, args.out)
         else:
@@ -56,6 +66,21 @@ def main(argv=None):
     except FileNotFoundError as e:
         parser.exit(2, f"python -m analysis {args.command}: {e}\n")
     print(target)
+
+
+def _card_and_data(parser, args):
+    """``--card`` and ``--data``, read (or the parser's error naming what is wrong)."""
+    if args.command not in ("study", "report"):
+        return None, None
+    try:
+        card = cards.load(args.card) if args.card else None
+        if args.data and card is None:
+            card = find_card(args.path)
+            if card is None:
+                parser.error("--data needs a card: --card, or a folder with card.toml")
+        return card, read_lab_data(args.data, args.data_units) if args.data else None
+    except (ValueError, OSError) as e:  # CardError is a ValueError
+        parser.error(str(e))
 
 
 def _material(parser, args):

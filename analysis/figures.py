@@ -113,6 +113,29 @@ def yield_locus(s22, s12, err, fit, path):
     return _save(fig, path)
 
 
+def strength_locus(sim, sim_line, path, data=None, data_line=None, xlabel="", ylabel=""):
+    """Strength against normal stress in kPa: the simulated points ``sim`` (x, y, err) in Pa
+    with their line ``sim_line`` (intercept, slope), and a user's ``data`` (x, y, err or
+    None) with theirs."""
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    x, y, e = sim
+    ax.errorbar(np.asarray(x) / 1e3, np.asarray(y) / 1e3, yerr=np.asarray(e) / 1e3, fmt="o", capsize=2, label="simulated")
+    xmax = max(np.max(x), np.max(data[0]) if data is not None else 0) * 1.1
+    grid = np.linspace(0, xmax, 50)
+    ax.plot(grid / 1e3, (sim_line[0] + sim_line[1] * grid) / 1e3, "-", color="C0", label="simulated line")
+    if data is not None:
+        dx, dy, de = data
+        ax.errorbar(np.asarray(dx) / 1e3, np.asarray(dy) / 1e3, yerr=None if de is None else np.asarray(de) / 1e3,
+                    fmt="s", capsize=2, color="C3", label="data")
+        ax.plot(grid / 1e3, (data_line[0] + data_line[1] * grid) / 1e3, "--", color="C3", label="data line")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
 def against_setting(series, setting, path, logx=False):
     """Values with error bars against a numerical setting, one panel per quantity:
     ``series`` maps a quantity's name to ``(setting values, values, errors)``."""

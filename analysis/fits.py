@@ -72,3 +72,34 @@ def dilatancy_curve(fit, inertial_number):
     """``Phi(I)`` of a ``dilatancy_law`` fit."""
     phi0, e, nu = fit.values
     return 1 / _offset_power_law(np.asarray(inertial_number, dtype=float), 1 / phi0, e, nu)
+
+
+class LineFit(NamedTuple):
+    """``y = intercept + slope x``, weighted; ``cov`` the 2x2 covariance of (intercept, slope)."""
+    intercept: float
+    slope: float
+    cov: np.ndarray
+    chi2: float
+    dof: int
+    p_value: float         # probability of a chi2 this large if the line is right
+
+    @property
+    def errors(self):
+        return float(np.sqrt(self.cov[0, 0])), float(np.sqrt(self.cov[1, 1]))
+
+
+def line_fit(x, y, error):
+    """Weighted least-squares straight line through points with absolute error bars on y
+    (needs 3 points, for a goodness-of-fit test)."""
+    x, y, e = (np.asarray(v, dtype=float) for v in (x, y, error))
+    if len(x) < 3:
+        raise ValueError("a straight line with a goodness-of-fit test needs >= 3 points")
+    if np.any(~(e > 0)):
+        raise ValueError("every point needs a positive error bar")
+    w = 1 / e**2
+    design = np.column_stack([np.ones_like(x), x])
+    cov = np.linalg.inv(design.T @ (design * w[:, None]))
+    coef = cov @ design.T @ (w * y)
+    chi2 = float(np.sum(w * (y - design @ coef) ** 2))
+    dof = len(x) - 2
+    return LineFit(float(coef[0]), float(coef[1]), cov, chi2, dof, float(stats.chi2.sf(chi2, dof)))

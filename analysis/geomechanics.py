@@ -66,6 +66,5 @@ def rumpf_tensile_strength(phi, z, material):
 
 
 def water_content(z, volume_ratio, material):
-    """Gravimetric water content ``w = m_liquid / m_grains = (rho_l/rho_s) 3 z V / (pi a^3)``
-    (z/2 bridges of volume V per grain of volume pi a^3/6)."""
-    return material.liquid_density / material.grain_density * 3 * z * volume_ratio / math.pi
+    """Gravimetric water content of ``z`` bridges per grain of ``V/a^3`` (``units.water_content``)."""
+    return units.water_content(z, volume_ratio, material.liquid_density, material.grain_density)

@@ -3,7 +3,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-PENDULAR_RANGE = (1e-4, 8e-3)  # V/a^3: below, no bridge forms on rough grains; above, bridges merge
+from yade_scripts.core.model import PENDULAR_RANGE
 
 
 def saturation(z, phi, volume_ratio):

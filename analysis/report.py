@@ -18,7 +18,7 @@ from yade_scripts.core import collect, model, runfolder, steady, summary, units
 from yade_scripts.core.blocking import MIN_RECORDS, blocking
 from yade_scripts.core.registry import STRESS_PARTS
 
-from . import ages, clusters, figures, liquid, profiles, stress, structure, study, study_report
+from . import ages, card_report, clusters, figures, liquid, profiles, stress, structure, study, study_report
 from .markdown import figure as _figure, pm as _pm, table as _table, write
 from .runs import averaging_start as _start, is_wet, load_run, read_snapshot, run_lifetimes, window_snapshots
 
@@ -324,7 +324,7 @@ def _fit_section(series):
     return md + _table(["series", "mu_0, c, alpha", "Phi_0, e, nu", "fit p-values"], rows)
 
 
-def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
+def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=None, data=None):
     """Write ``report.md`` for a batch folder (one run per sub-folder): the table of runs,
     mu*(I), Phi(I) per P* with the fits of Eq. 10, N1, N2, coordination, stress parts,
     the yield locus with its Mohr-Coulomb line and the effective-pressure test of Eq. 17,
@@ -365,6 +365,9 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
                                                 fitted=fitted.get(key) if key else None)
             md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
     md += _critical_states(study.critical_states(series, min_p_star), study.effective_pressure(table, series), out)
+    card = card or card_report.find_card(path)  # the section in a material card's units
+    if card is not None:
+        md += card_report.card_section(table, card, out, data)
     return write(out, md)
 
 
@@ -402,8 +405,8 @@ def _critical_states(crit, effective, out):
     return md
 
 
-def report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
+def report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=None, data=None):
     """A run folder (has ``timeseries.csv``) or a batch folder (sub-folders with summaries)."""
     if os.path.exists(os.path.join(path, runfolder.TIMESERIES)):
         return run_report(path, out)
-    return batch_report(path, out, min_p_star)
+    return batch_report(path, out, min_p_star, card, data)

@@ -11,8 +11,8 @@ repulsive), tangential force ``ft_x, ft_y, ft_z`` on grain 2, ``is_contact``, ``
 from typing import NamedTuple
 
 import numpy as np
-from scipy import stats
 
+from . import fits
 from .structure import branch_and_normal, solid_fraction
 
 
@@ -102,17 +102,9 @@ class MohrCoulomb(NamedTuple):
 def mohr_coulomb_fit(s22, s12, s12_error):
     """Weighted straight line ``|sigma_12| = c + mu_1 sigma_22`` (Eq. 1) through critical
     states, with a chi-square goodness-of-fit verdict (needs 3 points or more)."""
-    x, y, e = (np.asarray(v, dtype=float) for v in (s22, np.abs(s12), s12_error))
-    if len(x) < 3:
-        raise ValueError("a Mohr-Coulomb fit with a goodness-of-fit test needs >= 3 states")
-    if np.any(~(e > 0)):
-        raise ValueError("every state needs a positive error bar")
-    w = 1 / e**2
-    design = np.column_stack([np.ones_like(x), x])
-    cov = np.linalg.inv(design.T @ (design * w[:, None]))
-    coef = cov @ design.T @ (w * y)
-    chi2 = float(np.sum(w * (y - design @ coef) ** 2))
-    dof = len(x) - 2
-    p = float(stats.chi2.sf(chi2, dof))
-    return MohrCoulomb(float(coef[0]), float(np.sqrt(cov[0, 0])), float(coef[1]), float(np.sqrt(cov[1, 1])),
-                       chi2, dof, p, p >= 0.05)
+    try:
+        f = fits.line_fit(s22, np.abs(np.asarray(s12, dtype=float)), s12_error)
+    except ValueError as e:
+        raise ValueError(f"{e} (a Mohr-Coulomb fit through states)") from None
+    (ce, fe) = f.errors
+    return MohrCoulomb(f.intercept, ce, f.slope, fe, f.chi2, f.dof, f.p_value, f.p_value >= 0.05)

@@ -15,7 +15,7 @@ import numpy as np
 from yade_scripts.core import collect, model, runfolder, units
 from yade_scripts.core import study as grid
 
-from . import ages, figures, geomechanics, liquid, replicas, structure, study
+from . import ages, card_report, figures, geomechanics, liquid, replicas, structure, study
 from .markdown import figure as _figure, hours as _hours, pm as _pm, table as _table, write
 from .runs import load_run, read_snapshot, run_lifetimes, window_snapshots
 
@@ -282,10 +282,12 @@ def _angle(f):
     return _pm(geomechanics.friction_angle(mu), math.degrees(e / (1 + mu**2)), 3)
 
 
-def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
+def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=None, data=None):
     """Write ``report.md`` (and ``study.csv``, the figures) for the study folder ``path``;
     ``material`` (a ``geomechanics.Material``) adds the section in physical units;
-    ``min_p_star`` is the Mohr-Coulomb line's bound (``study.critical_states``)."""
+    ``min_p_star`` is the Mohr-Coulomb line's bound (``study.critical_states``); ``card``
+    (a ``core.card.Card``; default the folder's own, ``card_report.find_card``) the section
+    in the card's units, with ``data`` (``card_results.LabData``) beside it."""
     table = _runs(path)
     out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
@@ -297,4 +299,7 @@ def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MI
     md += _ages(table, path) + _variants(table) + _replicas(table)
     if material is not None:
         md += _geomechanics(table, series, crit, material, out)
+    card = card or card_report.find_card(path)
+    if card is not None:
+        md += card_report.card_section(table, card, out, data)
     return write(out, md)

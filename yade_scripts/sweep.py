@@ -31,7 +31,8 @@ again, resuming its checkpoint, and after the last one the sweep writes the run 
 at once. Failed runs are left alone by later starts unless ``--retry-failed``. Ctrl-C or
 SIGTERM writes ``DIR/STOP``: each running run checkpoints and stops, the queued ones do not
 start, and a second start finishes only what is missing. ``DIR`` holds the table
-(``table.txt``) and ``summary.csv`` (``core.collect``), rewritten as runs end.
+(``table.txt``) and ``summary.csv`` (``core.collect``), rewritten as runs end; a material
+card there (``DIR/card.toml``, from ``cli/card.py``) is copied into each run folder.
 
 ``--continuation`` (the study's tables use it): lines that differ only in I and the run's
 own settings (``core.params.RUN_SETTINGS``) form a chain, run from high I to low; each
@@ -52,6 +53,7 @@ import time
 
 from . import job_watch
 from .core import collect, runfolder, states
+from .core.card import CARD_FILE
 from .core import plan as costs
 from .core.params import ShearParams, chain_key
 from .core import table as param_table
@@ -258,6 +260,15 @@ def _reopen(folder):
     folder.reopen()
 
 
+def _store_card(out, folder):
+    """A material card in the sweep folder (``cli/card.py``) goes into each run folder, so
+    that a report on the run alone finds the card's units."""
+    card = os.path.join(out, CARD_FILE)
+    if os.path.exists(card):
+        os.makedirs(folder.path, exist_ok=True)
+        shutil.copyfile(card, folder.file(CARD_FILE))
+
+
 def sweep(args):
     runs = plan(args.table)
     out = args.out
@@ -281,6 +292,7 @@ def sweep(args):
             done += 1
         else:
             todo.append((name, record))
+            _store_card(out, folder)
     if failed:
         print(f"sweep: {len(failed)} run(s) failed before and are left alone (--retry-failed tries them again): "
               + ", ".join(failed), flush=True)

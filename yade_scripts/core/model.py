@@ -7,6 +7,8 @@ Gap ``h`` between surfaces; ``h < 0`` is an overlap (deflection ``-h``).
 """
 import numpy as np
 
+PENDULAR_RANGE = (1e-4, 8e-3)  # V/a^3: below, no bridge forms on rough grains; above, bridges merge
+
 
 def effective_diameter(r1, r2):
     """Diameter ``a`` of Eq. 4 for unequal spheres: ``4 R*``, ``R* = R1 R2 / (R1 + R2)``.

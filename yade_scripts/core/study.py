@@ -118,12 +118,13 @@ def _cell(v):
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def table_text(rows, title, columns=COLUMNS):
-    """The table of ``rows``; a column that keeps the default on every line is left out."""
+def table_text(rows, title, columns=COLUMNS, source=("python3 -m yade_scripts.cli.study_tables", "yade_scripts/core/study.py")):
+    """The table of ``rows``; a column that keeps the default on every line is left out.
+    ``source``: (the command that wrote it, the file to edit instead)."""
     columns = [c for c in columns if any(r.get(c) is not None for r in rows)]
     widths = [max(len(c), *(len(_cell(r[c])) for r in rows)) for c in columns]  # a description is not quoted
-    lines = [f"# {title}: {len(rows)} runs. Written by python3 -m yade_scripts.cli.study_tables from",
-             "# yade_scripts/core/study.py (edit that, not this).",
+    lines = [f"# {title}: {len(rows)} runs. Written by {source[0]} from",
+             f"# {source[1]} (edit that, not this).",
              " ".join(c.ljust(w) for c, w in zip(columns, widths)).rstrip()]
     lines += [" ".join((r[c] if c == "description" else _cell(r[c])).ljust(w) for c, w in zip(columns, widths)).rstrip()
               for r in rows]

@@ -58,3 +58,15 @@ def from_physical(young, poisson, diameter, density, surface_tension, sigma22, s
     if shear_rate is not None:
         out["I"] = shear_rate * t_inertial
     return out
+
+
+def water_content(z, volume_ratio, liquid_density, grain_density):
+    """Gravimetric water content ``w = m_liquid / m_grains = (rho_l/rho_s) 3 z V / (pi a^3)``
+    of ``z`` bridges per grain of ``V/a^3`` each (z/2 bridges per grain of volume pi a^3/6)."""
+    return liquid_density / grain_density * 3 * z * volume_ratio / math.pi
+
+
+def bridge_volume(water_content, z, liquid_density, grain_density):
+    """``V/a^3`` per bridge of gravimetric water content ``w`` at ``z`` bridges per grain (the
+    inverse of ``water_content``): ``V/a^3 = w pi rho_s / (3 z rho_l)``."""
+    return water_content * math.pi * grain_density / (3 * z * liquid_density)

@@ -1,0 +1,83 @@
+"""The report's section in a material card's units (``analysis.card_results``), and where
+a folder's card is found: ``DIR/card.toml``, else the first run folder's (the sweep stores
+it in each)."""
+import os
+
+from yade_scripts.core import card as cards
+from yade_scripts.core import collect
+
+from . import card_results as cr
+from . import figures, geomechanics
+from .markdown import figure as _figure, pm as _pm, table as _table
+
+VARIABLES = {"simple shear": (r"$\sigma_n = \sigma_{22}$ (kPa)", r"$\tau = \sigma_{12}$ (kPa)"),
+             "Mohr circles": (r"$(\sigma_1 + \sigma_3)/2$ (kPa)", r"$(\sigma_1 - \sigma_3)/2$ (kPa)")}
+
+
+def find_card(path):
+    """The card of a sweep or run folder, or None."""
+    for folder in [path] + sorted(collect.run_folders(path)):
+        f = os.path.join(folder, cards.CARD_FILE)
+        if os.path.exists(f):
+            return cards.load(f)
+    return None
+
+
+def _line(s):
+    return (f"c = {_pm(s.cohesion / 1e3, s.cohesion_error / 1e3, 3)} kPa, phi = {_pm(s.angle, s.angle_error, 3)} deg "
+            f"(chi2/dof = {s.fit.chi2:.3g}/{s.fit.dof})")
+
+
+def card_section(table, card, out, data=None):
+    """Markdown lines: strength against normal stress in kPa, the friction angle and cohesion
+    by both criteria, the p-q plane, the liquid each run ended with, the Rumpf strength;
+    with ``data`` (``card_results.LabData``) the user's points and line beside them."""
+    st = cr.stresses(table, card)
+    md = ["## In the card's units", "", f"{card.rate_note}; {cards.policy_note(card)}.", ""]
+    if st.empty:
+        return md + ["No run of this folder is one of the card's.", ""]
+    if card.inertial_number is None:  # a chain per stress: its lowest I stands for the limit
+        st = st.loc[st.groupby("s22")["I"].idxmin()].reset_index(drop=True)
+        md += ["Quasistatic card: each stress's run at its chain's lowest I stands for the I -> 0 limit "
+               "(not Eq. 10's extrapolated mu_0).", ""]
+    liquid = cr.ended_liquid(table, card).set_index("run")
+    mat = geomechanics.Material(card.diameter, card.surface_tension or 1.0, card.young, card.poisson,
+                                card.grain_density, card.liquid_density)
+    rows = []
+    for r in st.itertuples():
+        p, q = geomechanics.p_q(r.s11, r.s22, r.s33, r.s12)
+        lq = liquid.loc[r.run]
+        rumpf = geomechanics.rumpf_tensile_strength(float(table.loc[table["run"] == r.run, "Phi"].iloc[0]), lq.z, mat)
+        rows.append((r.run, f"{r.I:g}", f"{r.s22 / 1e3:.4g}", _pm(r.s12 / 1e3, r.s12_error / 1e3, 3),
+                     f"{float(p) / 1e3:.4g}", f"{float(q) / 1e3:.4g}", f"{r.sigma_1 / 1e3:.4g}", f"{r.sigma_3 / 1e3:.4g}",
+                     f"{100 * lq.w:.3g}" if card.wet else "0", f"{lq.S:.3g}" if card.wet else "0",
+                     f"{rumpf / 1e3:.3g}" if card.wet else "-"))
+    md += _table(["run", "I", "sigma_22 (kPa)", "tau = sigma_12 (kPa)", "p (kPa)", "q (kPa)", "sigma_1 (kPa)",
+                  "sigma_3 (kPa)", "w ended (%)", "S ended", "Rumpf (kPa)"], rows)
+    md += [f"w and S from each run's own z (z_c + z_d) at V/a^3 = {card.volume_ratio:.4g}; the card's "
+           f"{card.liquid_given}. Rumpf: Phi z F0/(pi a^2).", ""]
+    tests = ("simple shear", "triaxial") if data is None else (data.test,)
+    for test in tests:
+        try:
+            sim = cr.simulated_strength(st, test)
+        except ValueError as e:
+            md += [f"No {test} line: {e}.", ""]
+            continue
+        crit = sim.criterion
+        md += [f"**{crit}** ({'atan(sigma_12/sigma_22) on the shear plane' if crit == 'simple shear' else 'the envelope of the Mohr circles of the principal stresses'}): {_line(sim)}.", ""]
+        xy = (st["s22"], st["s12"], st["s12_error"]) if crit == "simple shear" else \
+            (st["center"], st["radius"], st["radius_error"])
+        shown, line = None, None
+        if data is not None:
+            lab = cr.lab_strength(data)
+            md += [f"**The data ({data.test}, compared as {crit})**: {_line(lab)}; Mahalanobis distance between the "
+                   f"lines {cr.mahalanobis(sim.fit, lab.fit):.3g} (about 1 or less: they agree).", ""]
+            shown = (data.x, data.y, data.error) if crit == "simple shear" else \
+                ((data.y + data.x) / 2, (data.y - data.x) / 2, None if data.error is None else data.error / 2)
+            line = (lab.fit.intercept, lab.fit.slope)
+        f = figures.strength_locus(xy, (sim.fit.intercept, sim.fit.slope), os.path.join(out, f"strength_{test.replace(' ', '_')}.png"),
+                                   shown, line, *VARIABLES[crit])
+        md += _figure(f, f"Strength, {crit}, in kPa" + (" with the data" if data is not None else ""))
+    pq = [(float(p), float(q), r.run) for r in st.itertuples() for p, q in [geomechanics.p_q(r.s11, r.s22, r.s33, r.s12)]]
+    md += _figure(figures.pq_plane(pq, os.path.join(out, "card_p_q.png")), "The runs in the (p, q) plane, kPa")
+    return md

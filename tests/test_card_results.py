@@ -1,0 +1,89 @@
+"""Results in a card's units and the data overlay (analysis.card_results) on hand-built
+cases with known answers."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis import card_results as cr
+from yade_scripts.core import card
+
+C, PHI = 600.0, 24.0  # Pa, degrees
+CARD = {"grain": {"diameter": "0.1 mm", "density": "2500 kg/m3", "young": "70 GPa", "poisson": 0.22},
+        "liquid": {"surface_tension": "0.073 N/m", "water_content": 0.005},
+        "test": {"normal_stresses": ["1 kPa", "5 kPa", "20 kPa"], "inertial_number": 0.1}}
+
+
+def test_the_shear_line_of_synthetic_data(tmp_path):
+    sigma = np.array([1.0, 5.0, 10.0, 20.0])
+    tau = C / 1e3 + sigma * math.tan(math.radians(PHI))
+    f = tmp_path / "d.csv"
+    pd.DataFrame({"normal_stress [kPa]": sigma, "shear_stress [kPa]": tau, "error [kPa]": 0.05,
+                  "label": "synthetic"}).to_csv(f, index=False)
+    f.write_text("# test: direct shear\n" + f.read_text())
+    data = cr.read_lab_data(f)
+    s = cr.lab_strength(data)
+    assert s.cohesion == pytest.approx(C, rel=1e-9) and s.angle == pytest.approx(PHI, rel=1e-9)
+    # error of c from the weighted line: sqrt(sum x^2 / (n sum x^2 - (sum x)^2)) sigma_y, in Pa
+    x, e = sigma * 1e3, 50.0
+    assert s.cohesion_error == pytest.approx(e * math.sqrt((x**2).sum() / (4 * (x**2).sum() - x.sum()**2)), rel=1e-9)
+    assert cr.mahalanobis(s.fit, s.fit) == 0.0
+
+
+def test_the_mohr_envelope_of_synthetic_triaxial_data(tmp_path):
+    # sigma_1 at failure = sigma_3 tan^2(45 + phi/2) + 2 c tan(45 + phi/2)
+    s3 = np.array([5e3, 20e3, 50e3, 100e3])
+    k = math.tan(math.radians(45 + PHI / 2))
+    s1 = s3 * k**2 + 2 * C * k
+    f = tmp_path / "t.csv"
+    f.write_text("# test: triaxial\nsigma_3,sigma_1\n" + "".join(f"{a},{b}\n" for a, b in zip(s3, s1)))
+    data = cr.read_lab_data(f, units="Pa")
+    s = cr.lab_strength(data)
+    assert s.criterion == "Mohr circles"
+    assert s.cohesion == pytest.approx(C, rel=1e-6) and s.angle == pytest.approx(PHI, rel=1e-9)
+
+
+def test_mahalanobis_distance_of_two_lines():
+    # intercepts 2 apart, slopes equal, each intercept variance 1 and uncorrelated: d = 2/sqrt(2)
+    a = cr.fits.LineFit(0.0, 1.0, np.eye(2), 0, 1, 1)
+    b = cr.fits.LineFit(2.0, 1.0, np.eye(2), 0, 1, 1)
+    assert cr.mahalanobis(a, b) == pytest.approx(math.sqrt(2))
+
+
+@pytest.mark.parametrize("text, message", [
+    ("normal_stress [kPa],shear_stress [kPa]\n1,1\n", "the first line must name the test"),
+    ("# test: ring shear\nnormal_stress [kPa],shear_stress [kPa]\n1,1\n", "unknown test 'ring shear'"),
+    ("# test: direct shear\nnormal_stress,shear_stress\n1,1\n", "has no unit"),
+    ("# test: direct shear\nnormal_stress [psi],shear_stress [kPa]\n1,1\n", "'psi' is not a stress unit"),
+    ("# test: triaxial\nnormal_stress [kPa],shear_stress [kPa]\n1,1\n", "needs columns sigma_3, sigma_1"),
+])
+def test_bad_data_files_say_why(tmp_path, text, message):
+    f = tmp_path / "d.csv"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("(", r"\(")):
+        cr.read_lab_data(f)
+
+
+def _runs(c, mu, n1=0.0, n2=0.0):
+    names = [n for p in c.points() for n, _ in p.params]
+    return pd.DataFrame(dict(run=names, I=0.1, mu_star=mu, mu_star_error=0.01, N1=n1, N1_error=0.01, N2=n2,
+                             N2_error=0.01, Phi=0.55, z_c=3.0, z_d=2.0))
+
+
+def test_simulated_stresses_and_both_criteria_from_the_tensor():
+    c = card.parse(CARD)
+    sigma = np.array([1e3, 5e3, 20e3])
+    mu = (C + sigma * math.tan(math.radians(PHI))) / sigma  # runs on a known shear line
+    st = cr.stresses(_runs(c, mu), c)
+    assert st["s12"].to_numpy() == pytest.approx(C + sigma * math.tan(math.radians(PHI)))
+    s = cr.simulated_strength(st, "simple shear")
+    assert s.cohesion == pytest.approx(C, rel=1e-9) and s.angle == pytest.approx(PHI, rel=1e-9)
+    # N1 = N2 = 0: sigma_11 = sigma_22, so the circle has centre sigma_22 and radius sigma_12
+    assert st["center"].to_numpy() == pytest.approx(sigma) and st["radius"].to_numpy() == pytest.approx(st["s12"])
+    m = cr.simulated_strength(st, "triaxial")
+    # radius = c' cos(phi') + centre sin(phi'): sin(phi') = tan(PHI), c' cos(phi') = C
+    assert math.sin(math.radians(m.angle)) == pytest.approx(math.tan(math.radians(PHI)), rel=1e-9)
+    assert m.cohesion * math.cos(math.radians(m.angle)) == pytest.approx(C, rel=1e-9)
+    liquid = cr.ended_liquid(_runs(c, mu), c)
+    assert liquid["w"].to_numpy() == pytest.approx(c.water_content(5.0))  # z = z_c + z_d = 5, not the card's 6

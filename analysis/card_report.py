@@ -32,14 +32,17 @@ def card_section(table, card, out, data=None):
     """Markdown lines: strength against normal stress in kPa, the friction angle and cohesion
     by both criteria, the p-q plane, the liquid each run ended with, the Rumpf strength;
     with ``data`` (``card_results.LabData``) the user's points and line beside them."""
-    st = cr.stresses(table, card)
     md = ["## In the card's units", "", f"{card.rate_note}; {cards.policy_note(card)}.", ""]
+    if card.inertial_number is None:  # a chain per stress: Eq. 10's limit mu_0 stands for it
+        limits, why = cr.quasistatic_limits(table, card)
+        md += ["Quasistatic card: sigma_12 = mu_0 sigma_22 with Eq. 10's mu_0 of each stress's chain (I = 0 "
+               "below); N1, N2, Phi and z of its lowest-I run."
+               + "".join(f" {run}'s stress left out: {w}." for run, w in why.items()), ""]
+        st = cr.stresses(limits, card) if len(limits) else limits
+    else:
+        st = cr.stresses(table, card)
     if st.empty:
-        return md + ["No run of this folder is one of the card's.", ""]
-    if card.inertial_number is None:  # a chain per stress: its lowest I stands for the limit
-        st = st.loc[st.groupby("s22")["I"].idxmin()].reset_index(drop=True)
-        md += ["Quasistatic card: each stress's run at its chain's lowest I stands for the I -> 0 limit "
-               "(not Eq. 10's extrapolated mu_0).", ""]
+        return md + ["No run of this folder is one of the card's (or, quasistatic, none with a fit).", ""]
     liquid = cr.ended_liquid(table, card).set_index("run")
     mat = geomechanics.Material(card.diameter, card.surface_tension or 1.0, card.young, card.poisson,
                                 card.grain_density, card.liquid_density)

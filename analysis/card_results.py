@@ -171,6 +171,27 @@ def simulated_strength(states, test):
     return mohr_envelope_strength(states["center"], states["radius"], states["radius_error"], states["center_error"])
 
 
+def quasistatic_limits(table, card):
+    """A quasistatic card's runs (a chain in I per stress) reduced to one row per stress:
+    its lowest-I run with mu* and its error replaced by Eq. 10's mu_0 (``study.fits_by_p_star``)
+    and I set to 0; stresses without a fit (fewer than ``study.MIN_FIT_RUNS`` runs) are left
+    out. Returns (rows, {run: why left out})."""
+    from . import study
+    names = {name for p in card.points() for name, _ in p.params}
+    runs = table[table["run"].isin(list(names))]
+    fitted = {f.p_star: f for f in study.fits_by_p_star(runs)}
+    rows, why = [], {}
+    for ps, group in runs.groupby("P_star"):
+        low = group.loc[group["I"].idxmin()].copy()
+        f = fitted.get(float(ps))
+        if f is None or f.friction is None:
+            why[low["run"]] = f.note if f is not None else "no fit"
+            continue
+        low["mu_star"], low["mu_star_error"], low["I"] = f.friction.values[0], f.friction.errors[0], 0.0
+        rows.append(low)
+    return pd.DataFrame(rows).reset_index(drop=True), why
+
+
 def ended_liquid(table, card):
     """Per wet run of the card: the water content and saturation it ended with (its own z)."""
     from . import liquid

@@ -87,3 +87,20 @@ def test_simulated_stresses_and_both_criteria_from_the_tensor():
     assert m.cohesion * math.cos(math.radians(m.angle)) == pytest.approx(C, rel=1e-9)
     liquid = cr.ended_liquid(_runs(c, mu), c)
     assert liquid["w"].to_numpy() == pytest.approx(c.water_content(5.0))  # z = z_c + z_d = 5, not the card's 6
+
+
+def test_a_quasistatic_card_reports_eq10s_limit_of_each_chain():
+    c = card.parse(dict(CARD, test={"normal_stresses": ["1 kPa", "5 kPa"], "rate": "quasistatic"}))
+    rows = []
+    for p in c.points():
+        for name, q in p.params:  # mu* = mu_0 + 0.8 I^0.6, 1/Phi = 1/0.6 + 0.5 I^0.8 exactly
+            rows.append(dict(run=name, I=q.I, P_star=q.P_star, mu_star=0.35 + 0.8 * q.I**0.6, mu_star_error=1e-3,
+                             Phi=1 / (1 / 0.6 + 0.5 * q.I**0.8), Phi_error=1e-4, N1=0.0, N1_error=0.01, N2=0.0,
+                             N2_error=0.01, z_c=3.0, z_d=2.0))
+    limits, why = cr.quasistatic_limits(pd.DataFrame(rows), c)
+    assert not why and len(limits) == 2 and (limits["I"] == 0).all()
+    assert limits["mu_star"].to_numpy() == pytest.approx([0.35, 0.35], rel=1e-6)
+    st = cr.stresses(limits, c)
+    assert st["s12"].to_numpy() == pytest.approx([350.0, 1750.0], rel=1e-6)
+    short, why = cr.quasistatic_limits(pd.DataFrame(rows[:3] + rows[4:]), c)  # 3 runs at 1 kPa: no fit there
+    assert len(short) == 1 and "needs 4" in next(iter(why.values()))

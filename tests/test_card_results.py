@@ -104,3 +104,18 @@ def test_a_quasistatic_card_reports_eq10s_limit_of_each_chain():
     assert st["s12"].to_numpy() == pytest.approx([350.0, 1750.0], rel=1e-6)
     short, why = cr.quasistatic_limits(pd.DataFrame(rows[:3] + rows[4:]), c)  # 3 runs at 1 kPa: no fit there
     assert len(short) == 1 and "needs 4" in next(iter(why.values()))
+
+
+def test_the_report_section_gives_both_criteria_and_the_data_beside_them(tmp_path):
+    from analysis import card_report
+    c = card.parse(CARD)
+    sigma = np.array([1e3, 5e3, 20e3])
+    runs = _runs(c, (C + sigma * math.tan(math.radians(PHI))) / sigma)
+    md = "\n".join(card_report.card_section(runs, c, str(tmp_path)))
+    assert "**simple shear**" in md and "**Mohr circles**" in md
+    assert f"c = {C / 1e3:.3g} ± " in md and f"phi = {PHI:.3g} ± " in md and "kappa policy 'study'" in md
+    f = tmp_path / "d.csv"
+    f.write_text("# test: direct shear\nnormal_stress [kPa],shear_stress [kPa]\n1,1.1\n5,2.8\n20,9.6\n")
+    md = "\n".join(card_report.card_section(runs, c, str(tmp_path), cr.read_lab_data(f)))
+    assert "The data (direct shear, compared as simple shear)" in md and "Mahalanobis distance" in md
+    assert (tmp_path / "strength_direct_shear.png").exists() and (tmp_path / "card_p_q.png").exists()

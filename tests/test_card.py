@@ -87,6 +87,17 @@ def test_water_content_and_saturation_to_volume_and_back():
     assert any("outside the study's P*" in w for w in card.parse(_with(test={"normal_stresses": ["100 kPa"]})).warnings)
 
 
+def test_a_conserved_water_content_is_the_total_liquid_whatever_z(tmp_path):
+    # z V/a^3 = w pi rho_s/(3 rho_l), the same for any stated z; the runs hold it (liquid_total)
+    for z in (4, 6, 8):
+        c = card.parse(_with(liquid={"conserve": True, "bridges_per_grain": z}))
+        (_, p), = c.points()[0].params
+        assert p.liquid_total == pytest.approx(0.005 * math.pi * 2.5 / 3, rel=1e-12) and p.liquid_every > 0
+        assert p.V == pytest.approx(p.liquid_total / z, rel=1e-12)
+    path, _ = card_cli.write_table(c, str(tmp_path / "t.table"), "test")
+    assert table.problems(path) == []
+
+
 @pytest.mark.parametrize("changes, message", [
     (dict(grain={"diameter": None}), "grain.diameter: missing"),
     (dict(grain={"diameter": "70 GPa"}), "grain.diameter: the unit 'GPa' is not one of length"),
@@ -105,6 +116,7 @@ def test_water_content_and_saturation_to_volume_and_back():
     (dict(model={"N": "many"}), "model.N: a whole number is wanted"),
     (dict(grain={"young": "1 MPa"}), "test.normal_stresses[1]: at 5 kPa these grains have kappa = 36.4"),  # (1e6/0.91/5e3)^(2/3)
     (dict(test=None), "[test]: the section is missing"),
+    (dict(liquid={"conserve": "yes"}), "liquid.conserve: true or false"),
 ])
 def test_every_bad_card_names_its_field(changes, message):
     with pytest.raises(card.CardError) as e:

@@ -63,3 +63,25 @@ def test_volume_follows_the_bridge_count(conserving):
 def test_dry_runs_refuse_it():
     with pytest.raises(ValueError, match="liquid_every"):
         ShearParams(P_star=float("inf"), liquid_every=0.01)
+
+
+def test_a_given_total_liquid_is_held_from_the_first_rescaling(tmp_path, cache):
+    """``liquid_total`` (z V/a^3, e.g. a water content's): V starts at the given V and
+    becomes liquid_total / z at the first rescaling, and z V stays there."""
+    total = 8e-3  # about 1.3x the z V of V = 1e-3 at the start (z ~ 6)
+    p = ShearParams(N=200, I=0.1, P_star=1.0, strain=0.1, record_every=EVERY, liquid_every=EVERY, liquid_total=total,
+                    checkpoint_every=0)
+    run = shear.ShearRun.create(p, str(tmp_path), cache=cache, log=open(os.devnull, "w"))
+    run.run()
+    ts = runfolder.RunFolder(str(tmp_path)).timeseries()
+    assert run.liquid == total
+    later = ts[ts["strain"] >= 2 * EVERY]  # records at rescalings (record_every = liquid_every)
+    np.testing.assert_allclose(later["z_b"] * later["V"], total, rtol=1e-9)
+    # the first rescaling's own total would be about 6e-3 (V = 1e-3 at z ~ 6), and V <= 1e-3 as
+    # z grows; the given 8e-3 keeps V = 8e-3/z above 1e-3 for any z < 8
+    assert (later["V"] > 1e-3).all()
+
+
+def test_a_total_without_the_variant_is_refused():
+    with pytest.raises(ValueError, match="liquid_total = 0.008 .* needs liquid_every > 0"):
+        ShearParams(P_star=1.0, liquid_total=8e-3)

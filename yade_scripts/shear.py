@@ -244,15 +244,15 @@ class ShearRun:
     def conserve_liquid(self):
         """The liquid-conserving variant (``liquid_every``): the bridge volume becomes
         ``liquid N / (2 n)`` for the ``n`` bridges now, so that z V keeps its value at the
-        first call with bridges; every pair takes it, and the time step shrinks if the
-        capillary stiffness (larger for smaller V) asks for it."""
+        first call with bridges (or ``liquid_total``, when given); every pair takes it, and
+        the time step shrinks if the capillary stiffness (larger for smaller V) asks for it."""
         n = self.recorder.measure.bridgeCount()
         if n == 0:
             return
         ip2 = _functors()[1]
         N = self.recorder.N
         if self.liquid is None:
-            self.liquid = 2.0 * n * ip2.volumeRatio / N
+            self.liquid = self.params.liquid_total or 2.0 * n * ip2.volumeRatio / N
         volume = self.liquid * N / (2.0 * n)
         ip2.volumeRatio = volume
         if self.params.D0 is not None:  # a given D0 stays put; the default follows V^(1/3)

@@ -24,8 +24,8 @@ import sys
 from yade_scripts.core import card as cards
 from yade_scripts.core import study, table
 
-COLUMNS = ("description", "N", "kappa", "mu", "poisson", "I", "P_star", "V", "D0", "hysteresis", "strain",
-           "target_mu", "target_phi", "seed")
+COLUMNS = ("description", "N", "kappa", "mu", "poisson", "I", "P_star", "V", "D0", "hysteresis", "liquid_every",
+           "liquid_total", "strain", "target_mu", "target_phi", "seed")
 TABLE, REPORT, PLAN = "card.table", "card.md", "plan.md"
 
 
@@ -45,7 +45,8 @@ def report_lines(card):
           f"Grain: a = {card.diameter * 1e3:g} mm, rho_s = {card.grain_density:g} kg/m^3, E = {card.young / 1e9:g} GPa, "
           f"nu = {card.poisson:g}, mu = {card.friction:g}.",
           (f"Liquid: Gamma = {card.surface_tension:g} N/m, rho_l = {card.liquid_density:g} kg/m^3; "
-           f"{card.liquid_given}: V/a^3 = {card.volume_ratio:.4g}, fixed per bridge in each run." if card.wet
+           f"{card.liquid_given}: V/a^3 = {card.volume_ratio:.4g}"
+           + ("." if card.model.get("liquid_total") else ", fixed per bridge in each run.") if card.wet
            else "Dry grains (no liquid section): P* = inf."),
           f"Rate: {card.rate_note}.", f"{cards.policy_note(card)}.", ""]
     md += ["| sigma_22 (kPa) | P* | kappa of the grains | kappa run | I | V/a^3 | w at z = "
@@ -64,18 +65,24 @@ def report_lines(card):
     return md
 
 
-def write(card_path, out, plan_cores=None):
-    """Check the card and write ``DIR``'s files; returns the table's path."""
-    card = cards.load(card_path)
-    os.makedirs(out, exist_ok=True)
-    path = os.path.join(out, TABLE)
+def write_table(card, path, card_path):
+    """The card's runs as a table at ``path``, checked; returns (path, card)."""
     text = study.table_text(table_rows(card), f"Material card {os.path.basename(card_path)}", COLUMNS,
                             source=(f"python3 -m yade_scripts.cli.card {card_path}", card_path))
     with open(path, "w") as fh:
         fh.write(text)
     bad = table.problems(path)
-    if bad:  # the card's checks should have caught it: say so rather than write a bad table
+    if bad:  # the card's checks should have caught it: say so rather than keep a bad table
+        os.remove(path)
         raise cards.CardError("the card gives a table with problems:\n  " + "\n  ".join(bad))
+    return path, card
+
+
+def write(card_path, out, plan_cores=None):
+    """Check the card and write ``DIR``'s files; returns (the table's path, the card)."""
+    card = cards.load(card_path)
+    os.makedirs(out, exist_ok=True)
+    path, _ = write_table(card, os.path.join(out, TABLE), card_path)
     if not os.path.exists(os.path.join(out, cards.CARD_FILE)) or \
             not os.path.samefile(card_path, os.path.join(out, cards.CARD_FILE)):
         shutil.copyfile(card_path, os.path.join(out, cards.CARD_FILE))

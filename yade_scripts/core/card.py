@@ -16,6 +16,7 @@ The card (every dimensional value a string with its unit, e.g. ``"0.1 mm"``)::
     water_content = 0.005       # gravimetric w; or saturation = S; or bridge_volume = V/a^3 or "... m3"
     bridges_per_grain = 6       # z, turning w or S into V per bridge (default 6)
     solid_fraction = 0.6        # Phi, with saturation only (default 0.6)
+    conserve = false            # true: hold the total liquid z V instead of V per bridge
     [test]
     normal_stresses = ["1 kPa", "5 kPa", "20 kPa"]
     inertial_number = 0.1       # or shear_rate = "0.01 1/s", or rate = "quasistatic"
@@ -32,7 +33,10 @@ Conversions (MODEL.md; ``units``): at normal stress sigma, ``P* = a sigma / (pi 
 the grains' own ``kappa = (E/(1-nu^2)/sigma)^(2/3)``, ``I = gdot sqrt(m/(a sigma))`` with
 ``m = rho_s pi a^3/6``. Liquid: V per bridge from Eq. 5 with the stated z,
 ``w = (rho_l/rho_s) 3 z V/(pi a^3)`` and ``S = (3z/pi) Phi/(1-Phi) V/a^3``, each run with V
-fixed per bridge. The water content a run ends with comes from its own z (the report).
+fixed per bridge; the water content a run ends with comes from its own z (the report).
+With ``conserve = true`` the total liquid is the input instead: ``z V/a^3 = w pi rho_s/(3
+rho_l)`` (no z assumed), held by the liquid-conserving variant (``liquid_total``, rescaled
+every ``CONSERVE_EVERY`` of strain), V per bridge following the bridges there are.
 
 Kappa policy, stated in every output: ``real`` runs each stress at its grains' kappa (glass
 at 1-20 kPa: 2.5e4-1.8e5, 1.7-4.6x the steps per strain of 8400); ``study`` runs at the
@@ -57,6 +61,7 @@ POLICIES = ("study", "real")
 QUASISTATIC = "quasistatic"
 QUASISTATIC_BELOW = min(study.QUASISTATIC["I"])  # the lowest I the quasistatic protocol runs
 BRIDGES_PER_GRAIN = 6.0
+CONSERVE_EVERY = 0.01  # strain between the conserving variant's rescalings (the study's)
 SOLID_FRACTION = 0.6
 MAX_DEFLECTION = 0.01  # h/a ~ 1/kappa: above this the grains are too soft for the model
 WARN_P_STAR = (0.1, 10.0)  # the study's range of P*
@@ -206,7 +211,7 @@ def _one_of(section, table, keys, last_hint=""):
 def _liquid(liquid, grain):
     """(Gamma, rho_l, V/a^3, how V was given)."""
     known = ("surface_tension", "density", "water_content", "saturation", "bridge_volume", "bridges_per_grain",
-             "solid_fraction")
+             "solid_fraction", "conserve")
     _unknown("liquid", liquid, known)
     gamma = quantity(_need("liquid", liquid, "surface_tension"), "surface tension", "liquid.surface_tension")
     rho_l = quantity(liquid.get("density", "1000 kg/m3"), "density", "liquid.density")
@@ -226,7 +231,10 @@ def _liquid(liquid, grain):
         v = quantity(b, "volume", "liquid.bridge_volume") / grain["diameter"]**3 if isinstance(b, str) else \
             _number(b, "liquid.bridge_volume (V/a^3)", 0, 1)
         how = f"volume per bridge V/a^3 = {v:.4g}"
-    return gamma, rho_l, v, how
+    conserve = liquid.get("conserve", False)
+    if not isinstance(conserve, bool):
+        raise CardError(f"liquid.conserve: true or false, got {conserve!r}")
+    return gamma, rho_l, v, how, conserve
 
 
 def _rate(test, grain_mass, diameter, stresses):
@@ -266,7 +274,7 @@ def parse(data):
                  poisson=_number(_need("grain", g, "poisson"), "grain.poisson", -1, 0.5),
                  friction=_number(g.get("friction", ShearParams.mu), "grain.friction", 0, 10, closed_low=True))
     liquid = _table(data, "liquid", required=False)
-    gamma, rho_l, v, how = _liquid(liquid, grain) if liquid is not None else (0.0, 1000.0, 0.0, "dry")
+    gamma, rho_l, v, how, conserve = _liquid(liquid, grain) if liquid is not None else (0.0, 1000.0, 0.0, "dry", False)
     test = _table(data, "test")
     _unknown("test", test, ("normal_stresses", "inertial_number", "shear_rate", "rate"))
     raw = _need("test", test, "normal_stresses")
@@ -291,6 +299,11 @@ def parse(data):
             if not ok:
                 raise CardError(f"model.{key}: {KINDS[kind]} is wanted, got {value!r}")
             model[field] = kind(value)
+    if conserve:  # the total liquid z V is the input: the liquid-conserving variant holds it, whatever z becomes
+        z = float(liquid.get("bridges_per_grain", BRIDGES_PER_GRAIN))
+        model.update(liquid_every=CONSERVE_EVERY, liquid_total=z * v)
+        how += (f"; conserved: the total liquid z V/a^3 = {z * v:.4g} held by the liquid-conserving variant "
+                f"(V/a^3 = {v:.4g} only at the start)")
     card = Card(grain["diameter"], grain["density"], grain["young"], grain["poisson"], grain["friction"], gamma,
                 rho_l, v, how, stresses, inertial, note, policy, model, ())
     return card._replace(warnings=tuple(_check(card)))

@@ -27,8 +27,9 @@ class ShearParams:
     means half the run. ``snapshot_every`` 0: no snapshots. ``checkpoint_every``: strain
     between ``O.save`` checkpoints (0: none). ``liquid_every`` > 0: MODEL.md's
     liquid-conserving variant, V rescaled every ``liquid_every`` of strain so that the total
-    liquid z V stays at its value at the first rescaling (``V`` is then the initial volume;
-    D0 follows V^(1/3), or stays put when ``D0`` is given); 0: V fixed per bridge.
+    liquid z V stays at its value at the first rescaling, or at ``liquid_total`` (z V/a^3,
+    e.g. from a water content: ``core.card``) when that is > 0 (``V`` is then the initial
+    volume; D0 follows V^(1/3), or stays put when ``D0`` is given); 0: V fixed per bridge.
     ``loop``: ``fast`` (the plugin's PendularLoop) or ``generic`` (YADE's InteractionLoop),
     the same physics to rounding. ``target_mu``, ``target_phi``: relative error bars wanted
     on mu* and Phi (0: off); with either on, the run stops once its window is steady and
@@ -61,6 +62,7 @@ class ShearParams:
     checkpoint_every: float = 1.0
     servo_factor: float = 4.0
     liquid_every: float = 0.0
+    liquid_total: float = 0.0
     loop: str = "fast"
     target_mu: float = 0.0
     target_phi: float = 0.0
@@ -106,12 +108,15 @@ class ShearParams:
             bad("target_mu", finite["target_mu"] and 0 <= self.target_mu < 1, "0 <= target_mu < 1 (0: off)"),
             bad("target_phi", finite["target_phi"] and 0 <= self.target_phi < 1, "0 <= target_phi < 1 (0: off)"),
             bad("liquid_every", finite["liquid_every"] and 0 <= self.liquid_every <= self.strain, "0 <= liquid_every <= strain"),
+            bad("liquid_total", finite["liquid_total"] and 0 <= self.liquid_total <= 1, "0 <= liquid_total <= 1 (0: the first rescaling's)"),
         ]
         yield from (c for c in checks if c)
         if math.isfinite(self.P_star) and (self.V == 0 or self.force_model == "none"):
             yield f"P_star = {self.P_star} asks for liquid but V = {self.V}, force_model = {self.force_model!r} (use P_star = inf for dry grains)"
         if self.liquid_every > 0 and not self.wet:
             yield f"liquid_every = {self.liquid_every} conserves liquid, but P_star = inf is dry"
+        if self.liquid_total > 0 and self.liquid_every == 0:
+            yield f"liquid_total = {self.liquid_total} is the liquid the conserving variant holds: it needs liquid_every > 0"
 
     @property
     def wet(self):

@@ -23,6 +23,13 @@ def find_card(path):
     return None
 
 
+def section(table, path, out, card=None, data=None):
+    """The card section of a report on ``path`` (``card_section``), with ``card`` or the
+    folder's own; [] when there is none."""
+    card = card or find_card(path)
+    return card_section(table, card, out, data) if card is not None else []
+
+
 def _line(s):
     return (f"c = {_pm(s.cohesion / 1e3, s.cohesion_error / 1e3, 3)} kPa, phi = {_pm(s.angle, s.angle_error, 3)} deg "
             f"(chi2/dof = {s.fit.chi2:.3g}/{s.fit.dof})")
@@ -46,9 +53,10 @@ def card_section(table, card, out, data=None):
     liquid = cr.ended_liquid(table, card).set_index("run")
     mat = geomechanics.Material(card.diameter, card.surface_tension or 1.0, card.young, card.poisson,
                                 card.grain_density, card.liquid_density)
-    rows = []
+    rows, pq = [], []
     for r in st.itertuples():
         p, q = geomechanics.p_q(r.s11, r.s22, r.s33, r.s12)
+        pq.append((float(p), float(q), r.run))
         lq = liquid.loc[r.run]
         rumpf = geomechanics.rumpf_tensile_strength(float(table.loc[table["run"] == r.run, "Phi"].iloc[0]), lq.z, mat)
         rows.append((r.run, f"{r.I:g}", f"{r.s22 / 1e3:.4g}", _pm(r.s12 / 1e3, r.s12_error / 1e3, 3),
@@ -81,6 +89,5 @@ def card_section(table, card, out, data=None):
         f = figures.strength_locus(xy, (sim.fit.intercept, sim.fit.slope), os.path.join(out, f"strength_{test.replace(' ', '_')}.png"),
                                    shown, line, *VARIABLES[crit])
         md += _figure(f, f"Strength, {crit}, in kPa" + (" with the data" if data is not None else ""))
-    pq = [(float(p), float(q), r.run) for r in st.itertuples() for p, q in [geomechanics.p_q(r.s11, r.s22, r.s33, r.s12)]]
     md += _figure(figures.pq_plane(pq, os.path.join(out, "card_p_q.png")), "The runs in the (p, q) plane, kPa")
     return md

@@ -38,7 +38,7 @@ def stresses(table, card):
     """Per run of the card (rows of ``table`` named by ``card.points()``): its physical
     stresses in Pa with errors, principal stresses and the Mohr circle. Runs the card does
     not name are left out."""
-    names = {name: p.sigma for p in card.points() for name, _ in p.params}
+    names = card.run_stresses()
     rows = table[table["run"].isin(list(names))]
     s22 = rows["run"].map(names).to_numpy(dtype=float)
     mu, mue = (rows[c].to_numpy(dtype=float) for c in ("mu_star", "mu_star_error"))
@@ -177,8 +177,7 @@ def quasistatic_limits(table, card):
     and I set to 0; stresses without a fit (fewer than ``study.MIN_FIT_RUNS`` runs) are left
     out. Returns (rows, {run: why left out})."""
     from . import study
-    names = {name for p in card.points() for name, _ in p.params}
-    runs = table[table["run"].isin(list(names))]
+    runs = table[table["run"].isin(list(card.run_stresses()))]
     fitted = {f.p_star: f for f in study.fits_by_p_star(runs)}
     rows, why = [], {}
     for ps, group in runs.groupby("P_star"):
@@ -195,8 +194,7 @@ def quasistatic_limits(table, card):
 def ended_liquid(table, card):
     """Per wet run of the card: the water content and saturation it ended with (its own z)."""
     from . import liquid
-    names = {name for p in card.points() for name, _ in p.params}
-    rows = table[table["run"].isin(list(names))]
+    rows = table[table["run"].isin(list(card.run_stresses()))]
     z = (rows["z_c"] + rows["z_d"]).to_numpy(float)
     return pd.DataFrame(dict(run=rows["run"].to_numpy(), z=z, w=card.water_content(z),
                              S=liquid.saturation(z, rows["Phi"].to_numpy(float), card.volume_ratio)))

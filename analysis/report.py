@@ -365,9 +365,7 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=
                                                 fitted=fitted.get(key) if key else None)
             md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
     md += _critical_states(study.critical_states(series, min_p_star), study.effective_pressure(table, series), out)
-    card = card or card_report.find_card(path)  # the section in a material card's units
-    if card is not None:
-        md += card_report.card_section(table, card, out, data)
+    md += card_report.section(table, path, out, card, data)  # in a material card's units
     return write(out, md)
 
 

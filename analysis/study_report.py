@@ -299,7 +299,5 @@ def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MI
     md += _ages(table, path) + _variants(table) + _replicas(table)
     if material is not None:
         md += _geomechanics(table, series, crit, material, out)
-    card = card or card_report.find_card(path)
-    if card is not None:
-        md += card_report.card_section(table, card, out, data)
+    md += card_report.section(table, path, out, card, data)  # in a material card's units
     return write(out, md)

@@ -1,6 +1,7 @@
 """The sweep on a real SLURM: a single-node cluster on loopback inside the root
 (``yade_scripts.slurm_local``), jobs submitted by dask-jobqueue's SLURMCluster. Where SLURM
 cannot start the module skips with the reason; under ``CI=true`` that fails instead."""
+import contextlib
 import json
 import os
 import subprocess
@@ -82,15 +83,39 @@ def _assert_records_whole(folder):
     assert (gaps > 0).all() and gaps.max() < 1.5 * np.median(gaps), gaps
 
 
+@contextlib.contextmanager
+def _two_runs_checkpointed(slurm, cache, tmp_path, strain, kind="slurm"):
+    """A sweep of runs p (dry) and q (P* = 1) on 2 jobs, started and waited for until both have a
+    checkpoint at strain 0.2: yields (the sweep's process, its folder); killed on the way out."""
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows=f"p 64 0.01 inf {strain} 0.01 0.2\nq 64 0.01 1 {strain} 0.01 0.2\n"))
+    out = tmp_path / "out"
+    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False, kind=kind)
+    try:
+        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+        yield proc, out
+    finally:
+        proc.kill()
+
+
+def _finished(proc, out):
+    """The sweep's output once it ended with both runs complete."""
+    stdout, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, stdout[-3000:]
+    rows = pd.read_csv(out / "summary.csv")
+    assert sorted(rows["run"]) == ["p", "q"] and (rows["status"] == "complete").all()
+    return stdout
+
+
+def _job_running(out, run):
+    """The job of the worker that runs ``run`` (its last try's worker)."""
+    return _job_of(json.loads((out / run / "attempts.json").read_text())[-1]["worker_pid"])
+
+
 def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_path):
     """scancel of every job mid-run: adapt submits new ones, each run is tried again from its
     checkpoint, and no record is lost or doubled."""
-    table = tmp_path / "t.table"
-    table.write_text(TABLE.format(rows="p 64 0.01 inf 0.6 0.01 0.2\nq 64 0.01 1 0.6 0.01 0.2\n"))
-    out = tmp_path / "out"
-    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False)
-    try:
-        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
+    with _two_runs_checkpointed(slurm, cache, tmp_path, 0.6) as (proc, out):
         # what the jobs (workers, nannies, runs) and the sweep (the scheduler) listen on: loopback only
         jobs = set().union(*(process_tree(p) for p in slurm_local.step_daemons()))
         listeners = listening(jobs | process_tree(proc.pid))
@@ -100,12 +125,7 @@ def test_cancelled_jobs_are_replaced_and_their_runs_resumed(slurm, cache, tmp_pa
         before = slurm.jobs()
         slurm.command("scancel", "--user=root")
         _wait_for(lambda: set(slurm.jobs()) - set(before), proc, 120, "replacement jobs")
-        stdout, _ = proc.communicate(timeout=600)
-    finally:
-        proc.kill()
-    assert proc.returncode == 0, stdout[-3000:]
-    rows = pd.read_csv(out / "summary.csv")
-    assert sorted(rows["run"]) == ["p", "q"] and (rows["status"] == "complete").all()
+        _finished(proc, out)
     for n in "pq":
         tries = json.loads((out / n / "attempts.json").read_text())
         assert len(tries) == 2, tries  # the cancelled try and the one that finished
@@ -122,23 +142,13 @@ def _job_of(pid):
 def test_one_cancelled_job_is_replaced_and_only_its_run_tried_again(slurm, cache, tmp_path):
     """scancel of the job running p, the other job left alone: p is tried again from its
     checkpoint on a replacement job, and its records have no gap and no double."""
-    table = tmp_path / "t.table"
-    table.write_text(TABLE.format(rows="p 64 0.01 inf 1.2 0.01 0.2\nq 64 0.01 1 1.2 0.01 0.2\n"))
-    out = tmp_path / "out"
-    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False)
-    try:
-        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
-        job = _job_of(json.loads((out / "p" / "attempts.json").read_text())[-1]["worker_pid"])
+    with _two_runs_checkpointed(slurm, cache, tmp_path, 1.2) as (proc, out):
+        job = _job_running(out, "p")
         others = set(slurm.jobs()) - {job}
         slurm.command("scancel", job)
         _wait_for(lambda: set(slurm.jobs()) - others - {job}, proc, 120, "a replacement job")
         assert others <= set(slurm.jobs()), "the other job was cancelled too"
-        stdout, _ = proc.communicate(timeout=600)
-    finally:
-        proc.kill()
-    assert proc.returncode == 0, stdout[-3000:]
-    rows = pd.read_csv(out / "summary.csv")
-    assert sorted(rows["run"]) == ["p", "q"] and (rows["status"] == "complete").all()
+        _finished(proc, out)
     tries = json.loads((out / "p" / "attempts.json").read_text())
     assert len(tries) == 2 and tries[0]["worker_pid"] != tries[1]["worker_pid"], tries
     for n in "pq":
@@ -176,21 +186,14 @@ def test_no_workers_for_the_stated_time_stops_the_sweep(slurm, cache, tmp_path):
 def test_pbs_through_the_torque_wrappers_submits_cancels_and_refuses(slurm, cache, tmp_path):
     """--cluster pbs with SLURM's qsub/qdel: the jobs run, qdel of one job has its run tried
     again, and memory above the node's is refused with the message (so the #PBS lines count)."""
-    table = tmp_path / "t.table"
-    table.write_text(TABLE.format(rows="p 64 0.01 inf 1.2 0.01 0.2\nq 64 0.01 1 1.2 0.01 0.2\n"))
-    out = tmp_path / "out"
-    proc = _sweep(slurm, table, out, cache, tmp_path, "--jobs", "2", wait=False, kind="pbs")
-    try:
-        _wait_for(lambda: all(_strain_of_checkpoint(out / n) >= 0.2 for n in "pq"), proc, 300, "checkpoints")
-        job = _job_of(json.loads((out / "p" / "attempts.json").read_text())[-1]["worker_pid"])
-        slurm.command("qdel", job)
-        stdout, _ = proc.communicate(timeout=600)
-    finally:
-        proc.kill()
-    assert proc.returncode == 0 and "keeping 2 pbs job(s)" in stdout, stdout[-3000:]
+    with _two_runs_checkpointed(slurm, cache, tmp_path, 1.2, kind="pbs") as (proc, out):
+        slurm.command("qdel", _job_running(out, "p"))
+        stdout = _finished(proc, out)
+    assert "keeping 2 pbs job(s)" in stdout, stdout[-3000:]
     assert len(json.loads((out / "p" / "attempts.json").read_text())) == 2
     for n in "pq":
         _assert_records_whole(out / n)
+    table = tmp_path / "t.table"  # the same runs, asking for more memory than the node has
     refused = _sweep(slurm, table, tmp_path / "big", cache, tmp_path, "--jobs", "1", memory="999GB", timeout=120,
                      kind="pbs")
     assert refused.returncode == 1 and "Memory specification can not be satisfied" in refused.stdout, refused.stdout[-2000:]

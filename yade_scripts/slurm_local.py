@@ -27,7 +27,7 @@ import time
 
 DAEMONS = {"slurmctld": "/usr/sbin/slurmctld", "slurmd": "/usr/sbin/slurmd", "munged": "/usr/sbin/munged"}
 DRAIN = 20.0  # seconds stop waits for cancelled jobs to leave the queue (KillWait is 5)
-STATE = "daemons.json"
+STATE = "daemons.json"  # the daemons' pids, for ``stop`` from another process (``make slurm-down``)
 DEMO_FOLDER = "/tmp/wetgran-slurm"  # make slurm-up's cluster, inside the root
 # dask-jobqueue's configuration for this cluster: one single-threaded worker per job, the
 # scheduler and the workers on loopback, each job's python the checkout's yade-env (which,
@@ -45,7 +45,7 @@ JOBQUEUE = """  {kind}:
     worker-extra-args: ["--nthreads", "1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
     local-directory: {folder}/dask-local
     log-directory: {folder}/job-logs
-"""  # the daemons' pids, for ``stop`` from another process (``make slurm-down``)
+"""
 
 
 class Unavailable(RuntimeError):

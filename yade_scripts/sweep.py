@@ -333,17 +333,15 @@ def sweep(args):
             folder = runfolder.RunFolder(os.path.join(out, name))
             try:
                 status = future.result()
-            except FutureCancelledError as e:
-                # The client lost the scheduler and reconnected (a network fault; with --tls,
-                # a worker's connection dying broke the others): the run is not at fault.
-                if e.reason == CONNECTION_LOST and resubmitted.get(name, 0) < args.tries \
-                        and not os.path.exists(os.path.join(out, STOP)):
+            except Exception as e:  # the worker kept dying, or the client lost the scheduler
+                # A lost connection (a network fault; with --tls, a worker's connection dying
+                # broke the others) is not the run's fault: it is submitted again.
+                if isinstance(e, FutureCancelledError) and e.reason == CONNECTION_LOST \
+                        and resubmitted.get(name, 0) < args.tries and not os.path.exists(os.path.join(out, STOP)):
                     resubmitted[name] = resubmitted.get(name, 0) + 1
                     print(f"sweep: {name}: the connection to the scheduler was lost; submitted again", flush=True)
                     submit(name)
                     continue
-                status = give_up(folder, records[name], f"{type(e).__name__}: {e}")
-            except Exception as e:  # the worker kept dying
                 status = give_up(folder, records[name], f"{type(e).__name__}: {e}")
             finished[name] = status
             if not os.path.exists(os.path.join(out, STOP)):

@@ -142,12 +142,16 @@ class Card(NamedTuple):
     def grain_mass(self):
         return self.grain_density * math.pi * self.diameter**3 / 6
 
+    def dimensionless(self, sigma):
+        """``units.from_physical`` at normal stress ``sigma``: kappa, P_star, time_scale."""
+        return units.from_physical(self.young, self.poisson, self.diameter, self.grain_density,
+                                   self.surface_tension, sigma)
+
     def p_star(self, sigma):
-        return math.inf if not self.wet else self.diameter * sigma / (math.pi * self.surface_tension)
+        return self.dimensionless(sigma)["P_star"]
 
     def kappa_real(self, sigma):
-        return units.from_physical(self.young, self.poisson, self.diameter, self.grain_density,
-                                   self.surface_tension, sigma)["kappa"]
+        return self.dimensionless(sigma)["kappa"]
 
     def kappa(self, sigma):
         return self.kappa_real(sigma) if self.policy == "real" else study.KAPPA
@@ -155,6 +159,10 @@ class Card(NamedTuple):
     def water_content(self, z):
         """Gravimetric w of the card's bridges at ``z`` bridges per grain."""
         return units.water_content(z, self.volume_ratio, self.liquid_density, self.grain_density)
+
+    def run_stresses(self):
+        """{run name: its normal stress in Pa} of the card's runs."""
+        return {name: p.sigma for p in self.points() for name, _ in p.params}
 
     def points(self):
         """One ``Point`` per normal stress, with its runs (a chain when quasistatic)."""
@@ -237,8 +245,8 @@ def _liquid(liquid, grain):
     return gamma, rho_l, v, how, conserve
 
 
-def _rate(test, grain_mass, diameter, stresses):
-    """(I or None, a note) from the test section."""
+def _rate(test, grain, stresses):
+    """(I or None, a note) from the test section (``grain``: the grain section's SI values)."""
     key = _one_of("test", test, ("inertial_number", "shear_rate", "rate"), ' = "quasistatic"')
     if key == "rate":
         if test[key] != QUASISTATIC:
@@ -248,7 +256,8 @@ def _rate(test, grain_mass, diameter, stresses):
         i = _number(test[key], "test.inertial_number", 0, 1)
         return i, f"I = {i:g}, as given"
     gdot = quantity(test[key], "rate", "test.shear_rate")
-    inertial = [gdot * math.sqrt(grain_mass / (diameter * s)) for s in stresses]
+    inertial = [units.from_physical(grain["young"], grain["poisson"], grain["diameter"], grain["density"], 0.0, s,
+                                    shear_rate=gdot)["I"] for s in stresses]
     if max(inertial) < QUASISTATIC_BELOW:
         return None, (f"shear rate {gdot:g} 1/s gives I = {min(inertial):.2g} ... {max(inertial):.2g}, below the "
                       f"lowest I the protocol runs ({QUASISTATIC_BELOW:g}): mapped to quasistatic, Eq. 10's mu_0 "
@@ -283,8 +292,7 @@ def parse(data):
     stresses = tuple(quantity(s, "pressure", f"test.normal_stresses[{k}]") for k, s in enumerate(raw))
     if len(set(stresses)) != len(stresses):
         raise CardError("test.normal_stresses: a stress is given twice")
-    mass = grain["density"] * math.pi * grain["diameter"]**3 / 6
-    inertial, note = _rate(test, mass, grain["diameter"], stresses)
+    inertial, note = _rate(test, grain, stresses)
     m = _table(data, "model", required=False) or {}
     _unknown("model", m, ("kappa",) + tuple(MODEL_FIELDS))
     policy = m.get("kappa", "study")
@@ -356,8 +364,7 @@ def unit_lines(card):
     """What one internal unit means for this card, per stress: [(sigma, {name: value})]."""
     out = []
     for p in card.points():
-        time_scale = units.from_physical(card.young, card.poisson, card.diameter, card.grain_density,
-                                         card.surface_tension, p.sigma)["time_scale"]
+        time_scale = card.dimensionless(p.sigma)["time_scale"]
         out.append((p.sigma, dict(length_m=card.diameter / units.DIAMETER, stress_pa=p.sigma / units.PRESSURE,
                                   mass_kg=card.grain_mass() / units.MASS, time_s=time_scale)))
     return out

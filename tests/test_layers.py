@@ -2,7 +2,6 @@
 nor the analysis package; the driver (``yade_scripts/*.py``) imports the core and YADE,
 never ``analysis``; the analysis package imports the core, never YADE. Only entry points
 (``yade_scripts/cli``, ``yade_scripts/sweep.py``'s callers) compose driver and analysis."""
-import ast
 import os
 import subprocess
 import sys
@@ -10,6 +9,7 @@ import sys
 import pytest
 
 from tests.conftest import REPO
+from tests.imports import imports
 
 DRIVER = ("shear", "shear_scene", "recorder", "scene", "pendular", "packing", "threads", "sweep", "remote_console")
 # Imported first in a subprocess: YADE cannot be imported after it.
@@ -24,19 +24,6 @@ NO_YADE = ("import sys\n"
 def _python(code, tmp_path=None):
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path or REPO,
                           env=dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", "")))
-
-
-def _imports(path):
-    """The modules a module imports anywhere in its code, as written (relative ones with their
-    leading dots; ``from x import y`` as ``x.y``)."""
-    names = set()
-    for node in ast.walk(ast.parse(open(path).read())):
-        if isinstance(node, ast.Import):
-            names |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom):
-            base = "." * node.level + (node.module or "")
-            names |= {base + ("." if base and not base.endswith(".") else "") + a.name for a in node.names}
-    return names
 
 
 def _wrong(name, layer):
@@ -90,5 +77,5 @@ def test_no_import_runs_the_wrong_way_anywhere_in_the_code():
     files = [("driver", os.path.join("yade_scripts", f"{name}.py")) for name in DRIVER]
     for layer, folder in (("core", os.path.join("yade_scripts", "core")), ("analysis", "analysis")):
         files += [(layer, os.path.join(folder, f)) for f in os.listdir(os.path.join(REPO, folder)) if f.endswith(".py")]
-    wrong = [(path, name) for layer, path in files for name in _imports(os.path.join(REPO, path)) if _wrong(name, layer)]
+    wrong = [(path, name) for layer, path in files for name in imports(os.path.join(REPO, path)) if _wrong(name, layer)]
     assert not wrong, wrong

@@ -42,6 +42,7 @@ parallel. A run whose run above ended without a state to continue from (failed) 
 from a fresh packing, and its log says so.
 """
 import argparse
+import importlib.util
 import json
 import os
 import shutil
@@ -400,7 +401,12 @@ def main(argv):
     parser.add_argument("--continuation", action="store_true",
                         help="run the lines that differ only in I (and run settings) as chains from high I to low, "
                              "each from the last state of the one above")
-    return sweep(parser.parse_args(argv))
+    args = parser.parse_args(argv)
+    if args.dashboard and importlib.util.find_spec("bokeh") is None:
+        # Without it distributed only logs that it serves no dashboard, and the sweep goes on.
+        parser.error("--dashboard needs bokeh, which Debian 13 does not package and yade-env does not install: "
+                     "pip install 'bokeh>=3.1' into a folder on PYTHONPATH, or leave --dashboard out")
+    return sweep(args)
 
 
 if __name__ == "__main__":

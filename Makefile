@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast stop-coverage test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -139,6 +139,15 @@ quasistatic-local:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
 quasistatic-replicas:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
+
+# How often the error-target stop's reported errors cover the truth: synthetic series of
+# known mean through the stop as a run applies it (analysis.stop_coverage), SERIES per case,
+# one single-threaded process per case on WORKERS cores: results/stop-coverage/report.md
+# (1000 series on 2 cores: ~8 min).
+SERIES ?= 1000
+WORKERS ?= 1
+stop-coverage:
+	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-coverage --series $(SERIES) --workers $(WORKERS)
 
 # The time step against the study's targets (MODEL.md section 6), at N = 1000, P* = 1 and dry,
 # from the chains of make quasistatic-local (run it first), one thread per scan (make -j2 on

@@ -6,9 +6,12 @@ are given. Both draw the Mohr-Coulomb line by one rule (``analysis.study``: thro
 limits of the finite P* >= X, default 1). ``python -m analysis accuracy
 DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on mu*. ``python -m analysis
 export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``).
+``python -m analysis stop-coverage [--series N --workers W --out DIR]``: the coverage of the
+error-target stop's reported errors on synthetic series (``analysis.stop_coverage``).
 ``report`` and ``study`` add a section in a material card's units (``--card CARD``, or the
 folder's own ``card.toml``), with ``--data FILE.csv`` (the user's tests) beside it."""
 import argparse
+import os
 import sys
 
 from yade_scripts.core import card as cards
@@ -19,6 +22,7 @@ from .card_results import read_lab_data
 from .geomechanics import Material
 from .report import report
 from .study import MOHR_COULOMB_MIN_P_STAR
+from .stop_coverage import coverage_report
 from .study_report import study_report
 from .vtk_export import export
 
@@ -49,6 +53,10 @@ def main(argv=None):
     acc = sub.add_parser("accuracy", help="systematic error against cost from a make accuracy folder")
     acc.add_argument("path", help="the sweep folder of yade_scripts/tables/accuracy*.table")
     acc.add_argument("--out", help="where report.md and the figures go (default PATH/report)")
+    cov = sub.add_parser("stop-coverage", help="how often the error-target stop's errors cover the truth (synthetic)")
+    cov.add_argument("--out", default=os.path.join("results", "stop-coverage"), help="default results/stop-coverage")
+    cov.add_argument("--series", type=int, default=1000, help="series per case (default 1000)")
+    cov.add_argument("--workers", type=int, default=1, help="processes, one case each (default 1: one core)")
     vtk = sub.add_parser("export-vtk", help="a run's snapshots as .vtu files and a .pvd collection")
     vtk.add_argument("path", help="a run folder with snapshots")
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
@@ -61,6 +69,8 @@ def main(argv=None):
             target = report(args.path, args.out, args.mc_min_p_star, card, data)
         elif args.command == "accuracy":
             target = accuracy_report(args.path, args.out)
+        elif args.command == "stop-coverage":
+            target = coverage_report(args.out, args.series, workers=args.workers)
         else:
             target = export(args.path, args.out)
     except FileNotFoundError as e:

@@ -63,3 +63,30 @@ def test_summary_states_tau_int_and_the_run_time_of_the_targets():
     last = cost.iloc[-1]
     assert last["mu_star_predicted"] == pytest.approx(last["mu_star_error"], rel=0.3)
     assert last["window_cpu"] == pytest.approx(2.0 * (n - 1))
+
+
+@pytest.mark.parametrize("phi, n", [(0.8, 300), (0.9, 1000)])
+def test_the_widened_error_of_one_series_covers_its_mean(phi, n):
+    # 1000 AR(1) series (tau_int 4.5 and 9.5, true mean 0): subtracting each series' mean
+    # lowers the windowed sum by about (2M + 1)/n, and the estimate is noisy (5-20 degrees of
+    # freedom). The corrected, widened error covers 95 % (1000 series: +-1.7 points at 2.5
+    # binomial errors); the bare sigma sqrt(2 tau / n) of the uncorrected tau_int covers
+    # 91-92 % here. Series with fewer than MIN_DOF degrees of freedom give no error.
+    x = _ar1(phi, n, np.random.default_rng(8), count=1000)
+    t = [autocorrelation.integrated_time(s) for s in x]
+    miss = np.abs(x.mean(axis=1))
+    bare = np.array([e.sigma * np.sqrt(2 * e.tau * (1 - (2 * e.window + 1) / n) / n) for e in t])
+    widened = np.array([autocorrelation.widened_error(s, n) for s in x])
+    given = np.isfinite(widened)
+    assert given.mean() > 0.8
+    assert np.mean(miss[given] <= 1.96 * widened[given]) == pytest.approx(0.95, abs=0.017)
+    assert np.mean(miss <= 1.96 * bare) < 0.935
+    assert np.median([e.tau for e in t]) == pytest.approx(_tau(phi), rel=0.06)
+
+
+def test_student_factor_against_the_table():
+    # t(0.975) = 2.5706 for 5 degrees of freedom, 2.2281 for 10, 1.96 for infinitely many
+    assert autocorrelation.student_factor(5) == pytest.approx(2.5706 / 1.95996, rel=1e-4)
+    assert autocorrelation.student_factor(10) == pytest.approx(2.2281 / 1.95996, rel=1e-4)
+    assert autocorrelation.student_factor(np.inf) == pytest.approx(1.0)
+    assert autocorrelation.student_factor(0.5) == np.inf

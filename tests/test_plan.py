@@ -36,9 +36,12 @@ def test_the_window_rule_and_measured_windows():
     assert source == "rule" and w == pytest.approx(max(6 * 0.3**2, 6 * 0.5**2))  # Phi's 1.5 strain governs
     w, _ = plan.window(ShearParams(N=1000, target_mu=0.01, strain=10))
     assert w == pytest.approx(6 * 0.3**2 * 4)  # variance of a cell average ~ 1/N
-    # measured: 2 tau (sigma / (e mean))^2 = 2 * 0.05 * (0.02 / (0.01 * 0.5))^2 = 1.6
+    # measured: 2 tau (sigma / (e mean))^2 = 2 * 0.05 * (0.02 / (0.01 * 0.5))^2 = 1.6, but an
+    # error bar at all needs halves of MIN_DOF (2 * 5 tau) each: 2 * 5 * 10 * 0.05 = 5 strains
     w, source = plan.window(ShearParams(target_mu=0.01, strain=10), {"mu_star": (0.5, 0.02, 0.05)})
-    assert source == "measured" and w == pytest.approx(1.6)
+    assert source == "measured" and w == pytest.approx(5.0)
+    # tau 0.01, sigma 0.05: the target's 2 * 0.01 * (0.05 / 0.005)^2 = 2 strains governs (the floor is 1)
+    assert plan.window(ShearParams(target_mu=0.01, strain=10), {"mu_star": (0.5, 0.05, 0.01)})[0] == pytest.approx(2.0)
     assert plan.window(ShearParams(strain=10))[0] == pytest.approx(5.0)  # no targets: half the run averaged
 
 

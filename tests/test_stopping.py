@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from yade_scripts.core import states, stopping
+from yade_scripts.core import autocorrelation, states, stopping
 from yade_scripts.core.params import ShearParams
 
 PHI = 0.8  # AR(1) coefficient: tau_int = (1 + PHI) / (2 (1 - PHI)) = 4.5 records
@@ -36,14 +36,17 @@ TARGETS = {"mu_star": 0.01, "Phi": 0.001}
 
 def test_stationary_series_meets_targets_with_the_ar1_error_bars():
     """2000 records: the expected error of the mean is sigma sqrt(2 tau / n), 0.27% on mu*
-    and 0.02% on Phi; blocking's own error there is ~10%, so 30% is three of them."""
+    and 0.02% on Phi, widened by Student's factor of the second half's degrees of freedom
+    (about 20: 1.06); that half's estimate is about 16% noisy, so 40% is over two of them."""
     v = stopping.judge(series(), TARGETS)
-    assert v.met and not v.drifting and v.homogeneous
+    assert v.met and not v.drifting and v.homogeneous and not v.unresolved
     assert stopping.verdict_state(v) == states.COMPLETE
     for name, sigma in (("mu_star", 0.02), ("Phi", 0.002)):
         e = v.errors[name]
-        assert e.method == "blocking"
-        assert e.error == pytest.approx(sigma * np.sqrt(2 * TAU / v.records), rel=0.3)
+        assert e.method == "tau_int"
+        dof = (v.records // 2) / (2 * 5 * TAU + 1)  # M about 5 tau
+        expected = sigma * np.sqrt(2 * TAU / v.records) * autocorrelation.student_factor(dof)
+        assert e.error == pytest.approx(expected, rel=0.4) and e.decision == pytest.approx(expected, rel=0.4)
     # MSER-5 of stationary noise drops little: the latest of three starts within a quarter
     assert 0.5 <= v.start <= 5.0
 
@@ -51,15 +54,36 @@ def test_stationary_series_meets_targets_with_the_ar1_error_bars():
 def test_error_bar_methods():
     rng = np.random.default_rng(3)
     assert stopping.error_bar(ar1(10, 1.0, rng)).method == "none"  # below MIN_RECORDS
-    # a trend: its blocking never levels off and its tau_int spans the series
-    assert stopping.error_bar(np.linspace(0, 1, 200) + ar1(200, 0.01, rng)).method == "none"
-    found = {}
-    for seed in range(40):  # between 2 tau MIN_INDEPENDENT (180) and 64 tau (288) records: plateaus are rare
-        e = stopping.error_bar(ar1(250, 1.0, np.random.default_rng(seed)))
-        found.setdefault(e.method, e)
-    assert {"blocking", "tau_int"} <= set(found)
-    expected = np.sqrt(2 * TAU / 250)
-    assert found["tau_int"].error == pytest.approx(expected, rel=0.5)  # tau_int of 250 records: ~25% noise
+    # tau 4.5, M about 23: a half needs MIN_DOF (2M + 1), about 235 records, for an error bar
+    assert stopping.error_bar(ar1(250, 1.0, rng)).method == "none"
+    e = stopping.error_bar(ar1(1000, 1.0, rng))
+    assert e.method == "tau_int"
+    expected = np.sqrt(2 * TAU / 1000) * autocorrelation.student_factor(500 / 47)
+    assert e.error == pytest.approx(expected, rel=0.5)  # a half of 500 records: ~25% noise
+
+
+def test_the_first_half_decides_and_the_second_reports():
+    # The halves differ only in their noise (sigma 1 then 3): the decision is the first
+    # half's prediction for the whole window, the reported error the second half's.
+    rng = np.random.default_rng(4)
+    x = np.concatenate([ar1(1000, 1.0, rng), ar1(1000, 3.0, rng)])
+    e = stopping.error_bar(x)
+    assert e.error / e.decision == pytest.approx(3.0, rel=0.35)
+    for part, got in ((x[:1000], e.decision), (x[1000:], e.error)):
+        t = autocorrelation.integrated_time(part)
+        assert got == pytest.approx(t.sigma * np.sqrt(2 * t.tau / 2000) * autocorrelation.student_factor(t.dof))
+
+
+def test_a_transient_still_going_at_the_search_limit_is_not_steady():
+    """mu* relaxing by 50 sigma with an e-folding of 1.5 strain in a 6-strain run: still 5
+    sigma above its mean at the latest start MSER may return (3.25), so its best start is
+    that one; the transient is not over and the run may not stop."""
+    ts = series(n=600)
+    ts["s12"] += 1.0 * np.exp(-ts["strain"] / 1.5)
+    v = stopping.judge(ts, TARGETS | {"mu_star": 0.05})
+    assert "mu_star" in v.unresolved and "mu_star" in v.drifting and not v.met
+    assert "transient not over (MSER start at its search limit): mu_star" in v.describe()
+    assert v.as_record()["unresolved"] == ["mu_star"]
 
 
 def test_a_drift_beyond_the_error_is_seen_and_ends_the_run_unsteady():
@@ -122,11 +146,11 @@ def test_target_parameters():
 
 
 def test_a_stop_needs_a_long_enough_window():
-    """The errors of 1000 records of mu* (sigma 0.02) meet 5% long before the window spans
+    """The errors of 800 records of mu* (sigma 0.02) meet 5% long before the window spans
     one strain; a localised flow needs three."""
-    short = stopping.judge(series(n=130, every=0.005), {"mu_star": 0.05})  # ~0.4 strain after the minimum start
+    short = stopping.judge(series(n=1300, every=0.001), {"mu_star": 0.05})  # <= 0.8 strain after the minimum start
     assert not short.met and short.errors["mu_star"].error / 0.5 < 0.05 and "too short" in short.describe()
-    banded = stopping.judge(series(n=300, delta=0.25), TARGETS | {"Phi": 0.01})  # ~2.5 strain window
+    banded = stopping.judge(series(n=3000, every=0.001, delta=0.25), TARGETS | {"Phi": 0.01})  # ~2.5 strain window
     assert 1.0 < banded.span < stopping.LOCALISED_WINDOW and not banded.met
-    homogeneous = stopping.judge(series(n=300), TARGETS | {"Phi": 0.01})
+    homogeneous = stopping.judge(series(n=3000, every=0.001), TARGETS | {"Phi": 0.01})
     assert homogeneous.met

@@ -19,15 +19,17 @@ def _run(cache, out, **kw):
 
 
 def test_a_run_stops_at_its_targets(cache, tmp_path):
-    # Phi's tau_int is ~0.2 strain here: its window needs ~4 strains (10 independent records)
-    s = _run(cache, tmp_path, strain=12.0, target_mu=0.05, target_phi=0.005)
+    # mu* alone: a half-window needs MIN_DOF (2M + 1) records, about 50 tau_int, and Phi's
+    # tau_int is ~0.2 strain here (a 20-strain window), mu*'s ~0.05 (about 5 strains)
+    s = _run(cache, tmp_path, strain=12.0, target_mu=0.05)
     check = s["target_check"]
     assert s["stopped_by"] == "targets" and check["met"] and s["strain"] < 12.0
     assert s["status"] == (states.COMPLETE if check["homogeneous"] else states.LOCALISED)
-    for name, target in (("mu_star", 0.05), ("Phi", 0.005)):
+    for name, target in (("mu_star", 0.05),):
         v = s["values"][name]
-        assert abs(v["error"] / v["mean"]) <= target or check["errors"][name]["method"] == "tau_int"
-        assert check["errors"][name]["relative"] <= target
+        # the first half's prediction met the target; the second half's error is reported
+        assert check["errors"][name]["decision_relative"] <= target and check["errors"][name]["method"] == "tau_int"
+        assert v["error"] == pytest.approx(check["errors"][name]["error"], rel=1e-12) and v["method"] == "tau_int"
         assert check["errors"][name]["mean"] == pytest.approx(v["mean"], rel=1e-12)  # the same window
     assert s["window"][0] == pytest.approx(check["start"])
     assert any(n.startswith("the targets stopped the run") for n in s["notes"])

@@ -418,7 +418,7 @@ class ShearRun:
             out["target_check"] = self.verdict.as_record()
             notes.append(stopping.ending_note(self.verdict, out["stopped_by"]))
         if problem is None:
-            out.update(summary.run_summary(self.folder, start))
+            out.update(summary.run_summary(self.folder, start, self.verdict if self.params.targets else None))
         for line in ([problem] if problem else []) + notes:
             print(f"shear: summary: {line}", file=self.log, flush=True)
         self.folder.write_summary(out)

@@ -11,7 +11,8 @@ The model, term by term:
   (the shortest window the stop takes, ``core.stopping``) and at most the run's
   ``strain``. The window for a relative error ``e`` is
   ``2 tau_int (sigma / (e mean))^2`` from a measured run at the same state point where one
-  exists (``autocorrelation.records_for``); otherwise the rule ``RULE_WINDOWS``: the error
+  exists (``autocorrelation.records_for``), and at least the window that gives an error bar
+  at all (``stopping.shortest_window``: about 100 tau_int); otherwise the rule ``RULE_WINDOWS``: the error
   a window of known strain gave at N = 4000, scaled as ``1/e^2`` and ``1/N`` (a cell
   average's variance falls as 1/N). A run without targets shears its ``strain``;
 * **cost** of a step: microseconds per grain-step at T threads, wet or dry (``Costs``,
@@ -25,7 +26,7 @@ import math
 from typing import NamedTuple
 
 from . import autocorrelation, model, timestep, units
-from .stopping import MIN_WINDOW
+from .stopping import MIN_WINDOW, shortest_window
 
 # strain before a run's window (the end of its transient, MSER-5 starts measured at N = 1000,
 # MODEL.md section 3): from a dense packing 0.9-2.2 at I >= 0.01 (but over 8 at P* = 0.436,
@@ -83,7 +84,7 @@ def window(params, measured=None):
     for name, target in params.targets.items():
         if measured and name in measured and all(math.isfinite(v) for v in measured[name]):
             mean, sigma, tau = measured[name]
-            need.append(float(autocorrelation.records_for(target, mean, sigma, tau)))
+            need += [float(autocorrelation.records_for(target, mean, sigma, tau)), shortest_window(tau)]
         else:
             error, strain = RULE_WINDOWS[name]
             need.append(strain * (error / target) ** 2 * RULE_N / params.N)

@@ -45,13 +45,16 @@ def average(x, min_blocks=MIN_BLOCKS, spacing=np.nan):
     """Mean and blocking error bar of a series, with the plateau flag (NaN error and not
     converged when too short to block), the integrated autocorrelation time in units of
     ``spacing`` (the strain between records; NaN if not given) and the records' standard
-    deviation."""
+    deviation. Without a plateau blocking's largest level is a lower bound: the error is
+    then the larger of it and ``autocorrelation.widened_error`` (inflated, and still
+    marked not converged)."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     if len(x) < 2 * min_blocks:
         return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan, False)
     r, t = blocking(x, min_blocks=min_blocks), autocorrelation.integrated_time(x)
-    return Estimate(r.mean, r.error, r.converged, t.tau * spacing, t.sigma)
+    error = r.error if r.converged else float(np.nanmax([r.error, autocorrelation.widened_error(x, len(x))]))
+    return Estimate(r.mean, error, r.converged, t.tau * spacing, t.sigma)
 
 
 def record_spacing(strain):
@@ -72,8 +75,11 @@ def steady_start(strain, series, batch=5, max_fraction=0.5):
     if n < 4:
         raise ValueError(f"steady_start needs at least {4 * batch} records, got {len(x)}")
     means = x[: n * batch].reshape(n, batch).mean(axis=1)
-    candidates = np.arange(int(max_fraction * n) + 1)
-    score = [means[d:].var() / (n - d) for d in candidates]
+    d = np.arange(int(max_fraction * n) + 1)
+    left = n - d  # batches kept; suffix sums give every candidate's variance at once
+    s1, s2 = np.cumsum(means[::-1])[::-1][d], np.cumsum((means - means.mean())[::-1] ** 2)[::-1][d]
+    centred = s1 / left - means.mean()
+    score = (s2 / left - centred**2) / left
     return float(np.asarray(strain)[int(np.argmin(score)) * batch])
 
 

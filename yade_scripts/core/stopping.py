@@ -5,36 +5,49 @@ The rule, in order:
 
 1. **Averaging start.** The latest of the MSER-5 starts (``steady.steady_start``) of mu*,
    Phi and Delta, and never before ``minimum`` (``ShearParams.steady_from``, or
-   ``MIN_START``): a transient of any of the three ends the window's beginning.
-2. **Error bar of each target.** The blocking error (``blocking.blocking``) when it reached
-   its plateau; otherwise the prediction ``sigma sqrt(2 tau_int / n)`` from the integrated
-   autocorrelation time, which counts only over ``MIN_INDEPENDENT`` independent records
-   (``n >= 2 tau_int MIN_INDEPENDENT``); the verdict says which one was used.
+   ``MIN_START``): a transient of any of the three ends the window's beginning. A start at
+   MSER's search limit (the first half of the records; in practice its last tenth, where
+   the flat score's best may lie beyond) means the transient is not over: not steady yet.
+2. **Error bar of each target, one half deciding, the other reporting.** The error of the
+   window's mean is predicted from each half alone, ``sigma sqrt(2 tau_int / n)`` with the
+   half's sigma and tau_int (``autocorrelation``: corrected for the subtracted mean) and
+   the whole window's ``n``, widened by Student's factor for the half's degrees of freedom
+   ``n_half / (2M + 1)``, which must be at least ``MIN_DOF``. The *first* half's prediction
+   decides whether the target is met; the *second* half's is the error bar the run
+   reports. A stop judged every few records on the error it reports stops where that
+   estimate happens to dip (optional stopping: issue 30 measured 38-81 % coverage of
+   +-1.96 errors that way); the half that grades was never looked at by the decision, whose
+   every check up to window ``n`` read only the first ``n/2`` records.
 3. **Steady first.** Each of mu*, Phi and Delta is split into the window's two halves; the
    series drifts when their means differ by more than ``DRIFT_SIGMAS`` standard errors of
    the difference (predicted from the whole window's sigma and tau_int), or when the window
-   is too short for ``MIN_INDEPENDENT`` independent records. A target counts only in a
-   window where none drifts.
+   is too short for ``DRIFT_MIN_DOF`` degrees of freedom. A target counts only in a window where
+   none drifts.
 4. **Homogeneous.** Mean Delta <= 0.1 (``model.is_homogeneous``). A window that meets its
    targets but is not homogeneous ends the run ``localised``.
 5. **Long enough.** A stop needs a window of ``MIN_WINDOW`` strain, a localised one of
    ``LOCALISED_WINDOW``: short windows have little power against slow drifts.
 
-At the largest strain a run still drifting ends ``unsteady`` (``verdict_state``).
+At the largest strain a run still drifting ends ``unsteady`` (``verdict_state``). The
+coverage of the reported errors, passed through this stop sequentially on synthetic series
+with known means, is ``analysis.stop_coverage``'s (``make stop-coverage``, MODEL.md).
 """
 from typing import NamedTuple
 
 import numpy as np
 
 from . import autocorrelation, states
-from .blocking import MIN_RECORDS, blocking
+from .autocorrelation import MIN_DOF
+from .blocking import MIN_RECORDS
 from .model import is_homogeneous
 from .params import MIN_START
 from .steady import derived_series, steady_start
 
 STEADY_SERIES = ("mu_star", "Phi", "Delta")  # the series that must be stationary
 DRIFT_SIGMAS = 3.0  # two halves further apart than this many standard errors: a drift
-MIN_INDEPENDENT = 10  # independent records (n / 2 tau_int) a tau_int error bar or a drift test needs
+# Degrees of freedom n / (2M + 1) a drift test needs (about 20 tau_int, 10 independent
+# records): it asks whether the halves differ, not how well, so less than an error bar's.
+DRIFT_MIN_DOF = 2.0
 RULE = "MSER-5 of mu*, Phi and Delta (core.stopping)"  # the averaging start's rule, as summaries name it
 MIN_WINDOW = 1.0  # strain: the shortest window a target may stop the run on
 # strain: the shortest window that may end a run localised. Bands form, drift and dissolve
@@ -47,7 +60,8 @@ CHECK_RECORDS = 10  # a target run judges its window every this many records
 class ErrorBar(NamedTuple):
     mean: float
     error: float     # absolute standard error of the mean (NaN: none to trust)
-    method: str      # "blocking" (its plateau), "tau_int" (the prediction), or "none"
+    method: str      # "tau_int" (the second half's widened prediction), or "none"
+    decision: float = np.nan  # the first half's prediction of the same error, which the stop compares with the target
 
 
 class Verdict(NamedTuple):
@@ -58,12 +72,14 @@ class Verdict(NamedTuple):
     targets: dict       # target name -> relative error wanted
     drifts: dict        # STEADY_SERIES name -> |difference of the halves| / combined error
     homogeneous: bool
+    unresolved: tuple = ()  # STEADY_SERIES names whose MSER start sits at its search limit
 
     @property
     def drifting(self):
-        """The series whose halves disagree, or that the window is too short to tell steady
-        (``drifts`` inf: fewer than ``MIN_INDEPENDENT`` independent records)."""
-        return tuple(n for n, z in self.drifts.items() if not z <= DRIFT_SIGMAS)
+        """The series whose halves disagree, that the window is too short to tell steady
+        (``drifts`` inf: fewer than ``DRIFT_MIN_DOF`` degrees of freedom), or whose transient is
+        not over (``unresolved``)."""
+        return tuple(n for n, z in self.drifts.items() if not z <= DRIFT_SIGMAS or n in self.unresolved)
 
     @property
     def long_enough(self):
@@ -74,20 +90,25 @@ class Verdict(NamedTuple):
     def met(self):
         """Every target met, in a window long enough where nothing drifts."""
         return (self.long_enough and not self.drifting
-                and all(_relative(self.errors[n]) <= t for n, t in self.targets.items()))
+                and all(_decided(self.errors[n]) <= t and np.isfinite(self.errors[n].error) for n, t in self.targets.items()))
 
     def as_record(self):
         """The verdict as the summary stores it."""
         return dict(start=self.start, span=self.span, records=self.records, homogeneous=self.homogeneous, met=self.met,
                     drifting=list(self.drifting), drifts={n: _finite(z) for n, z in self.drifts.items()},
+                    unresolved=list(self.unresolved),
                     errors={n: dict(mean=e.mean, error=_finite(e.error), relative=_finite(_relative(e)), method=e.method,
+                                    decision=_finite(e.decision), decision_relative=_finite(_decided(e)),
                                     target=self.targets[n]) for n, e in self.errors.items()})
 
     def describe(self):
         """One line: the errors against their targets, what drifts, the flow's homogeneity."""
-        parts = [f"{n} {100 * _relative(e):.3g}% ({e.method}) for {100 * self.targets[n]:g}%" for n, e in self.errors.items()]
-        drifts = [n for n in self.drifting if np.isfinite(self.drifts[n])]
-        untold = [n for n in self.drifting if not np.isfinite(self.drifts[n])]
+        parts = [f"{n} {100 * _relative(e):.3g}% ({e.method}; first half predicts {100 * _decided(e):.3g}%) "
+                 f"for {100 * self.targets[n]:g}%" for n, e in self.errors.items()]
+        drifts = [n for n in self.drifting if np.isfinite(self.drifts[n]) and n not in self.unresolved]
+        untold = [n for n in self.drifting if not np.isfinite(self.drifts[n]) and n not in self.unresolved]
+        if self.unresolved:
+            parts.append("transient not over (MSER start at its search limit): " + ", ".join(self.unresolved))
         if drifts:
             parts.append("drifting: " + ", ".join(f"{n} (halves {self.drifts[n]:.1f} sigma apart)" for n in drifts))
         if untold:
@@ -105,31 +126,39 @@ def _relative(e):
     return abs(e.error / e.mean) if e.mean and np.isfinite(e.error) else np.inf
 
 
+def _decided(e):
+    return abs(e.decision / e.mean) if e.mean and np.isfinite(e.decision) else np.inf
+
+
 def _finite(x):
     return float(x) if np.isfinite(x) else None
 
 
+def shortest_window(tau):
+    """The shortest window (in ``tau``'s unit) that gives a series of correlation time
+    ``tau`` an error bar: each half holds ``MIN_DOF`` degrees of freedom, about
+    ``MIN_DOF (2 WINDOW_FACTOR tau)`` (Sokal's window M is about WINDOW_FACTOR tau)."""
+    return 2 * MIN_DOF * 2 * autocorrelation.WINDOW_FACTOR * tau
+
+
 def error_bar(x):
-    """``ErrorBar`` of the mean of ``x``: blocking at its plateau, else the tau_int
-    prediction where the series holds ``MIN_INDEPENDENT`` independent records, else none."""
+    """``ErrorBar`` of the mean of ``x``: the second half's ``autocorrelation.widened_error``
+    of the whole mean (reported), and the first half's (the stop's decision); "none" (NaN)
+    when the second half cannot give one."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
-    if len(x) < MIN_RECORDS:
-        return ErrorBar(float(np.mean(x)) if len(x) else np.nan, np.nan, "none")
-    b = blocking(x)
-    if b.converged:
-        return ErrorBar(b.mean, b.error, "blocking")
-    t = autocorrelation.integrated_time(x)
-    if len(x) >= 2 * t.tau * MIN_INDEPENDENT:
-        return ErrorBar(b.mean, max(float(autocorrelation.predicted_error(t.sigma, t.tau, len(x))), b.error), "tau_int")
-    return ErrorBar(b.mean, np.nan, "none")
+    mean = float(np.mean(x)) if len(x) else np.nan
+    half = len(x) // 2
+    reported = autocorrelation.widened_error(x[half:], len(x))
+    return ErrorBar(mean, reported, "tau_int" if np.isfinite(reported) else "none",
+                    autocorrelation.widened_error(x[:half], len(x)))
 
 
 def drift(x):
     """|mean of the second half - mean of the first| over its standard error, predicted from
     the whole window's sigma and tau_int (each half's error ``sigma sqrt(2 tau / (n/2))``);
-    inf when the window holds fewer than ``MIN_INDEPENDENT`` independent records (a strong
-    drift lengthens tau_int, so it shows here too), 0 for two equal constant halves."""
+    inf when the window holds fewer than ``DRIFT_MIN_DOF`` degrees of freedom (a strong drift
+    lengthens tau_int, so it shows here too), 0 for two equal constant halves."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     half = len(x) // 2
@@ -137,7 +166,7 @@ def drift(x):
         return np.inf
     gap = abs(x[half:].mean() - x[:half].mean())
     t = autocorrelation.integrated_time(x)
-    if len(x) < 2 * t.tau * MIN_INDEPENDENT:
+    if not t.dof >= DRIFT_MIN_DOF:
         return np.inf
     scale = np.sqrt(2) * float(autocorrelation.predicted_error(t.sigma, t.tau, half))
     return 0.0 if gap == 0 else gap / scale if scale > 0 else np.inf
@@ -146,23 +175,44 @@ def drift(x):
 def averaging_start(ts, minimum=MIN_START):
     """Rule 1: the latest MSER-5 start of ``STEADY_SERIES`` after ``minimum`` (strain);
     ``minimum`` itself when the records after it are too few for MSER-5."""
-    w = ts[ts["strain"] >= minimum]
-    if len(w) < 4 * 5:
-        return float(minimum)
-    d = derived_series(w)
-    return max(float(minimum), *(steady_start(w["strain"].to_numpy(), d[n].to_numpy()) for n in STEADY_SERIES))
+    return _start(ts["strain"].to_numpy(dtype=float), derived_series(ts), minimum)[0]
+
+
+MSER_BATCH = 5
+UNRESOLVED_FROM = 0.9  # of MSER's search range: a start from there on means the transient is not over
+
+
+def _start(strain, series, minimum):
+    """(start, the STEADY_SERIES whose MSER start sits at its search limit)."""
+    after = strain >= minimum
+    if after.sum() < 4 * MSER_BATCH:
+        return float(minimum), ()
+    strain = strain[after]
+    # steady_start's candidates end at half the batches; its score is flat near its minimum,
+    # so a start in the last tenth of them may have its best beyond: the limit.
+    limit = strain[int(UNRESOLVED_FROM * ((after.sum() // MSER_BATCH) // 2)) * MSER_BATCH]
+    starts = {n: steady_start(strain, np.asarray(series[n], dtype=float)[after], batch=MSER_BATCH) for n in STEADY_SERIES}
+    return max(float(minimum), *starts.values()), tuple(n for n, s in starts.items() if s >= limit)
 
 
 def judge(ts, targets, minimum=MIN_START):
     """The ``Verdict`` on the time series ``ts`` (``core.runfolder`` columns) for
     ``targets`` (name of a derived series, ``mu_star`` or ``Phi`` -> relative error)."""
-    start = averaging_start(ts, minimum)
-    w = ts[ts["strain"] >= start]
-    d = derived_series(w)
-    span = float(w["strain"].iloc[-1] - w["strain"].iloc[0]) if len(w) > 1 else 0.0
+    return judge_series(ts["strain"].to_numpy(dtype=float), derived_series(ts), targets, minimum)
+
+
+def judge_series(strain, series, targets, minimum=MIN_START):
+    """``judge`` on the records' strains and their derived series (name -> values per
+    record, ``steady.derived_series``'s names: at least ``STEADY_SERIES`` and the targets')."""
+    strain = np.asarray(strain, dtype=float)
+    start, unresolved = _start(strain, series, minimum)
+    inside = strain >= start
+    d = {n: np.asarray(series[n], dtype=float)[inside] for n in set(STEADY_SERIES) | set(targets)}
+    w = strain[inside]
+    span = float(w[-1] - w[0]) if len(w) > 1 else 0.0
     return Verdict(start=start, span=span, records=len(w), errors={n: error_bar(d[n]) for n in targets}, targets=dict(targets),
                    drifts={n: drift(d[n]) for n in STEADY_SERIES},
-                   homogeneous=bool(len(w)) and is_homogeneous(float(d["Delta"].mean())))
+                   homogeneous=bool(len(w)) and is_homogeneous(float(d["Delta"].mean())), unresolved=unresolved)
 
 
 def verdict_state(verdict):

@@ -18,15 +18,20 @@ def steady_summary(ts, start, figure_dir):
     return s, cost
 
 
-def run_summary(folder, start):
+def run_summary(folder, start, verdict=None):
     """The summary fields of the run folder ``folder`` (a ``runfolder.RunFolder``) averaged
     from strain ``start``: ``window``, ``homogeneous``, ``values`` (name -> mean, error,
     converged, tau_int in strain), ``run_time_for`` (the window and CPU seconds 1% on mu*
     and 0.1% on Phi would take) and ``cost``; writes ``cost.csv`` and the two figures into
-    the folder."""
+    the folder. A target run's last ``stopping.Verdict`` (on the same window) gives its
+    targets' errors: the error that stopped the run, or held it, is the one reported, with
+    its ``method`` ("none": no error bar to trust)."""
     s, cost = steady_summary(folder.timeseries(), start, folder.path)
     folder.write_cost(cost)
-    return dict(window=s["window"], homogeneous=s["homogeneous"], values={k: v._asdict() for k, v in s["values"].items()},
+    values = {k: v._asdict() for k, v in s["values"].items()}
+    for name, e in (verdict.errors.items() if verdict is not None else ()):
+        values[name].update(error=e.error, method=e.method)
+    return dict(window=s["window"], homogeneous=s["homogeneous"], values=values,
                 run_time_for=s["targets"], cost=cost.to_dict(orient="records"))
 
 

@@ -1,8 +1,12 @@
 """The cost planner's arithmetic (yade_scripts.core.plan) on hand-computed cases."""
 import math
+import os
+import subprocess
+import sys
 
 import pytest
 
+from tests.conftest import REPO
 from yade_scripts.core import plan, units
 from yade_scripts.core.params import ShearParams
 
@@ -72,3 +76,28 @@ def test_table_wall_schedules_chains_longest_first():
     # LPT on 2 slots: 3 | 2, then 2 -> the slot at 2, then 1 -> the slot at 3
     assert plan.table_wall(plans, above, cores=2) == (4, 3)
     assert plan.table_wall(plans, above, cores=64) == (3, 3)  # the critical path
+
+
+def test_the_shipped_costs_serve_where_nothing_was_measured(tmp_path, monkeypatch):
+    # A fresh clone has no results/bench-law/costs.json: the planner takes the shipped costs
+    # and says so; once make bench-shear has written the file, that one.
+    monkeypatch.chdir(tmp_path)
+    shipped = plan.read_costs()
+    assert shipped.source.startswith("the shipped costs") and shipped.per_grain_step(1, wet=True) == pytest.approx(0.66)
+    assert shipped.per_grain_step(2, wet=False) == pytest.approx(0.30)
+    (tmp_path / "results" / "bench-law").mkdir(parents=True)
+    (tmp_path / plan.COSTS_FILE).write_text('{"what": "here", "us_per_grain_step": {"wet": {"1": 2.0}}}')
+    here = plan.read_costs()
+    assert here.source == f"{plan.COSTS_FILE} (here)" and here.per_grain_step(4, wet=False) == 2.0
+
+
+@pytest.mark.yade
+def test_a_card_is_planned_on_a_fresh_clone(tmp_path):
+    # Issue 30: cli.card --plan said "The planner failed" without make bench-shear's file.
+    card = os.path.join(REPO, "yade_scripts", "tables", "glass_beads_water.card.toml")
+    done = subprocess.run([sys.executable, "-m", "yade_scripts.cli.card", card, "--out", "out", "--plan", "--cores", "2"],
+                          cwd=tmp_path, capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", "")))
+    assert done.returncode == 0, done.stderr[-2000:]
+    text = (tmp_path / "out" / "plan.md").read_text()
+    assert "The planner failed" not in text and "the shipped costs" in text, text[:2000]

@@ -23,11 +23,11 @@ import sys
 import time
 
 from yade_scripts.cli import bench_law, bench_rounds, bench_states
-from yade_scripts.core import runfolder
+from yade_scripts.core import plan, runfolder
 
 CASES = [(wet, I, loop, False) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
 CASES.append((True, 0.1, "fast", True))  # beside a busy core
-COSTS = os.path.join(bench_law.OUT, "costs.json")  # what the planner (cli.plan) reads: us per grain-step by threads
+COSTS = plan.COSTS_FILE  # what the planner reads: us per grain-step by threads
 REGIONS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools", "omp_regions.so")
 
 

@@ -4,15 +4,15 @@ hours and wall time; then the whole table's CPU hours and its wall time on C cor
 of ``--continuation`` included.
 
 Costs per grain-step come from ``--costs FILE`` (JSON ``{"us_per_grain_step": {"wet":
-{"threads": us}, "dry": ...}}``; default ``results/bench-law/costs.json``, which ``make
-bench-shear`` writes from its I = 0.1 fast-route cases on this machine), ``--us US`` (one
+{"threads": us}, "dry": ...}}``; default ``core.plan.COSTS_FILE``, which ``make
+bench-shear`` writes from its I = 0.1 fast-route cases on this machine, else the costs
+shipped in ``yade_scripts/tables/default_costs.json``), ``--us US`` (one
 thread, wet and dry), or ``--calibrate``: a wet and a dry run at the table's N, measured
 first (about a minute). ``--measured DIR``: run folders whose
 autocorrelation times replace the rule at their state points. ``--check DIR``: the
 predicted CPU time of each finished run there (its own strain) against what it measured.
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -21,25 +21,17 @@ import time
 import numpy as np
 
 from yade_scripts import sweep
-from yade_scripts.cli import bench_shear
 from yade_scripts.core import collect, plan, runfolder
 from yade_scripts.core.params import ShearParams, chain_key
-
-COSTS = bench_shear.COSTS
-
 
 def read_costs(args, N):
     if args.calibrate:
         return calibrate(N, args.threads)
     if args.us:
         return plan.Costs({"wet": {1: args.us}}, "--us")
-    path = args.costs or COSTS
-    if not os.path.exists(path):
-        raise SystemExit(f"plan: no costs: {path} is missing (make bench-shear writes it), or give --us")
-    with open(path) as fh:
-        data = json.load(fh)
-    return plan.Costs({kind: {int(k): float(v) for k, v in us.items()} for kind, us in data["us_per_grain_step"].items()},
-                      f"{path} ({data.get('what', '')})")
+    if args.costs and not os.path.exists(args.costs):
+        raise SystemExit(f"plan: no costs: {args.costs} is missing (make bench-shear writes {plan.COSTS_FILE})")
+    return plan.read_costs(args.costs)
 
 
 def calibrate(N, threads, steps=1000, out=os.path.join("results", "plan-calibration")):
@@ -104,7 +96,8 @@ def main(argv=None):
     ap.add_argument("table")
     ap.add_argument("--cores", type=int, required=True)
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads per run (default 1, as the sweep runs them)")
-    ap.add_argument("--costs", help=f"JSON costs per grain-step (default {COSTS})")
+    ap.add_argument("--costs", help=f"JSON costs per grain-step (default {plan.COSTS_FILE} where make bench-shear "
+                                    "wrote it, else the shipped ones)")
     ap.add_argument("--us", type=float, help="microseconds per grain-step on one thread, instead of --costs")
     ap.add_argument("--continuation", action="store_true", help="the sweep runs chains down in I (as make study does)")
     ap.add_argument("--calibrate", action="store_true",

@@ -22,7 +22,9 @@ The model, term by term:
   chain one after another) on ``C // T`` slots, longest first to the least loaded slot
   (LPT, within 4/3 of the best order); never below the longest chain, the critical path.
 """
+import json
 import math
+import os
 from typing import NamedTuple
 
 from . import autocorrelation, model, timestep, units
@@ -35,6 +37,23 @@ TRANSIENT = {"fresh": 3.0, "continued": 1.5}
 # (relative error, window strain) measured at N = 4000 (study.py): 0.3 % on mu*, 0.05 % on Phi in 6 strains
 RULE_WINDOWS = {"mu_star": (0.003, 6.0), "Phi": (0.0005, 6.0)}
 RULE_N = 4000
+
+
+# The costs file: written by make bench-shear (this machine's), read by the planner; without
+# it the planner uses the costs shipped with the package (measured where it was developed).
+COSTS_FILE = os.path.join("results", "bench-law", "costs.json")
+SHIPPED_COSTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tables", "default_costs.json")
+
+
+def read_costs(path=None):
+    """``Costs`` from the JSON file ``path`` (``{"what": ..., "us_per_grain_step": {"wet":
+    {threads: us}, "dry": ...}}``); without one, ``COSTS_FILE`` where make bench-shear has
+    written it, else ``SHIPPED_COSTS`` (the source says which)."""
+    path = path or (COSTS_FILE if os.path.exists(COSTS_FILE) else SHIPPED_COSTS)
+    with open(path) as fh:
+        data = json.load(fh)
+    return Costs({kind: {int(k): float(v) for k, v in us.items()} for kind, us in data["us_per_grain_step"].items()},
+                 f"{os.path.relpath(path) if path != SHIPPED_COSTS else 'the shipped costs'} ({data.get('what', '')})")
 
 
 class Costs(NamedTuple):

@@ -133,7 +133,7 @@ study-local:
 
 # The quasistatic limit here: one chain per P* = 1 and dry (N = 1000) from I = 0.1 down to
 # 3.16e-3 with the study's targets, each run from the state of the one above; the replicas'
-# table adds I = 1e-3 as 4 chains per P*. Resumable (Ctrl-C, start again). Print the cost
+# table adds I = 1e-3 as 5 chains per P* (the replicas: a state point's error from their scatter). Resumable (Ctrl-C, start again). Print the cost
 # first: capillary_law/yade-env python3 -m yade_scripts.cli.plan TABLE --cores 2 --continuation
 quasistatic-local:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local

@@ -14,7 +14,11 @@ Replicas are independent runs (chains from different packings: table lines that 
   its p-value. A small p-value says the error bars are too small (correlation longer than
   the windows, or a replica not steady).
 
-The error bar reported is the larger of the two errors.
+The error bar reported is the larger of the two errors. Replicas without error bars of
+their own (a stop that gives none where a run's window is too short for its correlation
+time, ``core.stopping``) are combined by their scatter alone (``scatter``): the plain mean
+and ``std(m_i) / sqrt(K)``; ``combine_table`` does so for a state point where any replica
+has none.
 """
 from typing import NamedTuple
 
@@ -55,19 +59,32 @@ def combine(means, errors):
     return Combined(mean, max(within, between), within, between, chi2, float(stats.chi2.sf(chi2, k - 1)), k)
 
 
+def scatter(means):
+    """``Combined`` estimate of replicas with ``means`` and no error bars of their own: the
+    plain mean, its error ``std(ddof=1) / sqrt(K)`` (``between``; NaN for one replica)."""
+    m = np.asarray(means, dtype=float)
+    if m.ndim != 1 or len(m) == 0 or not np.all(np.isfinite(m)):
+        raise ValueError("scatter needs a non-empty 1-d sequence of finite means")
+    k = len(m)
+    between = float(np.std(m, ddof=1) / np.sqrt(k)) if k > 1 else np.nan
+    return Combined(float(m.mean()), between, np.nan, between, np.nan, np.nan, k)
+
+
 def combine_table(table, names=("mu_star", "Phi", "z_c")):
     """One row per state point of a run table (``collect.batch_table``): the runs that differ
-    in ``seed`` only, combined; columns ``<name>``, ``<name>_error``, ``<name>_within``,
+    in ``seed`` only, combined (``scatter`` where a replica has no error bar); columns
+    ``<name>``, ``<name>_error``, ``<name>_within``,
     ``<name>_between``, ``<name>_p``, ``replicas``, ``cpu`` (summed), and the parameters."""
     keys = [c for c in STATE_POINT if c in table.columns]
     rows = []
     for key, g in table.groupby(keys, dropna=False):
         row = dict(zip(keys, key if isinstance(key, tuple) else (key,)), replicas=len(g), cpu=float(g["cpu"].sum()))
         for n in names:
-            ok = g[[n, f"{n}_error"]].dropna()
-            ok = ok[ok[f"{n}_error"] > 0]
-            if len(ok):
-                c = combine(ok[n], ok[f"{n}_error"])
+            means = g[n].dropna()
+            errors = g.loc[means.index, f"{n}_error"]
+            if len(means):
+                bare = not (errors > 0).all()  # a replica without its own error bar: the scatter only
+                c = scatter(means) if bare else combine(means, errors)
                 row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
                             f"{n}_p": c.p_value})
         rows.append(row)

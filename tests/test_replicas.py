@@ -52,6 +52,17 @@ def test_a_table_of_replicas_is_grouped_by_state_point():
     assert c["mu_star"].tolist() == pytest.approx([0.4, 0.51])
 
 
+def test_replicas_without_error_bars_are_combined_by_their_scatter():
+    # Phi at N = 1000: a run's window too short for its own error bar (method "none", NaN).
+    c = replicas.scatter([0.590, 0.592, 0.594, 0.596, 0.598])
+    assert c.mean == pytest.approx(0.594) and c.error == pytest.approx(np.std([0, 2, 4, 6, 8], ddof=1) * 1e-3 / np.sqrt(5))
+    assert np.isnan(c.within) and c.replicas == 5
+    t = pd.DataFrame(dict(run=list("abc"), seed=[1, 2, 3], I=[0.1] * 3, P_star=[1.0] * 3, family=["main"] * 3,
+                          Phi=[0.59, 0.60, 0.61], Phi_error=[0.001, np.nan, 0.001], cpu=[1.0] * 3))
+    row = replicas.combine_table(t, names=("Phi",)).iloc[0]
+    assert row["Phi"] == pytest.approx(0.60) and row["Phi_error"] == pytest.approx(0.01 / np.sqrt(3))
+
+
 def test_bad_input():
     with pytest.raises(ValueError, match="positive"):
         replicas.combine([1, 2], [1, 0])

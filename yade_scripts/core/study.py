@@ -45,7 +45,7 @@ TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of m
 # study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
 # replicas' table runs I = 1e-3 as K chains from K packings, each at the target times sqrt(K)
 QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
-QUASISTATIC_REPLICAS = dict(K=4, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
+QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
 FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
 
 

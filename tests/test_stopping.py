@@ -132,8 +132,10 @@ def test_too_short_a_window_meets_nothing():
 
 
 def test_unmet_targets_are_named():
-    v = stopping.judge(series(n=400), {"mu_star": 0.001})
+    v = stopping.judge(series(n=2000), {"mu_star": 0.001})
     assert not v.met and "mu_star above target" in stopping.ending_note(v, "strain")
+    v = stopping.judge(series(n=400), {"mu_star": 0.001})  # halves of 175 records: under 5 dof
+    assert "mu_star without an error bar" in stopping.ending_note(v, "strain")
 
 
 def test_target_parameters():

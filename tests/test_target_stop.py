@@ -41,4 +41,5 @@ def test_an_unreachable_target_runs_to_the_largest_strain(cache, tmp_path):
     s = _run(cache, tmp_path, strain=1.0, target_mu=1e-5)
     assert s["stopped_by"] == "strain" and s["strain"] == pytest.approx(1.0, abs=0.01)
     assert s["status"] in states.FINAL and s["status"] != states.FAILED
-    assert any("mu_star above target" in n for n in s["notes"])
+    # a 0.5-strain window: too short for an error bar at all, and the note says so
+    assert any("mu_star without an error bar" in n for n in s["notes"])

@@ -229,9 +229,12 @@ def ending_note(verdict, stopped_by):
     if stopped_by == "targets":
         how = "the targets stopped the run"
     elif stopped_by == "strain":
-        short = [n for n, t in verdict.targets.items() if not _relative(verdict.errors[n]) <= t]
+        none = [n for n in verdict.targets if not np.isfinite(verdict.errors[n].error)]
+        short = [n for n, t in verdict.targets.items() if n not in none and not _decided(verdict.errors[n]) <= t]
         why = ([f"{', '.join(verdict.drifting)} drifting"] if verdict.drifting else []) + (
-            [f"{', '.join(short)} above target"] if short else [])
+            [f"{', '.join(short)} above target"] if short else []) + (
+            [f"{', '.join(none)} without an error bar (the window is too short for its correlation time: "
+             "replicas give one)"] if none else [])
         how = "the largest strain stopped the run" + (f" ({'; '.join(why)})" if why else "")
     else:
         how = "the run ended before its targets or its largest strain"

@@ -83,12 +83,12 @@ def widened_error(x, n):
     ``MIN_DOF`` degrees of freedom."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
-    if len(x) < MIN_RECORDS:
-        return np.nan
-    t = integrated_time(x)
-    if not t.dof >= MIN_DOF:
-        return np.nan
-    return float(predicted_error(t.sigma, t.tau, n)) * student_factor(t.dof)
+    return widened(integrated_time(x), n) if len(x) >= MIN_RECORDS else np.nan
+
+
+def widened(t, n):
+    """``widened_error`` from the records' ``IntegratedTime`` ``t`` already at hand."""
+    return float(predicted_error(t.sigma, t.tau, n)) * student_factor(t.dof) if t.dof >= MIN_DOF else np.nan
 
 
 def predicted_error(sigma, tau, n):

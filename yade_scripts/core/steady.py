@@ -53,13 +53,18 @@ def average(x, min_blocks=MIN_BLOCKS, spacing=np.nan):
     if len(x) < 2 * min_blocks:
         return Estimate(float(np.mean(x)) if len(x) else np.nan, np.nan, False)
     r, t = blocking(x, min_blocks=min_blocks), autocorrelation.integrated_time(x)
-    error = r.error if r.converged else float(np.nanmax([r.error, autocorrelation.widened_error(x, len(x))]))
+    error = r.error if r.converged else float(np.nanmax([r.error, autocorrelation.widened(t, len(x))]))
     return Estimate(r.mean, error, r.converged, t.tau * spacing, t.sigma)
 
 
 def record_spacing(strain):
     """Strain between records (the median step)."""
     return float(np.median(np.diff(np.asarray(strain, dtype=float)))) if len(strain) > 1 else np.nan
+
+
+def mser_candidates(records, batch=5, max_fraction=0.5):
+    """The latest truncation (in batches) ``steady_start`` searches for ``records`` records."""
+    return int(max_fraction * (records // batch))
 
 
 def steady_start(strain, series, batch=5, max_fraction=0.5):
@@ -75,7 +80,7 @@ def steady_start(strain, series, batch=5, max_fraction=0.5):
     if n < 4:
         raise ValueError(f"steady_start needs at least {4 * batch} records, got {len(x)}")
     means = x[: n * batch].reshape(n, batch).mean(axis=1)
-    d = np.arange(int(max_fraction * n) + 1)
+    d = np.arange(mser_candidates(len(x), batch, max_fraction) + 1)
     left = n - d  # batches kept; suffix sums give every candidate's variance at once
     s1, s2 = np.cumsum(means[::-1])[::-1][d], np.cumsum((means - means.mean())[::-1] ** 2)[::-1][d]
     centred = s1 / left - means.mean()

@@ -41,7 +41,7 @@ from .autocorrelation import MIN_DOF
 from .blocking import MIN_RECORDS
 from .model import is_homogeneous
 from .params import MIN_START
-from .steady import derived_series, steady_start
+from .steady import derived_series, mser_candidates, steady_start
 
 STEADY_SERIES = ("mu_star", "Phi", "Delta")  # the series that must be stationary
 DRIFT_SIGMAS = 3.0  # two halves further apart than this many standard errors: a drift
@@ -190,7 +190,7 @@ def _start(strain, series, minimum):
     strain = strain[after]
     # steady_start's candidates end at half the batches; its score is flat near its minimum,
     # so a start in the last tenth of them may have its best beyond: the limit.
-    limit = strain[int(UNRESOLVED_FROM * ((after.sum() // MSER_BATCH) // 2)) * MSER_BATCH]
+    limit = strain[int(UNRESOLVED_FROM * mser_candidates(int(after.sum()), MSER_BATCH)) * MSER_BATCH]
     starts = {n: steady_start(strain, np.asarray(series[n], dtype=float)[after], batch=MSER_BATCH) for n in STEADY_SERIES}
     return max(float(minimum), *starts.values()), tuple(n for n, s in starts.items() if s >= limit)
 

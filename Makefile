@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast stop-coverage test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: test test-fast stop-coverage reference-data reference-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
@@ -139,6 +139,17 @@ quasistatic-local:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
 quasistatic-replicas:
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
+
+# The quasistatic replicas the repository keeps (yade_scripts/core/reference.py: finished runs'
+# params, summaries and compressed time series): reference-data copies them from REFERENCE_FROM
+# (a sweep folder, under this checkout); reference-report rebuilds their study report and
+# figures from the kept copy alone, into results/reference-report.
+REFERENCE_FROM ?= results/quasistatic-replicas
+REFERENCE = analysis/reference/quasistatic-replicas
+reference-data:
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE)
+reference-report:
+	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
 
 # How often the error-target stop's reported errors cover the truth: synthetic series of
 # known mean through the stop as a run applies it (analysis.stop_coverage), SERIES per case,

@@ -174,7 +174,7 @@ def simulated_strength(states, test):
 def quasistatic_limits(table, card):
     """A quasistatic card's runs (a chain in I per stress) reduced to one row per stress:
     its lowest-I run with mu* and its error replaced by Eq. 10's mu_0 (``study.fits_by_p_star``)
-    and I set to 0; stresses without a fit (fewer than ``study.MIN_FIT_RUNS`` runs) are left
+    and I set to 0; stresses without a fit (fewer than ``study.MIN_FIT_POINTS`` state points) are left
     out. Returns (rows, {run: why left out})."""
     from . import study
     runs = table[table["run"].isin(list(card.run_stresses()))]

@@ -78,7 +78,8 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
     keys = [c for c in STATE_POINT if c in table.columns]
     rows = []
     for key, g in table.groupby(keys, dropna=False):
-        row = dict(zip(keys, key if isinstance(key, tuple) else (key,)), replicas=len(g), cpu=float(g["cpu"].sum()))
+        row = dict(zip(keys, key if isinstance(key, tuple) else (key,)), replicas=len(g),
+                   cpu=float(g["cpu"].sum()) if "cpu" in g else np.nan)
         for n in names:
             means = g[n].dropna()
             errors = g.loc[means.index, f"{n}_error"]

@@ -313,7 +313,8 @@ def _labelled(by_p_star):
 
 def _fit_section(series):
     md, rows = ["## Constitutive fits (Eq. 10)", "",
-                "Main runs only (`analysis.study.main_runs`); variants are left out of every fit.", ""], []
+                "Main runs only (`analysis.study.main_runs`); variants are left out of every fit. Fitted to "
+                "the state points, replicas combined (`analysis.study.state_points`).", ""], []
     for f in series:
         if f.friction is None:
             rows.append((_label(f.p_star), f.note, "", ""))
@@ -350,7 +351,8 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=
     runs = study.main_runs(table)
     series = study.fits_by_p_star(runs)
     md += _fit_section(series)
-    curves = study.fit_curves(runs, series)
+    points = study.state_points(runs)  # what the fits saw: replicas combined
+    curves = study.fit_curves(points, series)
     fitted = {"mu": {_label(ps): (g, mu) for ps, (g, mu, _) in curves.items()},
               "phi": {_label(ps): (g, phi) for ps, (g, _, phi) in curves.items()}}
     for name, label, key in (("mu_star", r"$\mu^*$", "mu"), ("Phi", r"$\Phi$", "phi"), ("N1", r"$N_1/P$", None),
@@ -359,8 +361,9 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=
                              ("kinetic_22", r"$\sigma_{22}^{kin}/\sigma_{22}$", None),
                              ("F12_contact", r"$F_{12}$ of contacts", None),
                              ("F12_distant", r"$F_{12}$ of distant bridges", None)):
-        if name in runs and runs[name].notna().any():
-            f = figures.against_inertial_number(_labelled(study.series_by_p_star(runs, name)), ylabel=label,
+        source = points if key else runs
+        if name in source and source[name].notna().any():
+            f = figures.against_inertial_number(_labelled(study.series_by_p_star(source, name)), ylabel=label,
                                                 path=os.path.join(out, f"{name}_vs_I.png"),
                                                 fitted=fitted.get(key) if key else None)
             md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
@@ -375,7 +378,7 @@ def _with_fabrics(table, path):
         table[f"F12_{kind}"] = table[f"F12_{kind}_error"] = np.nan
     for k, name in table["run"].items():
         folder = os.path.join(path, name)
-        if not os.path.exists(os.path.join(folder, runfolder.TIMESERIES)):
+        if runfolder.RunFolder(folder).timeseries_file() is None:
             continue
         run = load_run(folder)
         idx = window_snapshots(run)
@@ -405,6 +408,6 @@ def _critical_states(crit, effective, out):
 
 def report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=None, data=None):
     """A run folder (has ``timeseries.csv``) or a batch folder (sub-folders with summaries)."""
-    if os.path.exists(os.path.join(path, runfolder.TIMESERIES)):
+    if runfolder.RunFolder(path).timeseries_file() is not None:
         return run_report(path, out)
     return batch_report(path, out, min_p_star, card, data)

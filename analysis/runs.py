@@ -22,12 +22,11 @@ class Run(NamedTuple):
 
 
 def load_run(path):
-    """Read a run folder (any format version ``runfolder`` reads); ``timeseries.csv`` and
-    ``params.json`` are required."""
+    """Read a run folder (any format version ``runfolder`` reads); ``params.json`` and a time
+    series (``timeseries.csv``, or the reference data's ``timeseries.csv.gz``) are required."""
     folder = runfolder.RunFolder(path)
-    for f in (runfolder.PARAMS, runfolder.TIMESERIES):
-        if not folder.exists(f):
-            raise FileNotFoundError(f"{path} is not a run folder: {f} is missing")
+    if not folder.exists(runfolder.PARAMS) or folder.timeseries_file() is None:
+        raise FileNotFoundError(f"{path} is not a run folder: {runfolder.PARAMS} or {runfolder.TIMESERIES} is missing")
     return Run(path, folder.params(), folder.timeseries(), folder.endings(), folder.snapshot_index(), folder)
 
 

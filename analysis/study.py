@@ -11,7 +11,10 @@ them out. The rules they follow, each stated once here:
   variants never (they are compared with the main run at their state point instead); runs
   that ended ``unsteady`` or ``localised`` (the error-target stop, ``core.stopping``) never
   count, and ``left_out`` lists them with why;
-* Eq. 10 per P*: needs 4 main runs with error bars (``MIN_FIT_RUNS``);
+* Eq. 10 per P*: fitted to the state points, the replicas of each (runs that differ in
+  ``seed`` only) combined first (``state_points``: ``analysis.replicas``, whose error is the
+  larger of the within- and between-replica errors); needs 4 state points with error bars
+  (``MIN_FIT_POINTS``);
 * the Mohr-Coulomb line: through the fitted mu_0(P*) of the finite P* >=
   ``MOHR_COULOMB_MIN_P_STAR`` (the study's choice: below P* = 1 the flow localises and the
   yield locus bends), and only with 3 such fits; with fewer there is no line, and the
@@ -32,14 +35,15 @@ import pandas as pd
 
 from yade_scripts.core import states
 
-from . import fits, liquid, stress
+from . import fits, liquid, replicas, stress
 
 
 class SeriesFit(NamedTuple):
-    """Eq. 10 fitted to the runs of one P*: ``friction`` (mu_0, c, alpha) and ``dilatancy``
-    (Phi_0, e, nu) as ``fits.PowerLawFit``, None with ``note`` saying why."""
+    """Eq. 10 fitted to the state points of one P*: ``friction`` (mu_0, c, alpha) and
+    ``dilatancy`` (Phi_0, e, nu) as ``fits.PowerLawFit``, None with ``note`` saying why."""
     p_star: float
-    runs: int
+    points: int         # state points with error bars (each the combined replicas there)
+    runs: int           # the runs behind them
     cpu: float          # CPU seconds of the runs behind the fits
     friction: object
     dilatancy: object
@@ -91,26 +95,35 @@ def why(row):
     return ""
 
 
-MIN_FIT_RUNS = 4  # Eq. 10 has 3 parameters: a fit with a goodness-of-fit test needs 4 runs
+MIN_FIT_POINTS = 4  # Eq. 10 has 3 parameters: a fit with a goodness-of-fit test needs 4 state points
 MOHR_COULOMB_MIN_P_STAR = 1.0
 MOHR_COULOMB_MIN_STATES = 3  # a line with a goodness-of-fit test needs 3 points
+FIT_NAMES = ("mu_star", "Phi")
+
+
+def state_points(runs):
+    """One row per state point of ``runs``: its replicas (runs differing in ``seed`` only)
+    combined by ``replicas.combine_table`` (a lone run is its own point, with its own error
+    bar), sorted by P* and I."""
+    return replicas.combine_table(runs, FIT_NAMES).sort_values(["P_star", "I"]).reset_index(drop=True)
 
 
 def fits_by_p_star(runs):
-    """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over
-    ``runs``: weighted least squares with the blocking error bars (``analysis.fits``); needs
-    ``MIN_FIT_RUNS`` runs with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
+    """Eq. 10, ``mu* = mu_0 + c I^alpha`` and ``1/Phi = 1/Phi_0 + e I^nu``, per P* over the
+    state points of ``runs`` (``state_points``): weighted least squares with each point's
+    error bar, the larger of its replicas' own and their scatter (``analysis.fits``); needs
+    ``MIN_FIT_POINTS`` points with error bars per P*. One ``SeriesFit`` per P*, in increasing P*."""
     out = []
-    for ps, rows in runs.groupby("P_star"):
-        use = _usable(rows, ("mu_star", "Phi"))
-        cpu = float(rows["cpu"].sum()) if "cpu" in rows else math.nan
-        if len(use) < MIN_FIT_RUNS:
-            out.append(SeriesFit(float(ps), len(use), cpu, None, None,
-                                 f"{len(use)} run(s) with error bars: Eq. 10 has 3 parameters, a fit needs "
-                                 f"{MIN_FIT_RUNS}"))
+    for ps, rows in state_points(runs).groupby("P_star"):
+        use = _usable(rows, FIT_NAMES)
+        n_runs, cpu = int(use["replicas"].sum()), float(rows["cpu"].sum())
+        if len(use) < MIN_FIT_POINTS:
+            out.append(SeriesFit(float(ps), len(use), n_runs, cpu, None, None,
+                                 f"{len(use)} state point(s) with error bars: Eq. 10 has 3 parameters, a fit "
+                                 f"needs {MIN_FIT_POINTS}"))
             continue
         i = use["I"].to_numpy(dtype=float)
-        out.append(SeriesFit(float(ps), len(use), cpu,
+        out.append(SeriesFit(float(ps), len(use), n_runs, cpu,
                              fits.friction_law(i, use["mu_star"], use["mu_star_error"]),
                              fits.dilatancy_law(i, use["Phi"], use["Phi_error"]), ""))
     return out

@@ -55,18 +55,19 @@ def _fits(table, series, out):
     rows = []
     for f in series:
         if f.friction is None:
-            rows.append((_label(f.p_star), f.runs) + ("",) * 6 + (f.note, _hours(f.cpu)))
+            rows.append((_label(f.p_star), f"{f.points} ({f.runs})") + ("",) * 6 + (f.note, _hours(f.cpu)))
             continue
-        rows.append((_label(f.p_star), f.runs, *(_pm(v, e, 3) for v, e in zip(f.friction.values, f.friction.errors)),
+        rows.append((_label(f.p_star), f"{f.points} ({f.runs})", *(_pm(v, e, 3) for v, e in zip(f.friction.values, f.friction.errors)),
                      *(_pm(v, e, 4 if k == 0 else 3) for k, (v, e) in enumerate(zip(f.dilatancy.values, f.dilatancy.errors))),
                      f"{f.friction.p_value:.2g} / {f.dilatancy.p_value:.2g} ({f.friction.dof} dof)", _hours(f.cpu)))
-    md += _table(["series", "runs", "mu_0", "c", "alpha", "Phi_0", "e", "nu", "fit p-values mu / Phi", "CPU hours"], rows)
-    md += ["Weighted least squares with the runs' blocking error bars (`analysis.fits`); a p-value below 0.05 "
-           "says the form or the error bars do not fit.", ""]
-    runs = study.main_runs(table)
-    curves = study.fit_curves(runs, series)
+    md += _table(["series", "state points (runs)", "mu_0", "c", "alpha", "Phi_0", "e", "nu", "fit p-values mu / Phi", "CPU hours"], rows)
+    md += ["Weighted least squares over the state points (`analysis.fits`), the replicas at each combined "
+           "first (`analysis.study.state_points`): a point's error bar is the larger of its replicas' own "
+           "errors and their scatter. A p-value below 0.05 says the form or the error bars do not fit.", ""]
+    points = study.state_points(study.main_runs(table))
+    curves = study.fit_curves(points, series)
     for name, k, label in (("mu_star", 1, r"$\mu^*$"), ("Phi", 2, r"$\Phi$")):
-        groups = {_label(ps): v for ps, v in study.series_by_p_star(runs, name).items()}
+        groups = {_label(ps): v for ps, v in study.series_by_p_star(points, name).items()}
         fitted = {_label(ps): (c[0], c[k]) for ps, c in curves.items()}
         if groups:
             md += _figure(figures.against_inertial_number(groups, label, os.path.join(out, f"{name}_of_I.png"), fitted),

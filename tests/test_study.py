@@ -4,10 +4,11 @@ import math
 import os
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from analysis import __main__ as cli
-from analysis import geomechanics, study
+from analysis import fits, geomechanics, study
 from yade_scripts.core import collect, runfolder
 from yade_scripts.core import study as grid
 from yade_scripts.core import table as param_table
@@ -62,6 +63,26 @@ def test_eq10_fits_recover_the_parameters_within_their_error_bars(folder):
                 assert abs(v - truth[name]) < 3 * e, (f.p_star, name, v, e)  # 3 sigma: 1 in 370 misses
             assert fit.dof == len(INERTIAL) - 3
         assert f.cpu == pytest.approx(len(INERTIAL) * 3600.0)
+
+
+def test_eq10_is_fitted_to_state_points_with_the_replicas_scatter_as_their_error():
+    # Two replicas per I at mu_true -+ d and Phi_true -+ d_phi, each stating an error 20x
+    # smaller than d: the combined point sits on the law with error d (between-replica:
+    # within sqrt(chi2) = (e/sqrt 2) sqrt(2 d^2/e^2)), so the fit must equal a fit of the exact
+    # law with errors d, and not the one the replicas' own error bars would give.
+    d, d_phi, i = 0.01, 0.002, np.array(INERTIAL)
+    mu = _mu0(1.0) + C * i**ALPHA
+    phi = 1 / (1 / PHI_0 + E * i**NU)
+    rows = [dict(family="main", N=1000, I=x, P_star=1.0, seed=seed, cpu=10.0, status="complete",
+                 mu_star=m + sign * d, mu_star_error=d / 20, Phi=f + sign * d_phi, Phi_error=d_phi / 20)
+            for x, m, f in zip(i, mu, phi) for seed, sign in ((1, -1), (2, 1))]
+    (f,) = study.fits_by_p_star(pd.DataFrame(rows))
+    assert (f.points, f.runs, f.cpu) == (len(i), 2 * len(i), 20.0 * len(i))
+    for got, want in ((f.friction, fits.friction_law(i, mu, np.full(len(i), d))),
+                      (f.dilatancy, fits.dilatancy_law(i, phi, np.full(len(i), d_phi)))):
+        np.testing.assert_allclose(got.values, want.values, rtol=1e-6)
+        np.testing.assert_allclose(got.errors, want.errors, rtol=1e-6)
+    np.testing.assert_allclose(f.friction.values, [_mu0(1.0), C, ALPHA], rtol=1e-6)
 
 
 def test_mohr_coulomb_line_through_the_critical_states(folder):

@@ -51,6 +51,7 @@ from .registry import STRESS_PARTS
 
 FORMAT_VERSION = 3
 PARAMS, TIMESERIES, ENDINGS, SUMMARY, COST = "params.json", "timeseries.csv", "endings.csv", "summary.json", "cost.csv"
+TIMESERIES_GZ = TIMESERIES + ".gz"  # the compressed form reference data keep (core.reference)
 CHECKPOINT_SCENE, CHECKPOINT_META = "checkpoint.yade.gz", "checkpoint.json"
 SNAPSHOTS = "snapshots.h5"
 RUN_LOG, ATTEMPTS, LOCK = "run.log", "attempts.json", ".sweep-lock"
@@ -500,8 +501,18 @@ class RunFolder:
             raise ValueError(f"{self.path}: run folder format {version}; this package reads versions <= {FORMAT_VERSION}")
         return upgrade_record(self._raw_params())
 
+    def timeseries_file(self):
+        """The time series' file: ``timeseries.csv``, else ``timeseries.csv.gz``; None without either."""
+        for name in (TIMESERIES, TIMESERIES_GZ):
+            if self.exists(name):
+                return self.file(name)
+        return None
+
     def timeseries(self):
-        return pd.read_csv(self.file(TIMESERIES))
+        path = self.timeseries_file()
+        if path is None:
+            raise FileNotFoundError(f"{self.path}: no {TIMESERIES} (or {TIMESERIES_GZ})")
+        return pd.read_csv(path)
 
     def endings(self):
         return pd.read_csv(self.file(ENDINGS)) if self.exists(ENDINGS) else None

@@ -1,0 +1,66 @@
+"""Reference data (``core.reference``): a sweep's finished runs cut to params, summary and a
+compressed time series, read back by the analysis as the sweep itself is."""
+import gzip
+import os
+
+import numpy as np
+import pandas as pd
+
+from analysis.runs import load_run
+from analysis.study_report import study_report
+from yade_scripts.core import collect, reference, runfolder, states
+from yade_scripts.core.params import ShearParams
+
+
+VALUES = dict(mu_star=(0.4, 0.004), Phi=(0.58, 0.001), z_c=(4.0, 0.01), z_d=(0.5, 0.01), capillary_22=(-0.3, 0.002),
+              N1=(0.05, 0.01), N2=(0.02, 0.01))
+
+
+def _sweep(root, rng, going=True):
+    """Three runs of a chain in I, the last one still going (no summary) or not there."""
+    for k, i in enumerate((0.1, 0.0316, 0.01)[:3 if going else 2]):
+        p = ShearParams(N=1000, I=i, P_star=1.0, strain=4, steady_from=1, seed=k + 1)
+        f = runfolder.RunFolder(os.path.join(root, f"qs-I{i:g}"))
+        f.start(dict(p.to_record(), averaging_start=1.0, rupture_distance=p.rupture_distance))
+        rows = 400
+        ts = {c: rng.normal(0.0, 1.0, rows) for c in runfolder.TS_COLUMNS}
+        ts.update(iter=np.arange(rows) * 100, strain=np.linspace(0, 4, rows), Phi=0.58 + 1e-3 * ts["Phi"],
+                  s22=-1.0 + 0.01 * ts["s22"], s12=0.4 + 0.01 * ts["s12"])
+        runfolder.write_csv(f.file(runfolder.TIMESERIES), pd.DataFrame(ts)[list(runfolder.TS_COLUMNS)])
+        if k < 2:
+            f.write_summary(dict(params=p.to_record(), status=states.COMPLETE, cpu=10.0, wall=10.0, steps=1,
+                                 values={n: dict(mean=m, error=e, converged=True) for n, (m, e) in VALUES.items()}))
+    runfolder.write_text(os.path.join(root, reference.TABLE), "the table\n")
+
+
+def test_finished_runs_are_kept_small_and_read_back_as_the_sweep_is(tmp_path):
+    sweep, dest = str(tmp_path / "sweep"), str(tmp_path / "ref")
+    _sweep(sweep, np.random.default_rng(3))
+    names = reference.export(sweep, dest)
+    assert names == ["qs-I0.0316", "qs-I0.1"]  # the run still going is not a result yet
+    assert sorted(os.listdir(dest)) == ["qs-I0.0316", "qs-I0.1", reference.TABLE]
+    for name in names:
+        assert sorted(os.listdir(os.path.join(dest, name))) == sorted(
+            [runfolder.PARAMS, runfolder.SUMMARY, runfolder.TIMESERIES_GZ])
+        got, want = load_run(os.path.join(dest, name)).ts, load_run(os.path.join(sweep, name)).ts
+        assert list(got.columns) == list(reference.COLUMNS)
+        # 8 significant digits: relative 5e-8 of each value
+        np.testing.assert_allclose(got.to_numpy(), want[list(reference.COLUMNS)].to_numpy(), rtol=6e-8, atol=0)
+    got, want = collect.batch_table(dest), collect.batch_table(sweep)
+    want = want[want["run"].isin(names)].reset_index(drop=True)
+    cols = ["run", "I", "seed", "status", "mu_star", "mu_star_error", "Phi", "Phi_error", "cpu"]
+    pd.testing.assert_frame_equal(got[cols], want[cols])
+    gz = os.path.join(dest, names[0], runfolder.TIMESERIES_GZ)
+    before = open(gz, "rb").read()
+    reference.export(sweep, dest)  # again: the same bytes, so the repository sees no change
+    assert open(gz, "rb").read() == before and gzip.decompress(before).startswith(b"iter,time,strain")
+    assert reference.size(dest) < 0.5 * sum(os.path.getsize(os.path.join(sweep, n, runfolder.TIMESERIES)) for n in names)
+
+
+def test_the_study_report_reads_the_reference_form(tmp_path):
+    sweep, dest = str(tmp_path / "sweep"), str(tmp_path / "ref")
+    _sweep(sweep, np.random.default_rng(4), going=False)
+    reference.export(sweep, dest)
+    a = open(study_report(sweep, str(tmp_path / "a"))).read()
+    b = open(study_report(dest, str(tmp_path / "b"))).read()
+    assert ": 2 runs," in a and b == a.replace("`sweep`", "`ref`")

@@ -1,0 +1,30 @@
+"""``python3 -m yade_scripts.cli.reference SWEEP DEST``: the finished runs of the sweep folder
+SWEEP copied into DEST in the small form the repository keeps (``core.reference``: params,
+summary, the time series cut and compressed), with the total size. ``make reference-data``
+does it for the quasistatic replicas; ``python -m analysis study DEST --out DIR`` then
+rebuilds their report."""
+import argparse
+import os
+import sys
+
+from yade_scripts.core import reference
+
+LIMIT_MB = 10.0  # what the repository takes for reference data in all
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.reference", description=__doc__)
+    parser.add_argument("sweep", help="a sweep folder (one run folder per line of its table)")
+    parser.add_argument("dest", help="the reference folder, e.g. analysis/reference/quasistatic-replicas")
+    args = parser.parse_args(argv)
+    names = reference.export(args.sweep, args.dest)
+    if not names:
+        parser.exit(2, f"reference: no finished runs under {args.sweep}\n")
+    mb, root = reference.size(args.dest) / 1e6, os.path.dirname(os.path.abspath(args.dest))
+    total = reference.size(root) / 1e6
+    print(f"reference: {len(names)} runs in {args.dest}: {mb:.2f} MB; {total:.2f} MB of reference data under {root}"
+          + (f", over the {LIMIT_MB:g} MB the repository takes" if total > LIMIT_MB else ""))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,53 @@
+"""Reference data: a sweep's finished runs in the small form the repository keeps
+(``analysis/reference/<sweep>/``), from which ``python -m analysis study`` rebuilds the
+report and its figures as it does from the sweep itself.
+
+Per run folder: ``params.json`` and ``summary.json`` as the run wrote them, and its time
+series cut to ``COLUMNS`` and gzip-compressed (``timeseries.csv.gz``, which
+``runfolder.RunFolder`` reads where ``timeseries.csv`` is absent). Snapshots, endings,
+checkpoints and logs stay behind (they are the bulk). Only runs in a final state are
+taken (``states.FINAL``): a run still going, or stopped, is not a result yet.
+"""
+import gzip
+import os
+
+from . import collect, runfolder, states
+
+# the time series kept: enough for mu* = -s12/s22, Phi, z_c, z_d, Delta, the stress error and the cost
+COLUMNS = ("iter", "time", "strain", "wall", "cpu", "Phi", "s11", "s22", "s33", "s12",
+           "z_c", "z_d", "n_real", "Delta", "err22", "z_b")
+TABLE = "table.txt"  # the sweep's copy of its table, kept beside the runs
+FLOAT_FORMAT = "%.8g"  # the series' precision: 8 digits, well inside any quantity's scatter
+
+
+def export(sweep, dest):
+    """Copy the finished runs of the sweep folder ``sweep`` into ``dest`` in the reference
+    form (runs already there are replaced; others are kept). Returns the names copied."""
+    names = []
+    for path in collect.run_folders(sweep):
+        folder = runfolder.RunFolder(path)
+        if folder.state() not in states.FINAL or folder.timeseries_file() is None:
+            continue
+        name = os.path.basename(path)
+        out = runfolder.RunFolder(os.path.join(dest, name))
+        os.makedirs(out.path, exist_ok=True)
+        for f in (runfolder.PARAMS, runfolder.SUMMARY):
+            with open(folder.file(f)) as fh:
+                runfolder.write_text(out.file(f), fh.read())
+        ts = folder.timeseries()
+        kept = ts[[c for c in COLUMNS if c in ts.columns]]
+        text = kept.to_csv(index=False, float_format=FLOAT_FORMAT)
+        # mtime=0: the same series gives the same bytes (no diff in the repository when re-exported)
+        runfolder.write_atomic(out.file(runfolder.TIMESERIES_GZ),
+                               lambda fh: fh.write(gzip.compress(text.encode(), mtime=0)), mode="wb")
+        names.append(name)
+    table = os.path.join(sweep, TABLE)
+    if names and os.path.exists(table):
+        with open(table) as fh:
+            runfolder.write_text(os.path.join(dest, TABLE), fh.read())
+    return names
+
+
+def size(dest):
+    """Bytes under ``dest``."""
+    return sum(os.path.getsize(os.path.join(d, f)) for d, _, files in os.walk(dest) for f in files)

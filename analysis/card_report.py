@@ -7,7 +7,7 @@ from yade_scripts.core import card as cards
 from yade_scripts.core import collect
 
 from . import card_results as cr
-from . import figures, geomechanics
+from . import figures, geomechanics, study
 from .markdown import figure as _figure, pm as _pm, table as _table
 
 VARIABLES = {"simple shear": (r"$\sigma_n = \sigma_{22}$ (kPa)", r"$\tau = \sigma_{12}$ (kPa)"),
@@ -23,11 +23,20 @@ def find_card(path):
     return None
 
 
-def section(table, path, out, card=None, data=None):
+def section(table, path, out, card=None, data=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     """The card section of a report on ``path`` (``card_section``), with ``card`` or the
-    folder's own; [] when there is none."""
+    folder's own; [] when there is none. Only the runs that count (``study.counted``: not
+    unsteady or localised) enter it; the card's runs left out are listed with why."""
     card = card or find_card(path)
-    return card_section(table, card, out, data) if card is not None else []
+    if card is None:
+        return []
+    mine = table[table["run"].isin(list(card.run_stresses()))]
+    gone = study.left_out(mine)
+    md = card_section(table[study.counted(table)], card, out, data, min_p_star)
+    if len(gone):
+        md += ["Card runs left out (`analysis.study.left_out`): "
+               + "; ".join(f"{r['run']} ({r['why'] or r['status']})" for _, r in gone.iterrows()) + ".", ""]
+    return md
 
 
 def _line(s):
@@ -35,10 +44,12 @@ def _line(s):
             f"(chi2/dof = {s.fit.chi2:.3g}/{s.fit.dof})")
 
 
-def card_section(table, card, out, data=None):
+def card_section(table, card, out, data=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR):
     """Markdown lines: strength against normal stress in kPa, the friction angle and cohesion
     by both criteria, the p-q plane, the liquid each run ended with, the Rumpf strength;
-    with ``data`` (``card_results.LabData``) the user's points and line beside them."""
+    with ``data`` (``card_results.LabData``) the user's points and line beside them. The
+    strength lines follow the Mohr-Coulomb line's rule (``study.critical_states``): runs at
+    a finite P* below ``min_p_star`` are shown but left out of the lines."""
     md = ["## In the card's units", "", f"{card.rate_note}; {cards.policy_note(card)}.", ""]
     if card.inertial_number is None:  # a chain per stress: Eq. 10's limit mu_0 stands for it
         limits, why = cr.quasistatic_limits(table, card)
@@ -67,6 +78,13 @@ def card_section(table, card, out, data=None):
                   "sigma_3 (kPa)", "w ended (%)", "S ended", "Rumpf (kPa)"], rows)
     md += [f"w and S from each run's own z (z_c + z_d) at V/a^3 = {card.volume_ratio:.4g}; the card's "
            f"{card.liquid_given}. Rumpf: Phi z F0/(pi a^2).", ""]
+    below = st["P_star"] < min_p_star  # a dry card's P* is inf
+    if below.any():
+        md += [f"The strength lines keep every stress of the card, also those below the Mohr-Coulomb line's bound "
+               f"P* >= {min_p_star:g} (`analysis.study`): {', '.join(f'{r.run} (P* = {r.P_star:.3g})' for r in st[below].itertuples())}. "
+               "A card's line is compared with tests over the same stresses, so it spans them all; but there the "
+               "study finds the locus bending (the flow localises below P* = 1), so read its cohesion as a fit over "
+               "this range, not as the study's critical-state line.", ""]
     tests = ("simple shear", "triaxial") if data is None else (data.test,)
     for test in tests:
         try:

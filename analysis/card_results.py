@@ -36,8 +36,8 @@ TESTS = SHEAR_TESTS + (TRIAXIAL,)
 
 def stresses(table, card):
     """Per run of the card (rows of ``table`` named by ``card.points()``): its physical
-    stresses in Pa with errors, principal stresses and the Mohr circle. Runs the card does
-    not name are left out."""
+    stresses in Pa with errors, principal stresses and the Mohr circle, and its P*. Runs the
+    card does not name are left out."""
     names = card.run_stresses()
     rows = table[table["run"].isin(list(names))]
     s22 = rows["run"].map(names).to_numpy(dtype=float)
@@ -52,6 +52,7 @@ def stresses(table, card):
     d11 = (s11 - s22) / 2
     radius_e = np.hypot(d11 / radius * n1e * s22 / 2, s12 / radius * s12e)
     return pd.DataFrame(dict(run=rows["run"].to_numpy(), I=rows["I"].to_numpy(dtype=float), s22=s22,
+                             P_star=[float(card.p_star(s)) for s in s22],
                              s12=s12, s12_error=s12e, s11=s11, s33=s33, sigma_1=s1, sigma_3=s3,
                              center=(s1 + s3) / 2, radius=(s1 - s3) / 2, radius_error=radius_e,
                              center_error=n1e * s22 / 2))

@@ -336,7 +336,7 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=
         raise FileNotFoundError(f"no */summary.json under {path}")
     out = out or os.path.join(path, runfolder.REPORT_DIR)
     os.makedirs(out, exist_ok=True)
-    unusable, table = study.left_out(table), table[study.counted(table)]
+    everything, unusable, table = table, study.left_out(table), table[study.counted(table)]
     table = _with_fabrics(table.sort_values(["P_star", "I"]).reset_index(drop=True), path)
     runfolder.write_csv(os.path.join(out, "runs.csv"), table)
     cols = ["run", "N", "I", "P_star", "V", "mu_star", "mu_star_error", "Phi", "Phi_error", "z_c", "z_d", "wall"]
@@ -368,7 +368,7 @@ def batch_report(path, out=None, min_p_star=study.MOHR_COULOMB_MIN_P_STAR, card=
                                                 fitted=fitted.get(key) if key else None)
             md += _figure(f, f"{name} against I, one series per P*" + (" (lines: Eq. 10 fits)" if key else ""))
     md += _critical_states(study.critical_states(series, min_p_star), study.effective_pressure(table, series), out)
-    md += card_report.section(table, path, out, card, data)  # in a material card's units
+    md += card_report.section(everything, path, out, card, data, min_p_star)  # it takes the runs that count
     return write(out, md)
 
 

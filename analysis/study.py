@@ -105,6 +105,8 @@ def state_points(runs):
     """One row per state point of ``runs``: its replicas (runs differing in ``seed`` only)
     combined by ``replicas.combine_table`` (a lone run is its own point, with its own error
     bar), sorted by P* and I."""
+    if runs.empty:
+        return runs.assign(replicas=0)  # no rows, and the columns every caller groups by
     return replicas.combine_table(runs, FIT_NAMES).sort_values(["P_star", "I"]).reset_index(drop=True)
 
 

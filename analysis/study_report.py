@@ -300,5 +300,5 @@ def study_report(path, out=None, material=None, min_p_star=study.MOHR_COULOMB_MI
     md += _ages(table, path) + _variants(table) + _replicas(table)
     if material is not None:
         md += _geomechanics(table, series, crit, material, out)
-    md += card_report.section(table, path, out, card, data)  # in a material card's units
+    md += card_report.section(table, path, out, card, data, min_p_star)  # in a material card's units
     return write(out, md)

@@ -1,6 +1,7 @@
 """Results in a card's units and the data overlay (analysis.card_results) on hand-built
 cases with known answers."""
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -119,3 +120,40 @@ def test_the_report_section_gives_both_criteria_and_the_data_beside_them(tmp_pat
     md = "\n".join(card_report.card_section(runs, c, str(tmp_path), cr.read_lab_data(f)))
     assert "The data (direct shear, compared as simple shear)" in md and "Mahalanobis distance" in md
     assert (tmp_path / "strength_direct_shear.png").exists() and (tmp_path / "card_p_q.png").exists()
+
+
+def _card_folder(root, c, mu, unsteady):
+    """Run folders of the card's runs, mu* given per stress; the run named ``unsteady`` ended
+    unsteady (values, but not a steady flow)."""
+    from yade_scripts.core import runfolder
+    for p, m in zip(c.points(), mu):
+        for name, q in p.params:
+            f = runfolder.RunFolder(os.path.join(root, name))
+            f.start(dict(q.to_record(), averaging_start=2.0, rupture_distance=q.rupture_distance))
+            values = dict(mu_star=(m, 0.002), Phi=(0.55, 1e-3), z_c=(3.0, 0.01), z_d=(2.0, 0.01), N1=(0.0, 0.01),
+                          N2=(0.0, 0.01), capillary_22=(-0.1, 0.001))
+            f.write_summary(dict(params=q.to_record(), status="unsteady" if name == unsteady else "complete",
+                                 cpu=60.0, wall=60.0, steps=1,
+                                 values={k: dict(mean=v, error=e, converged=True) for k, (v, e) in values.items()}))
+
+
+def _card_part(report_md):
+    return report_md[report_md.index("## In the card's units"):]
+
+
+def test_both_reports_give_the_card_the_runs_that_count(tmp_path):
+    from analysis.report import batch_report
+    from analysis.study_report import study_report
+    c = card.parse(dict(CARD, test={"normal_stresses": ["2 kPa", "5 kPa", "10 kPa", "20 kPa"], "inertial_number": 0.1}))
+    sigma = np.array([2e3, 5e3, 10e3, 20e3])
+    mu = (C + sigma * math.tan(math.radians(PHI))) / sigma
+    mu[1] = 2.0  # the unsteady run's value: far off the line, so its entering would show
+    unsteady = c.points()[1].params[0][0]
+    _card_folder(str(tmp_path / "runs"), c, mu, unsteady)
+    study = _card_part(open(study_report(str(tmp_path / "runs"), str(tmp_path / "study"), card=c)).read())
+    batch = _card_part(open(batch_report(str(tmp_path / "runs"), str(tmp_path / "batch"), card=c)).read())
+    assert study == batch
+    assert f"Card runs left out (`analysis.study.left_out`): {unsteady} (still drifting" in study
+    assert unsteady not in study.split("Card runs left out")[0]  # not in the table, not in the lines
+    assert f"c = {C / 1e3:.3g} ± " in study and f"phi = {PHI:.3g} ± " in study
+    assert "also those below the Mohr-Coulomb line's bound P* >= 1" in study  # 2 kPa: P* = 0.87

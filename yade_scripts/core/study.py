@@ -43,7 +43,8 @@ TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of m
           "quasistatic_local.table": "make quasistatic-local", "quasistatic_replicas.table": "make quasistatic-replicas"}
 # make quasistatic-local: one chain per P* = 1 and dry at N = 1000, from I = 0.1 down with the
 # study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
-# replicas' table runs I = 1e-3 as K chains from K packings, each at the target times sqrt(K)
+# replicas' table runs I = 1e-3 as K chains from K packings, each at the mu* target times
+# sqrt(K) and no Phi target (quasistatic_grid says why)
 QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
 QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
 FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
@@ -91,8 +92,11 @@ def local_grid():
 
 def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"]):
     """Chains down in I (run with ``--continuation``): N = 1000, P* = 1 and dry, the study's
-    targets (times sqrt(replicas) per replica, so that the replicas combined meet them),
-    ``replicas`` seeds per state point."""
+    targets, ``replicas`` seeds per state point. Replicas run at the mu* target times
+    sqrt(replicas), so that the replicas combined meet it, and with no Phi target: at N = 1000
+    Phi's correlation time is of the order of the strains a run can afford (a replica at
+    I = 0.1 had no Phi error bar after 6 strains of window), so a Phi target would run every
+    replica to its largest strain; the state point's Phi error is the replicas' scatter."""
     rows = []
     scale = math.sqrt(replicas)
     for p in QUASISTATIC["P_star"]:
@@ -100,7 +104,7 @@ def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"]):
             for i in inertial_numbers:
                 row = _point("qs", p, i, N=QUASISTATIC["N"], strain=QUASISTATIC["strain"], snapshot_every=None,
                              endings=None, target_mu=TARGETS["target_mu"] * scale,
-                             target_phi=TARGETS["target_phi"] * scale)
+                             target_phi=TARGETS["target_phi"] if replicas == 1 else None)
                 row["seed"] = seed if replicas > 1 else None
                 if replicas > 1:
                     row["description"] += f"-seed{seed}"

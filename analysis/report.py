@@ -22,7 +22,6 @@ from . import ages, card_report, clusters, figures, liquid, profiles, stress, st
 from .markdown import figure as _figure, pm as _pm, table as _table, write
 from .runs import averaging_start as _start, is_wet, load_run, read_snapshot, run_lifetimes, window_snapshots
 
-RADIUS = units.DIAMETER / 2
 CLUSTER_THRESHOLDS = np.concatenate([[0.0], np.geomspace(0.01, 10, 25)])
 
 
@@ -223,9 +222,9 @@ def _profiles(run, out, ctx):
         grains, _, h = read_snapshot(run, r)
         l2, gdot = h[1, 1], r["shear_rate"]
         area = np.linalg.norm(np.cross(h[:, 0], h[:, 2]))
-        u = profiles.velocity_profile(grains["y"], grains["vx"], gdot, RADIUS, l2)
+        u = profiles.velocity_profile(grains["y"], grains["vx"], gdot, units.RADIUS, l2)
         vel.append(u.values / (gdot * l2))
-        phi.append(profiles.solid_fraction_profile(grains["y"], RADIUS, l2, area).values)
+        phi.append(profiles.solid_fraction_profile(grains["y"], units.RADIUS, l2, area).values)
         deltas.append(profiles.deviation_from_linear(u.values, gdot * l2))
     x = u.centres / l2
     mean_u = np.nanmean(vel, axis=0)

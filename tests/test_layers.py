@@ -11,7 +11,9 @@ import pytest
 from tests.conftest import REPO
 from tests.imports import imports
 
-DRIVER = ("shear", "shear_scene", "recorder", "scene", "pendular", "packing", "threads", "sweep", "remote_console")
+# the driver: every module directly in yade_scripts/ (core/ and cli/ are layers of their own)
+DRIVER = tuple(sorted(f[:-3] for f in os.listdir(os.path.join(REPO, "yade_scripts"))
+                      if f.endswith(".py") and f != "__init__.py"))
 # Imported first in a subprocess: YADE cannot be imported after it.
 NO_YADE = ("import sys\n"
            "class NoYade:\n"

@@ -57,7 +57,7 @@ def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):
     side = (N * math.pi / 6 / (INITIAL_FRACTION * aspect)) ** (1 / 3)
     size = (side, aspect * side, side)
     sp = pack.SpherePack()
-    n = sp.makeCloud((0, 0, 0), size, rMean=scene.RADIUS, rRelFuzz=0, num=N, periodic=True, seed=seed)
+    n = sp.makeCloud((0, 0, 0), size, rMean=units.RADIUS, rRelFuzz=0, num=N, periodic=True, seed=seed)
     if n != N:
         raise RuntimeError(f"packing: placed {n} of {N} grains at Phi = {INITIAL_FRACTION}")
     material = scene.grain_material(kappa, poisson, mu=0.0)

@@ -10,7 +10,6 @@ from .core import timestep, units
 from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
 O = Omega()
-RADIUS = units.DIAMETER / 2
 
 
 def grain_material(kappa, poisson, mu):
@@ -24,7 +23,7 @@ def new_periodic_scene(hsize, positions, material):
     O.periodic = True
     O.cell.hSize = hsize
     O.materials.append(material)
-    O.bodies.append([utils.sphere(tuple(c), RADIUS, material=material) for c in positions])
+    O.bodies.append([utils.sphere(tuple(c), units.RADIUS, material=material) for c in positions])
 
 
 def set_flowing_state(velocities, angular_velocities, velgrad):
@@ -74,13 +73,13 @@ def step_size(ip2, kappa, poisson, dt_factor):
     """Time step of the static limit of the documented rule (``timestep.time_step``) for this
     scene's law: a scene without flow (packing preparation)."""
     return timestep.time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
-                              capillary_slope=ip2.contactSlope(RADIUS, RADIUS), factor=dt_factor)
+                              capillary_slope=ip2.contactSlope(units.RADIUS, units.RADIUS), factor=dt_factor)
 
 
 def run_step(ip2, params):
     """Time step of a shear run (``timestep.run_step``: the static and the collision limit at
     ``params.I``) for this scene's law, its pairs' liquid as it is now."""
-    return timestep.run_step(params, ip2.contactSlope(RADIUS, RADIUS))
+    return timestep.run_step(params, ip2.contactSlope(units.RADIUS, units.RADIUS))
 
 
 def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):
@@ -91,7 +90,7 @@ def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(),
     ``generic``, YADE's InteractionLoop and NewtonIntegrator (the reference). The guard stops
     the run in the step its state stops being finite (before the collider would abort YADE on
     it)."""
-    contact, law = contact_engines(ip2, RADIUS, O.materials, record_endings=record_endings,
+    contact, law = contact_engines(ip2, units.RADIUS, O.materials, record_endings=record_endings,
                                    verlet_dist=verlet_dist, loop=loop)
     fast = isinstance(contact[1], wrapper.PendularLoop)
     newton = (wrapper.SphereNewtonIntegrator if fast else wrapper.NewtonIntegrator)(damping=0, label="newton")

@@ -81,7 +81,7 @@ def _functors():
 def _apply_liquid(params):
     """The liquid of ``params`` given to the running scene's functor and pairs."""
     pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
-                           scene.liquid_physics(params), scene.RADIUS)
+                           scene.liquid_physics(params), units.RADIUS)
 
 
 def _guard():

@@ -25,6 +25,8 @@ import subprocess
 import tempfile
 import time
 
+from .core import processes
+
 DAEMONS = {"slurmctld": "/usr/sbin/slurmctld", "slurmd": "/usr/sbin/slurmd", "munged": "/usr/sbin/munged"}
 DRAIN = 20.0  # seconds stop waits for cancelled jobs to leave the queue (KillWait is 5)
 STATE = "daemons.json"  # the daemons' pids, for ``stop`` from another process (``make slurm-down``)
@@ -218,7 +220,7 @@ class LocalSlurm:
         out = open(os.path.join(self.folder, "log", name + ".out"), "w")
         self.children[name] = subprocess.Popen(argv, env=self.env(), stdout=out, stderr=subprocess.STDOUT,
                                                start_new_session=True,
-                                               preexec_fn=_die_with_parent if self.die_with_owner else None)
+                                               preexec_fn=processes.die_with_parent if self.die_with_owner else None)
 
     @classmethod
     def attach(cls, folder):
@@ -311,12 +313,6 @@ def end_processes(pids, children=(), grace=10.0):
             os.kill(p, signal.SIGKILL)
     for c in children:
         c.wait()
-
-
-def _die_with_parent():
-    """In a child before exec: SIGTERM when the parent dies (Linux prctl PR_SET_PDEATHSIG)."""
-    import ctypes
-    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)
 
 
 def step_daemons():

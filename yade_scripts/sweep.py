@@ -53,7 +53,7 @@ import sys
 import time
 
 from . import job_watch
-from .core import collect, runfolder, states
+from .core import collect, processes, runfolder, states
 from .core.card import CARD_FILE
 from .core import plan as costs
 from .core.params import ShearParams, chain_key
@@ -78,13 +78,6 @@ def give_up(folder, record, why):
 
 
 # ---- one run (on a Dask worker) ----------------------------------------------------------
-def _die_with_parent():
-    """In the child: SIGTERM when the worker process dies (Linux), so that the run
-    checkpoints instead of going on unwatched."""
-    import ctypes
-    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-
-
 def _try(out, folder, record, above):
     """One try of the run: its process, watched for the stop file. Returns (state after it,
     whether a STOP ended it, the process's exit status)."""
@@ -93,7 +86,7 @@ def _try(out, folder, record, above):
     with folder.open_log() as log:
         child = subprocess.Popen([sys.executable, "-m", "yade_scripts.sweep", "--child", folder.path, json.dumps(record)]
                                  + ([os.path.join(out, above)] if above else []),
-                                 stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=_die_with_parent)
+                                 stdout=log, stderr=subprocess.STDOUT, env=env, preexec_fn=processes.die_with_parent)
         stopping = False
         while True:
             try:

@@ -105,7 +105,7 @@ def build_case(case, state):
     else:
         mat = scene.grain_material(kappa, nu, mu)
     O.materials.append(mat)
-    O.bodies.append([utils.sphere(tuple(c), scene.RADIUS, material=mat) for c in state["pos"]])
+    O.bodies.append([utils.sphere(tuple(c), units.RADIUS, material=mat) for c in state["pos"]])
     scene.set_flowing_state(state["vel"], state["angvel"], state["velgrad"])
     gdot = state["velgrad"][0, 1]
     servo = scene.shear_servo(gdot, ShearParams.servo_factor)

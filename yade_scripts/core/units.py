@@ -15,6 +15,7 @@ import math
 
 MASS = 1.0e4
 DIAMETER = 1.0
+RADIUS = DIAMETER / 2
 PRESSURE = 1.0
 DENSITY = MASS / (math.pi / 6.0 * DIAMETER**3)
 INERTIAL_TIME = math.sqrt(MASS / (DIAMETER * PRESSURE))

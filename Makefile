@@ -3,16 +3,21 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: test test-fast stop-coverage reference-data reference-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+
+
+# Every target with its line (the "## ..." beside each rule).
+help:
+	@awk -F':[^#]*## ' '/^[a-zA-Z0-9_-]+:.*## /{printf "  %-22s %s\n", $$1, $$2}' $(firstword $(MAKEFILE_LIST))
 
 # Every test (what CI runs). test-fast: those not marked slow, well under two minutes, for
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
 # packages, the rest (and all of them otherwise) inside the YADE environment.
 HOST_PYTHON_OK := $(shell python3 -c 'import numpy, pandas, scipy, matplotlib, h5py' 2>/dev/null && echo yes)
-test:
+test:  ## every test (what CI runs; about 16 min on two cores once set up)
 	$(YADE_ENV) --try-with $(SLURM_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
 
-test-fast:
+test-fast:  ## the tests not marked slow (about 1.5 min)
 ifeq ($(HOST_PYTHON_OK),yes)
 	python3 -m pytest -q -m "not slow and not yade" tests $(PYTEST_ARGS)
 	$(YADE_ENV) python3 -m pytest -q -m "not slow and yade" tests $(PYTEST_ARGS)
@@ -20,14 +25,14 @@ else
 	$(YADE_ENV) python3 -m pytest -q -m "not slow" tests $(PYTEST_ARGS)
 endif
 
-demo:
+demo:  ## 400 wet grains sheared to steady state: summary and report in results/demo
 	$(YADE_ENV) python3 -m yade_scripts.cli.demo_shear
 
 # A parameter table through yade-batch: checked first (nothing starts on a bad line), one
 # run folder per line under OUT, then OUT/summary.csv. make batch TABLE=my.table OUT=results/mine
 TABLE ?= yade_scripts/tables/demo_batch.table
 OUT ?= results/batch
-batch:
+batch:  ## TABLE=... OUT=...: a parameter table through yade-batch, then OUT/summary.csv
 	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)
 	mkdir -p $(OUT)  # yade-batch does not create the folder of its logs
 	WETGRAN_BATCH_OUT=$(OUT) $(YADE_ENV) yade-batch --log '$(OUT)/@.log' $(TABLE) yade_scripts/cli/batch_job.py
@@ -37,15 +42,15 @@ batch:
 # stop it with Ctrl-C and start it again: it finishes what is missing). SWEEP_ARGS: e.g.
 # --scheduler ADDRESS, --cluster slurm --jobs 20, --dashboard.
 SWEEP_ARGS ?=
-sweep:
+sweep:  ## TABLE=... OUT=... [SWEEP_ARGS=...]: a table through the Dask sweep
 	$(YADE_ENV) python3 -m yade_scripts.sweep $(TABLE) --out $(OUT) $(SWEEP_ARGS)
 
 # 8 identical small runs through the sweep and through yade-batch, interleaved: wall time,
 # core use, overhead per run (~6 min on two cores).
-bench-sweep:
+bench-sweep:  ## 8 small runs through the sweep and through yade-batch, alternated
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_sweep
 
-check-table:
+check-table:  ## TABLE=...: every problem of every line of a table
 	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)
 
 # 16 runs (N = 256; P* = inf, 1, 2, 5; I = 0.0316 ... 0.316) through yade-batch, then the
@@ -55,65 +60,65 @@ check-table:
 CARD ?= yade_scripts/tables/glass_beads_water.card.toml
 CARD_DATA ?= yade_scripts/tables/glass_beads_water.data.csv
 CARD_OUT ?= results/card-demo
-card-demo:
+card-demo:  ## the example material card (glass beads, water, 1-20 kPa): table, sweep, report
 	$(YADE_ENV) python3 -m yade_scripts.cli.card $(CARD) --out $(CARD_OUT)
 	$(YADE_ENV) python3 -m yade_scripts.sweep $(CARD_OUT)/card.table --out $(CARD_OUT) --workers 2
 	$(YADE_ENV) python3 -m analysis report $(CARD_OUT) --data $(CARD_DATA)
 
-demo-batch:
+demo-batch:  ## 16 small runs through yade-batch, then their report
 	$(MAKE) batch TABLE=yade_scripts/tables/demo_batch.table OUT=results/demo-batch
 	$(YADE_ENV) python3 -m analysis report results/demo-batch
 
 # The analysis report of a run or batch folder: make report RUN=results/demo
 RUN ?= results/demo
-report:
+report:  ## RUN=DIR: the report of a run or batch folder
 	$(YADE_ENV) python3 -m analysis report $(RUN)
 
-demo-pair:
+demo-pair:  ## two wet grains: the force against Eq. 4
 	$(YADE_ENV) python3 -m yade_scripts.cli.demo_pair
 
 # Seconds per snapshot of each measurement at N = 8000 (synthetic snapshots), then the whole
 # run report of a synthetic 100-snapshot N = 8000 run, HDF5 against CSV snapshots (~5 min).
-bench-analysis:
+bench-analysis:  ## seconds per snapshot of each measurement at N = 8000
 	$(YADE_ENV) python3 -m analysis.bench
 
 # Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2
 # thread counts in 3 rounds alternating the thread count (QUICK=1: N = 1000, short).
-bench-law:
+bench-law:  ## the contact law's cost against YADE's stock laws
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law $(if $(QUICK),--quick)
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
-bench-shear: omp-regions
+bench-shear: omp-regions  ## the driver's speed: fast and generic loop, 1 and 2 threads, N = 4000
 	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
 
 # The fast route against the generic one on a run's numbers: mu*, Phi, z_c with error bars,
 # N = 1000, P* = 1, I = 0.1, strain 6 (one thread, ~2 min).
-bench-agreement:
+bench-agreement:  ## the fast loop against the generic route, step for step
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.bench_agreement
 
 # The preloaded counter of OpenMP parallel regions bench-shear reads (regions per step).
-omp-regions:
+omp-regions:  ## the parallel regions a fast step opens
 	$(YADE_ENV) gcc -O2 -shared -fPIC -o capillary_law/tools/omp_regions.so capillary_law/tools/omp_regions.c -ldl
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.
-bench-lammps:
+bench-lammps:  ## the same dry packing in LAMMPS and here
 	$(YADE_ENV) --with lammps python3 -m yade_scripts.cli.bench_lammps $(if $(QUICK),--quick)
 
 # Where a wet N = 4000 step goes, one thread: perf samples sorted into the parts of a step, and
 # YADE's engine timing (PROFILE_N, PROFILE_STEPS): results/profile/profile.md. Installs linux-perf
 # into the YADE root on first use.
-profile:
+profile:  ## where a wet N = 4000 step goes, by perf samples
 	OMP_NUM_THREADS=1 $(YADE_ENV) --with linux-perf python3 -m yade_scripts.cli.profile_step
 
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
-servo-check:
+servo-check:  ## the stress feedback over I and P*, short stretches
 	$(YADE_ENV) python3 -m yade_scripts.cli.servo_check
 
 # The feedback at steady state where servo-check only sees the start: I = 0.01 (dry, P* = 1,
 # 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
 # results/servo-steady/summary.csv: err22 is the mean relative sigma_22 error.
-servo-steady:
+servo-steady:  ## the stress feedback at steady state (about 15 min)
 	$(MAKE) batch TABLE=yade_scripts/tables/servo_steady.table OUT=results/servo-steady
 
 # The study (yade_scripts/core/study.py): study-local runs 16 of its points here through the
@@ -128,16 +133,16 @@ STUDY_UNITS ?= --diameter 1e-4 --surface-tension 0.073 --young 70e9
 given = $(filter command line environment,$(origin $(1)))
 STUDY_TABLE = $(if $(call given,TABLE),$(TABLE),yade_scripts/tables/study.table)
 STUDY_OUT = $(if $(call given,OUT),$(OUT),results/study)
-study-local:
+study-local:  ## 16 of the study's state points here, then the study report (about 1 h)
 	$(MAKE) study TABLE=yade_scripts/tables/study_local.table OUT=results/study-local
 
 # The quasistatic limit here: one chain per P* = 1 and dry (N = 1000) from I = 0.1 down to
 # 3.16e-3 with the study's targets, each run from the state of the one above; the replicas'
 # table adds I = 1e-3 as 5 chains per P* (the replicas: a state point's error from their scatter). Resumable (Ctrl-C, start again). Print the cost
 # first: capillary_law/yade-env python3 -m yade_scripts.cli.plan TABLE --cores 2 --continuation
-quasistatic-local:
+quasistatic-local:  ## one chain per P* = 1 and dry, I = 0.1 down to 3.16e-3 (N = 1000)
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
-quasistatic-replicas:
+quasistatic-replicas:  ## 5 chains per P* = 1 and dry, I = 0.1 down to 1e-3 (N = 1000)
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
 
 # The quasistatic replicas the repository keeps (yade_scripts/core/reference.py: finished runs'
@@ -146,9 +151,9 @@ quasistatic-replicas:
 # figures from the kept copy alone, into results/reference-report.
 REFERENCE_FROM ?= results/quasistatic-replicas
 REFERENCE = analysis/reference/quasistatic-replicas
-reference-data:
+reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=...)
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE)
-reference-report:
+reference-report:  ## the study report of analysis/reference, into results/reference-report
 	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
 
 # How often the error-target stop's reported errors cover the truth: synthetic series of
@@ -157,7 +162,7 @@ reference-report:
 # (1000 series on 2 cores: ~8 min).
 SERIES ?= 1000
 WORKERS ?= 1
-stop-coverage:
+stop-coverage:  ## coverage of the error-target stop on synthetic series (SERIES, WORKERS)
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-coverage --series $(SERIES) --workers $(WORKERS)
 
 # The time step against the study's targets (MODEL.md section 6), at N = 1000, P* = 1 and dry,
@@ -171,7 +176,7 @@ stop-coverage:
 #   cost of I = 0.01 for the same strain).
 STEP_SCAN = OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.step_scan
 STEP_SCAN_STRAIN ?= 36
-step-scan: step-scan-P1-I0.562 step-scan-Pinf-I0.562 step-scan-P1-I0.01 step-scan-Pinf-I0.01
+step-scan: step-scan-P1-I0.562 step-scan-Pinf-I0.562 step-scan-P1-I0.01 step-scan-Pinf-I0.01  ## the time step against the study's targets (after quasistatic-local)
 step-scan-%-I0.562:
 	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.1 results/step-scan/$*-I0.562 --I 0.562 --lead-in 2 --strain 40 \
 		--factors 0.05,0.1,0.1,0.1 --impact 0.0075,0.015,0.03,0
@@ -181,7 +186,7 @@ step-scan-%-I0.001:
 	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.00316 results/step-scan/$*-I0.001 --I 0.001 --strain $(STEP_SCAN_STRAIN) --lead-in 1
 
 # The report is written even when some runs failed (the sweep's exit status; they are listed).
-study:
+study:  ## [TABLE=... OUT=... SWEEP_ARGS=...]: the study's grid or any table, then its report
 	-$(YADE_ENV) python3 -m yade_scripts.sweep $(STUDY_TABLE) --out $(STUDY_OUT) $(STUDY_CONTINUATION) $(SWEEP_ARGS)
 	$(YADE_ENV) python3 -m analysis study $(STUDY_OUT) $(STUDY_UNITS)
 
@@ -191,31 +196,31 @@ study:
 # hours: about 10 minutes on two idle cores; 41 minutes here with one worker beside other runs). Resumable (the sweep); report in OUT/report/report.md.
 ACCURACY_TABLE = yade_scripts/tables/accuracy$(if $(QUICK),_quick).table
 ACCURACY_OUT = results/accuracy$(if $(QUICK),-quick)
-accuracy:
+accuracy:  ## [QUICK=1]: mu*, Phi, z_c against time step, N and damping, and their cost
 	-$(YADE_ENV) python3 -m yade_scripts.sweep $(ACCURACY_TABLE) --out $(ACCURACY_OUT) $(SWEEP_ARGS)
 	$(YADE_ENV) python3 -m analysis accuracy $(ACCURACY_OUT)
 
 # The stiff and extreme matrix (kappa 8400 ... 1e5, P* 0.1 and inf, V 1e-6 and 1e-2, I 1e-4 and
 # 0.562; 18 short runs of N = 256 with energy tracking) and a verdict per case, resumable:
 # results/stability/report.md.
-stability:
+stability:  ## 18 stiff and extreme short runs with their energy balance
 	$(YADE_ENV) python3 -m yade_scripts.cli.stability
 
 # The sweep on a real SLURM (tests/test_slurm.py, part of make test): a single-node cluster on
 # loopback inside the root, Debian's SLURM installed into it on first use. slurm-up leaves
 # one running for a demonstration sweep (it prints the command line); slurm-down ends it.
 SLURM_PACKAGES = slurmctld,slurmd,slurm-client,slurm-wlm-basic-plugins,slurm-wlm-torque,munge,iproute2
-test-slurm:
+test-slurm:  ## the sweep on a single-node SLURM on loopback inside the root
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m pytest -q tests/test_slurm.py $(PYTEST_ARGS)
-slurm-up:
+slurm-up:  ## that SLURM left up for a demonstration sweep
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm up
-slurm-down:
+slurm-down:  ## the SLURM of slurm-up ended
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm down
-tls-check:
+tls-check:  ## whether a dying Dask worker breaks the other connections, TCP and TLS
 	$(YADE_ENV) python3 -m yade_scripts.cli.tls_check
 
-setup:
+setup:  ## set the environment up only
 	$(YADE_ENV) --setup
 
-clean:
+clean:  ## remove the build
 	rm -rf capillary_law/build

@@ -387,7 +387,7 @@ def main(argv):
                         help="with --cluster: seconds without any worker before the sweep stops (default 3600)")
     parser.add_argument("--tls", action="store_true",
                         help="with --cluster: TLS between the scheduler and the jobs, with temporary credentials "
-                             "(see the README: on Debian 13's Python a worker that dies breaks the others' connections)")
+                             "(see docs/sweeps-and-clusters.md: on Debian 13's Python a worker that dies breaks the others' connections)")
     parser.add_argument("--tries", type=int, default=3, help="tries per run before it is marked failed")
     parser.add_argument("--retry-failed", action="store_true", help="try runs that failed before again")
     parser.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1:8787")

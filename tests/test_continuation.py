@@ -13,7 +13,7 @@ import pytest
 from yade_scripts import shear
 from yade_scripts.core import runfolder, units
 from yade_scripts.core.params import ShearParams
-from yade_scripts.sweep import chains
+from yade_scripts.core.chains import chains
 
 pytestmark = [pytest.mark.yade, pytest.mark.slow]
 O = shear.O

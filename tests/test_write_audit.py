@@ -3,6 +3,7 @@
 report and VTK export, and a 2-run sweep. A static grep could not see computed paths."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -39,6 +40,8 @@ def test_every_write_under_a_run_folder_goes_through_runfolder(tmp_path, cache):
     done = subprocess.run([sys.executable, "-c", RUN], cwd=work, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     (tmp_path / "t.table").write_text(TABLE)
+    (work / "sweep").mkdir()  # a card's sweep: the sweep stores the card in each run folder
+    shutil.copyfile(os.path.join(REPO, "yade_scripts", "tables", "glass_beads_water.card.toml"), work / "sweep" / "card.toml")
     done = subprocess.run([sys.executable, "-m", "yade_scripts.sweep", str(tmp_path / "t.table"), "--out", "sweep",
                            "--workers", "2"], cwd=work, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
@@ -54,5 +57,5 @@ def test_every_write_under_a_run_folder_goes_through_runfolder(tmp_path, cache):
                      ("os.replace", "checkpoint.json"), ("os.replace", "summary.json"), ("os.replace", "cost.csv"),
                      ("os.replace", "cost.png"), ("os.replace", "timeseries.png"), ("os.replace", "report.md"),
                      ("os.replace", "snapshots.pvd"), ("open", "run.log"), ("os.replace", "attempts.json"),
-                     ("open", ".sweep-lock")):
+                     ("open", ".sweep-lock"), ("os.replace", "card.toml")):
         assert expected in seen, expected  # the audit saw the writes it is about

@@ -53,17 +53,16 @@ import sys
 import time
 
 from . import job_watch
+from .core import chains as chains_of
 from .core import collect, processes, runfolder, states
 from .core.card import CARD_FILE
 from .core import plan as costs
-from .core.params import ShearParams, chain_key
-from .core import table as param_table
+from .core.params import ShearParams
 
 STOP = "STOP"
 CONNECTION_LOST = "scheduler-connection-lost"  # distributed's reason for futures cancelled by a lost connection
 TLS_FOLDER = ".tls"  # --tls: the sweep's temporary credentials, for the jobs to read (shared file system)
 POLL = 0.5  # seconds between a task's looks at its child and at the stop file
-V2_STATE = "state"  # format 2: the sweep's state files, state/<name>.json, moved into the runs by migrate_v2
 
 
 def tries_spent(folder):
@@ -123,7 +122,7 @@ def run_task(out, name, record, max_tries, above=None):
 
 def child_main(folder, record, above=None):
     """The run itself, in its own process: resume when there is a checkpoint; else continue
-    from the state of the run ``above`` (a folder) when it ended with one (``CONTINUABLE``),
+    from the state of the run ``above`` (a folder) when it ended with one (``core.chains.CONTINUABLE``),
     else start from a fresh packing, saying why when there was a run above. One process per
     folder at a time (its lock): a retry waits for a dying try to checkpoint."""
     from .shear import ShearRun
@@ -136,7 +135,7 @@ def child_main(folder, record, above=None):
             return
         if above is not None:
             up = runfolder.RunFolder(above)
-            if up.state() in CONTINUABLE and up.exists(runfolder.CHECKPOINT_META):
+            if up.state() in chains_of.CONTINUABLE and up.exists(runfolder.CHECKPOINT_META):
                 ShearRun.continue_from(above, params, folder).run()
                 return
             print(f"sweep: the run above, {above}, is {up.state()} without a state to continue from: "
@@ -144,60 +143,7 @@ def child_main(folder, record, above=None):
         ShearRun.create(params, folder).run()
 
 
-CONTINUABLE = (states.COMPLETE, states.UNSTEADY, states.LOCALISED)  # a run below may start from these
-
-
-def chains(runs):
-    """``--continuation``: {name: the run above it, or None} for ``runs`` [(name, record)].
-    Runs whose parameters differ only in ``params.RUN_SETTINGS`` (I, strains, targets...)
-    form a chain, in decreasing I; each run continues from the one above it."""
-    groups = {}
-    for name, record in runs:
-        p = ShearParams.from_record(record)
-        groups.setdefault(chain_key(p), []).append((-p.I, name))
-    above = {}
-    for members in groups.values():
-        members.sort()
-        for k, (_, name) in enumerate(members):
-            above[name] = members[k - 1][1] if k else None
-    return above
-
-
-def migrate_v2(out, names):
-    """A sweep folder of format 2 kept each run's state in ``state/<name>.json``: its tries
-    become the run's ``attempts.json``, a run it had given up gets its failed summary, and
-    the state files go."""
-    old = os.path.join(out, V2_STATE)
-    if not os.path.isdir(old):
-        return
-    for name in names:
-        path = os.path.join(old, f"{name}.json")
-        if not os.path.exists(path):
-            continue
-        with open(path) as fh:
-            s = json.load(fh)
-        folder = runfolder.RunFolder(os.path.join(out, name))
-        if folder.exists(runfolder.PARAMS) and not folder.attempts():
-            for _ in range(int(s.get("tries", 0))):
-                folder.record_attempt(started=s.get("started"), host=s.get("host"), worker_pid=s.get("worker_pid"))
-        if s.get("status") == "failed" and folder.state() not in states.FINAL:
-            params = folder.params() if folder.exists(runfolder.PARAMS) else {}
-            folder.write_summary(dict(params=params, status=states.FAILED, failure=s.get("failure"),
-                                      tries=int(s.get("tries", 0))))
-    shutil.rmtree(old)
-    print(f"sweep: the run states of {old} (format 2) moved into the run folders", flush=True)
-
-
 # ---- the sweep ---------------------------------------------------------------------------
-def plan(table_path):
-    """[(name, params record)] of a table, or SystemExit listing every problem."""
-    problems = param_table.problems(table_path)
-    if problems:
-        raise SystemExit("sweep: nothing starts, the table has problems:\n  " + "\n  ".join(problems))
-    _, rows, _ = param_table.read(table_path)
-    return [(param_table.run_name(r.description), param_table.parameters(r).to_record()) for r in rows]
-
-
 def _client(args):
     from dask.distributed import Client, LocalCluster
     if args.scheduler:
@@ -259,12 +205,15 @@ def _store_card(out, folder):
     that a report on the run alone finds the card's units."""
     card = os.path.join(out, CARD_FILE)
     if os.path.exists(card):
-        os.makedirs(folder.path, exist_ok=True)
-        shutil.copyfile(card, folder.file(CARD_FILE))
+        with open(card) as fh:
+            folder.store_card(fh.read())
 
 
 def sweep(args):
-    runs = plan(args.table)
+    try:
+        runs = chains_of.table_runs(args.table)
+    except ValueError as e:
+        raise SystemExit(f"sweep: nothing starts, {e}")
     out = args.out
     os.makedirs(out, exist_ok=True)
     copy = os.path.join(out, "table.txt")
@@ -272,7 +221,9 @@ def sweep(args):
         shutil.copyfile(args.table, copy)
     if os.path.exists(os.path.join(out, STOP)):
         os.remove(os.path.join(out, STOP))
-    migrate_v2(out, [name for name, _ in runs])
+    moved = runfolder.migrate_sweep_v2(out, [name for name, _ in runs])
+    if moved:
+        print(f"sweep: the run states of {moved} (format 2) moved into the run folders", flush=True)
     todo, failed, done = [], [], 0
     for name, record in runs:
         folder = runfolder.RunFolder(os.path.join(out, name))
@@ -307,7 +258,7 @@ def sweep(args):
     client, cluster = _client(args)
     t0, finished, spent = time.time(), {}, []
     try:
-        above = chains(runs) if args.continuation else {}
+        above = chains_of.chains(runs) if args.continuation else {}
         records, waiting, futures, queue, resubmitted = dict(todo), {}, {}, as_completed(), {}
         work = {name: costs.work(ShearParams.from_record(r), continued=above.get(name) is not None) for name, r in todo}
 

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from yade_scripts import sweep
+from yade_scripts.core import chains as chains_of
 from yade_scripts.core import collect, plan, runfolder
 from yade_scripts.core.params import ShearParams, chain_key
 
@@ -114,9 +114,12 @@ def main(argv=None):
             raise SystemExit(f"plan: no finished runs under {args.check}")
         check(args.check, read_costs(args, int(first.summary()["params"]["N"])), args.threads)
         return 0
-    runs = sweep.plan(args.table)
+    try:
+        runs = chains_of.table_runs(args.table)
+    except ValueError as e:
+        raise SystemExit(f"plan: {e}")
     costs = read_costs(args, runs[0][1]["N"])
-    above = sweep.chains(runs) if args.continuation else {name: None for name, _ in runs}
+    above = chains_of.chains(runs) if args.continuation else {name: None for name, _ in runs}
     measured = measured_points(args.measured) if args.measured else {}
     plans = []
     for name, record in runs:

@@ -46,6 +46,7 @@ import numpy as np
 import pandas as pd
 
 from . import states
+from .card import CARD_FILE
 from .params import upgrade_record
 from .registry import STRESS_PARTS
 
@@ -58,6 +59,7 @@ RUN_LOG, ATTEMPTS, LOCK = "run.log", "attempts.json", ".sweep-lock"
 REPORT_DIR, VTK_DIR = "report", "vtk"
 FIGURES = ("timeseries.png", "cost.png")  # drawn by run_figures when the run ends
 V1_SNAPSHOTS = "snapshots"  # folder of format version 1
+V2_STATE = "state"  # a sweep folder of format 2: its runs' states, state/<name>.json (migrate_sweep_v2)
 
 COMPONENTS = (("11", 0, 0), ("22", 1, 1), ("33", 2, 2), ("12", 0, 1), ("13", 0, 2), ("23", 1, 2))
 # The recorded Delta is Eq. 8 on the mass-weighted velocity of grains binned by their centres
@@ -441,6 +443,12 @@ class RunFolder:
     def write_summary(self, summary):
         write_json(self.file(SUMMARY), summary)
 
+    def store_card(self, text):
+        """The material card the run belongs to (``core.card``), so that a report on the run
+        alone finds the card's units."""
+        os.makedirs(self.path, exist_ok=True)
+        write_text(self.file(CARD_FILE), text)
+
     def write_cost(self, cost):
         write_csv(self.file(COST), cost)
 
@@ -545,3 +553,28 @@ class RunFolder:
     def _v1_frame(self, row):
         d, it = self.file(V1_SNAPSHOTS), int(row["iter"])
         return pd.read_csv(os.path.join(d, f"grains-{it}.csv")), pd.read_csv(os.path.join(d, f"pairs-{it}.csv"))
+
+
+def migrate_sweep_v2(out, names):
+    """A sweep folder ``out`` of format 2 kept each run's state in ``state/<name>.json``: its
+    tries become the run's ``attempts.json``, a run it had given up gets its failed
+    summary, and the state files go. Returns the state folder moved, or None."""
+    old = os.path.join(out, V2_STATE)
+    if not os.path.isdir(old):
+        return None
+    for name in names:
+        path = os.path.join(old, f"{name}.json")
+        if not os.path.exists(path):
+            continue
+        with open(path) as fh:
+            s = json.load(fh)
+        folder = RunFolder(os.path.join(out, name))
+        if folder.exists(PARAMS) and not folder.attempts():
+            for _ in range(int(s.get("tries", 0))):
+                folder.record_attempt(started=s.get("started"), host=s.get("host"), worker_pid=s.get("worker_pid"))
+        if s.get("status") == "failed" and folder.state() not in states.FINAL:
+            params = folder.params() if folder.exists(PARAMS) else {}
+            folder.write_summary(dict(params=params, status=states.FAILED, failure=s.get("failure"),
+                                      tries=int(s.get("tries", 0))))
+    shutil.rmtree(old)
+    return old

@@ -157,8 +157,9 @@ def test_a_diverging_run_stops_within_one_record_and_is_marked_failed(cache, tmp
 
 @pytest.mark.slow
 def test_two_jobs_needing_one_packing_prepare_it_once(tmp_path):
-    code = ("import hashlib, sys\nfrom yade_scripts import packing\n"
-            f"p = packing.load_or_prepare({str(tmp_path)!r}, 96, 3, 8400.0, 0.3)\n"
+    code = ("import hashlib, sys\nfrom yade_scripts import packing\nfrom yade_scripts.core import scene_spec\n"
+            "from yade_scripts.core.params import ShearParams\n"
+            f"p = packing.load_or_prepare({str(tmp_path)!r}, scene_spec.spec(ShearParams(N=96, seed=3)).packing)\n"
             "print('DIGEST', hashlib.sha256(p['positions'].tobytes()).hexdigest())\n")
     procs = [subprocess.Popen([sys.executable, "-c", code], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True) for _ in range(2)]

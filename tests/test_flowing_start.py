@@ -5,6 +5,7 @@ import pytest
 from yade import Matrix3, wrapper
 
 from yade_scripts import scene
+from yade_scripts.core import scene_spec
 
 pytestmark = pytest.mark.yade
 
@@ -22,7 +23,7 @@ def test_first_step_gives_back_the_saved_absolute_velocities():
     fluctuation = rng.normal(0, 1e-3, (4, 3))
     vel = pos @ L.T + fluctuation
     spin = rng.normal(0, 1e-3, (4, 3))
-    scene.new_periodic_scene(Matrix3(*h.flatten()), pos, scene.grain_material(8400.0, 0.3, 0.3))
+    scene.new_periodic_scene(Matrix3(*h.flatten()), pos, scene.grain_material(scene_spec.material(8400.0, 0.3, 0.3)))
     scene.set_flowing_state(vel, spin, L)
     O.engines = [wrapper.ForceResetter(), wrapper.NewtonIntegrator(damping=0)]
     O.cell.velGrad = Matrix3(*L.flatten())

@@ -11,7 +11,7 @@ import pytest
 from yade import utils, wrapper
 
 from yade_scripts import pendular, shear
-from yade_scripts.core import runfolder, timestep, units
+from yade_scripts.core import runfolder, scene_spec, units
 from yade_scripts.core.params import ShearParams
 
 pytestmark = pytest.mark.yade
@@ -224,7 +224,7 @@ def test_a_run_goes_on_after_its_summary(cache, tmp_path):
     dt = O.dt
     run.set_inertial_number(0.05)
     # the collision limit follows the flow: (0.1 / 0.05)^(3/20) longer (v_c ~ I^(3/4), t_H ~ v^(-1/5))
-    assert O.dt == pytest.approx(timestep.run_step(run.params, 0.0), rel=1e-12)
+    assert O.dt == pytest.approx(scene_spec.time_step(run.params), rel=1e-12)
     assert O.dt / dt == pytest.approx(2 ** 0.15, rel=1e-9)
     run.params = shear.dataclasses.replace(run.params, strain=0.1)
     run.run()

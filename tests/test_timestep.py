@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from yade_scripts.core import timestep, units
+from yade_scripts.core import scene_spec, timestep, units
 from yade_scripts.core.params import ShearParams
 
 
@@ -56,14 +56,14 @@ def _hand(I, kappa=8400.0, nu=0.3, factor=0.1, fraction=timestep.IMPACT_FRACTION
 def test_the_collision_limit_binds_at_high_i_and_the_static_one_at_low_i():
     static, impact = _hand(0.562)
     assert impact < static
-    assert timestep.run_step(ShearParams(I=0.562), 0.0) == pytest.approx(impact, rel=2e-4)  # 2.868 vs 2.8682
+    assert scene_spec.time_step(ShearParams(I=0.562)) == pytest.approx(impact, rel=2e-4)  # 2.868 vs 2.8682
     static, impact = _hand(1e-4)
-    assert timestep.run_step(ShearParams(I=1e-4), 0.0) == pytest.approx(min(static, impact), rel=2e-4)
-    assert timestep.run_step(ShearParams(I=0.562, impact_fraction=0.0), 0.0) == pytest.approx(static, rel=1e-12)
+    assert scene_spec.time_step(ShearParams(I=1e-4)) == pytest.approx(min(static, impact), rel=2e-4)
+    assert scene_spec.time_step(ShearParams(I=0.562, impact_fraction=0.0)) == pytest.approx(static, rel=1e-12)
 
 
 def test_the_step_is_proportional_to_the_fraction_where_the_collisions_set_it():
-    one, half = (timestep.run_step(ShearParams(I=0.562, impact_fraction=f), 0.0) for f in (0.015, 0.0075))
+    one, half = (scene_spec.time_step(ShearParams(I=0.562, impact_fraction=f)) for f in (0.015, 0.0075))
     assert half == pytest.approx(one / 2, rel=1e-12)
 
 

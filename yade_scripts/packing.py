@@ -16,7 +16,7 @@ from yade import Matrix3, pack, wrapper
 
 from . import scene
 from .core import runfolder, units
-from .pendular import capillary_physics
+from .core.scene_spec import SERVO_INTERVAL
 
 INITIAL_FRACTION = 0.2
 # Compression at inertial number 0.02 (strain rate over sqrt(a P/m)): fast enough to
@@ -25,13 +25,20 @@ COMPRESSION_INERTIAL_NUMBER = 0.02
 SETTLE_TOLERANCE = 0.01
 
 
+def cache_dir(cache=None):
+    """Where packings are kept: ``cache``, else ``$WETGRAN_PACKINGS``, else ``results/packings``."""
+    return cache or os.environ.get("WETGRAN_PACKINGS", os.path.join("results", "packings"))
+
+
 def packing_path(cache, N, seed, kappa, poisson, aspect):
     return os.path.join(cache, f"packing-N{N}-seed{seed}-kappa{kappa:g}-nu{poisson:g}-aspect{aspect:g}.npz")
 
 
-def load_or_prepare(cache, N, seed, kappa, poisson, aspect=1.0, dt_factor=0.1, log=sys.stderr):
-    """The packing as a dict (positions, hsize, fraction, pressure), computed once per key."""
-    path = packing_path(cache, N, seed, kappa, poisson, aspect)
+def load_or_prepare(cache, request, log=sys.stderr):
+    """The packing of ``request`` (a ``core.scene_spec.PackingSpec``) as a dict (positions,
+    hsize, fraction, pressure), computed once per key into the folder ``cache``."""
+    r = request
+    path = packing_path(cache, r.N, r.seed, r.kappa, r.poisson, r.aspect)
     if not os.path.exists(path):
         os.makedirs(cache, exist_ok=True)
         with open(path + ".lock", "w") as lock:  # concurrent jobs: one prepares, the others wait for it
@@ -42,35 +49,35 @@ def load_or_prepare(cache, N, seed, kappa, poisson, aspect=1.0, dt_factor=0.1, l
                 fcntl.flock(lock, fcntl.LOCK_EX)
             if not os.path.exists(path):
                 t0 = time.time()
-                out = compress(N, seed, kappa, poisson, aspect, dt_factor)
+                out = compress(r)
                 tmp = path + f".{os.getpid()}.tmp.npz"
                 np.savez(tmp, **out)
                 os.replace(tmp, path)  # atomic: never a torn file
-                print(f"packing: N={N} seed={seed} Phi={float(out['fraction']):.4f} in {time.time() - t0:.0f} s -> {path}",
+                print(f"packing: N={r.N} seed={r.seed} Phi={float(out['fraction']):.4f} in {time.time() - t0:.0f} s -> {path}",
                       file=log)
     with np.load(path) as f:
         return {k: f[k] for k in f.files}
 
 
-def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):
-    """Random gas at Phi = 0.2 compressed isotropically, frictionless, to mean pressure P."""
-    side = (N * math.pi / 6 / (INITIAL_FRACTION * aspect)) ** (1 / 3)
-    size = (side, aspect * side, side)
+def compress(request, max_steps=2_000_000):
+    """Random gas at Phi = 0.2 compressed isotropically, frictionless, to mean pressure P
+    (``request``: a ``core.scene_spec.PackingSpec``)."""
+    N = request.N
+    side = (N * math.pi / 6 / (INITIAL_FRACTION * request.aspect)) ** (1 / 3)
+    size = (side, request.aspect * side, side)
     sp = pack.SpherePack()
-    n = sp.makeCloud((0, 0, 0), size, rMean=units.RADIUS, rRelFuzz=0, num=N, periodic=True, seed=seed)
+    n = sp.makeCloud((0, 0, 0), size, rMean=units.RADIUS, rRelFuzz=0, num=N, periodic=True, seed=request.seed)
     if n != N:
         raise RuntimeError(f"packing: placed {n} of {N} grains at Phi = {INITIAL_FRACTION}")
-    material = scene.grain_material(kappa, poisson, mu=0.0)
     hsize = np.diag(size)
-    scene.new_periodic_scene(Matrix3(*hsize.flatten()), [c for c, _ in sp], material)
-    ip2 = capillary_physics(force_model="none")
-    dt = scene.step_size(ip2, kappa, poisson, dt_factor)
+    scene.new_periodic_scene(Matrix3(*hsize.flatten()), [c for c, _ in sp], scene.grain_material(request.material))
+    dt = request.dt
     rate = units.shear_rate(COMPRESSION_INERTIAL_NUMBER)
     # The gain saturates at 1% error; the servo's own caps (measured stiffness) take over at jamming.
     servo = wrapper.SimpleShearServo(isotropic=True, pressure=units.PRESSURE, gain=100 * rate,
-                                     interval=scene.SERVO_INTERVAL,
+                                     interval=SERVO_INTERVAL,
                                      compressionRate=rate, maxStrainRate=rate, label="servo")
-    scene.O.engines, _ = scene.engines(ip2, servo)
+    scene.O.engines, _ = scene.engines(dict(force_model="none"), servo)
     scene.O.dt = dt
     settled, chunk = 0, 500
     while settled < 3:
@@ -85,4 +92,4 @@ def compress(N, seed, kappa, poisson, aspect, dt_factor, max_steps=2_000_000):
     hs = runfolder.as_array(scene.O.cell.hSize)
     volume = abs(np.linalg.det(hs))
     return dict(positions=pos, hsize=hs, fraction=np.float64(N * math.pi / 6 / volume),
-                pressure=np.float64(-servo.stress.trace() / 3), seed=np.int64(seed))
+                pressure=np.float64(-servo.stress.trace() / 3), seed=np.int64(request.seed))

@@ -1,6 +1,4 @@
 """Scene pieces shared by preparation, shear and benchmarks: cell, grains, servo, engines, time step."""
-import math
-
 import numpy as np
 
 from yade import utils, wrapper
@@ -12,9 +10,9 @@ from .pendular import VERLET_DIST, capillary_physics, contact_engines
 O = Omega()
 
 
-def grain_material(kappa, poisson, mu):
-    return wrapper.FrictMat(young=units.young_modulus(kappa, poisson), poisson=poisson,
-                            frictionAngle=math.atan(mu), density=units.DENSITY, label="grains")
+def grain_material(values):
+    """The grains' FrictMat from ``core.scene_spec.material``'s values."""
+    return wrapper.FrictMat(label="grains", **values)
 
 
 def new_periodic_scene(hsize, positions, material):
@@ -42,55 +40,28 @@ def set_flowing_state(velocities, angular_velocities, velgrad):
         b.state.angVel = Vector3(*(np.asarray(w, dtype=float) - spin))
 
 
-def liquid_physics(p):
-    """The Ip2 functor for ShearParams ``p``: dry (force model 'none') unless P* is finite."""
-    if not p.wet:
-        return capillary_physics(force_model="none", damping_ratio=p.damping)
-    return capillary_physics(surface_tension=units.surface_tension(p.P_star), volume_ratio=p.V,
-                             rupture_factor=p.rupture_factor, hysteresis=p.hysteresis,
-                             force_model=p.force_model, damping_ratio=p.damping)
+def shear_servo(settings):
+    """The SimpleShearServo of ``core.scene_spec.servo``'s settings."""
+    return wrapper.SimpleShearServo(label="servo", **settings)
 
 
-SERVO_INTERVAL = 6  # steps between stress evaluations of the servo (its cost / 6)
-
-
-def max_strain_rate(shear_rate):
-    """Bound on |D_22|: the shear rate, but never below the rate of I = 1e-3. At small I,
-    switching friction and liquid on (P* = 0.1: capillary tension ~ -6 P at first) asks
-    for a compaction of ~1e-3 that a bound of gdot would stretch over 10^4 steps."""
-    return max(shear_rate, units.shear_rate(1e-3))
-
-
-def shear_servo(shear_rate, servo_factor):
-    """SimpleShearServo for simple shear at ``shear_rate`` holding sigma_22 = P: gain
-    ``servo_factor * gdot`` (the slow response; the engine caps it from the measured
-    stiffness and dashpots), |D_22| bounded by ``max_strain_rate``."""
-    return wrapper.SimpleShearServo(shearRate=shear_rate, pressure=units.PRESSURE, gain=servo_factor * shear_rate,
-                                    maxStrainRate=max_strain_rate(shear_rate), interval=SERVO_INTERVAL, label="servo")
-
-
-def step_size(ip2, kappa, poisson, dt_factor):
-    """Time step of the static limit of the documented rule (``timestep.time_step``) for this
-    scene's law: a scene without flow (packing preparation)."""
+def static_step(kappa, poisson, dt_factor):
+    """Time step of the static limit of the documented rule (``timestep.time_step``) for dry
+    grains: a scene without flow (packing preparation)."""
     return timestep.time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
-                              capillary_slope=ip2.contactSlope(units.RADIUS, units.RADIUS), factor=dt_factor)
+                              factor=dt_factor)
 
 
-def run_step(ip2, params):
-    """Time step of a shear run (``timestep.run_step``: the static and the collision limit at
-    ``params.I``) for this scene's law, its pairs' liquid as it is now."""
-    return timestep.run_step(params, ip2.contactSlope(units.RADIUS, units.RADIUS))
-
-
-def engines(ip2, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):
+def engines(liquid, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):
     """[ForceResetter, collider, interaction loop, servo, integrator, FiniteStateGuard, (PendularSync),
-    *extra] and the Law2. ``loop``: ``fast``, the plugin's PendularLoop with its
+    *extra] and the Law2, for the liquid of ``liquid`` (``pendular.capillary_physics``'s
+    arguments, ``core.scene_spec.liquid``). ``loop``: ``fast``, the plugin's PendularLoop with its
     SphereNewtonIntegrator and the PendularSync that writes the loop's pair table back into
     YADE's objects before the Python engines (``extra``) and wherever a run stops; or
     ``generic``, YADE's InteractionLoop and NewtonIntegrator (the reference). The guard stops
     the run in the step its state stops being finite (before the collider would abort YADE on
     it)."""
-    contact, law = contact_engines(ip2, units.RADIUS, O.materials, record_endings=record_endings,
+    contact, law = contact_engines(capillary_physics(**liquid), units.RADIUS, O.materials, record_endings=record_endings,
                                    verlet_dist=verlet_dist, loop=loop)
     fast = isinstance(contact[1], wrapper.PendularLoop)
     newton = (wrapper.SphereNewtonIntegrator if fast else wrapper.NewtonIntegrator)(damping=0, label="newton")

@@ -30,8 +30,8 @@ import warnings
 
 from yade import wrapper
 
-from . import pendular, scene, shear_scene, threads
-from .core import model, runfolder, states, stopping, summary, units
+from . import packing, pendular, scene, shear_scene, threads
+from .core import model, runfolder, scene_spec, states, stopping, summary, timestep, units
 from .core.params import ShearParams, continuation_problems
 from .recorder import Recorder, divergence
 
@@ -78,10 +78,16 @@ def _functors():
     return pendular.functors(pendular.interaction_loop(O.engines))
 
 
-def _apply_liquid(params):
-    """The liquid of ``params`` given to the running scene's functor and pairs."""
+def _apply_liquid(liquid):
+    """The liquid of ``liquid`` (``SceneSpec.liquid``) given to the running scene's functor and pairs."""
     pendular.change_liquid(_engine(wrapper.InsertionSortCollider), pendular.interaction_loop(O.engines),
-                           scene.liquid_physics(params), units.RADIUS)
+                           pendular.capillary_physics(**liquid), units.RADIUS)
+
+
+def _spec(params):
+    """``scene_spec.spec`` of ``params`` for the running scene: with its bridges' volume as it
+    is now (the liquid-conserving variant moves it away from ``params.V``)."""
+    return scene_spec.spec(params, _functors()[1].volumeRatio if params.wet else None)
 
 
 def _guard():
@@ -98,12 +104,6 @@ def _guard():
     if len(engines) != len(O.engines):
         O.engines = engines
     return next(e for e in O.engines if isinstance(e, wrapper.FiniteStateGuard))
-
-
-def _shear_at(servo, params):
-    """The servo's shear rate, strain-rate cap and gain for ``params.I`` (``scene.shear_servo``)."""
-    new = scene.shear_servo(units.shear_rate(params.I), params.servo_factor)
-    servo.shearRate, servo.maxStrainRate, servo.gain = new.shearRate, new.maxStrainRate, new.gain
 
 
 def _start_record(params, servo):
@@ -149,8 +149,11 @@ class ShearRun:
     @classmethod
     def create(cls, params, out_dir, cache=None, log=sys.stderr, live_plot=False, start=None):
         """A new scene sheared from the cached dense packing, or from ``start``
-        (``shear_scene.build``), recording into ``out_dir``."""
-        servo = shear_scene.build(params, cache, log, start)
+        (``shear_scene.build`` of ``scene_spec.spec``), recording into ``out_dir``."""
+        spec = scene_spec.spec(params)
+        if start is None:
+            start = packing.load_or_prepare(packing.cache_dir(cache), spec.packing, log)
+        servo = shear_scene.build(spec, start)
         runfolder.RunFolder(out_dir).start(_start_record(params, servo))
         return cls(params, out_dir, log, live_plot)
 
@@ -170,16 +173,15 @@ class ShearRun:
             raise ValueError(f"cannot continue from {above}: its state has other physics ({'; '.join(problems)})")
         if params.loop != before.loop:
             raise ValueError(f"cannot continue from {above} on loop {params.loop!r}: its scene runs {before.loop!r}")
-        servo, ip2, law = _engine(wrapper.SimpleShearServo), _functors()[1], _functors()[2]
-        _shear_at(servo, params)
+        spec, servo = _spec(params), _engine(wrapper.SimpleShearServo)
+        shear_scene.set_servo(servo, spec.servo)
         servo.strain = 0.0
         L = O.cell.velGrad
         L[0, 1] = servo.shearRate
         O.cell.velGrad = L  # from the first step (the servo would set it only at its next update)
-        O.dt = scene.run_step(ip2, params)
-        law.recordEndings = params.endings
-        O.engines = [e for e in O.engines if not (isinstance(e, wrapper.PyRunner) and e.label in shear_scene.RUNNERS)] \
-            + shear_scene.runners(params, servo.shearRate, O.dt)
+        O.dt = spec.dt
+        _functors()[2].recordEndings = spec.endings
+        shear_scene.set_runners(spec.runners)
         runfolder.RunFolder(out_dir).start(dict(
             _start_record(params, servo),
             continued_from=dict(folder=os.path.abspath(above), iter=meta["iter"], I=before.I, strain=meta["strain"])))
@@ -208,7 +210,7 @@ class ShearRun:
         runfolder.RunFolder(out_dir).truncate_from(meta["iter"])
         # The live functor and every pair take the recorded law: a checkpoint of an older
         # law version names its force model differently (ShearParams.from_record).
-        _apply_liquid(params)
+        _apply_liquid(scene_spec.liquid(params))
         for r in O.engines:
             if isinstance(r, wrapper.PyRunner) and r.label in shear_scene.RUNNERS:
                 r.command = shear_scene.runner_command(r.label)  # format 2 called a module global
@@ -258,7 +260,7 @@ class ShearRun:
         if self.params.D0 is not None:  # a given D0 stays put; the default follows V^(1/3)
             ip2.ruptureFactor = self.params.D0 / volume ** (1.0 / 3.0)
         ip2.updateLiquidAll()
-        dt = scene.run_step(ip2, self.params)
+        dt = scene_spec.time_step(self.params, volume)
         if dt < O.dt:
             O.dt = dt
             self._retime()
@@ -279,8 +281,9 @@ class ShearRun:
         """Change I mid-run: the shear rate, the time step (its collision limit follows the
         flow, ``core.timestep``) and the recording periods follow."""
         self._change(I=I)
-        _shear_at(self.servo, self.params)
-        O.dt = scene.run_step(_functors()[1], self.params)
+        spec = _spec(self.params)
+        shear_scene.set_servo(self.servo, spec.servo)
+        O.dt = spec.dt
         self._retime()
 
     def set_capillary_number(self, P_star):
@@ -295,8 +298,9 @@ class ShearRun:
         contacts, tangential forces and ages, bridges form or break from the next step, and
         the time step follows the new capillary stiffness."""
         self._change(P_star=P_star)
-        _apply_liquid(self.params)
-        O.dt = scene.run_step(_functors()[1], self.params)
+        spec = scene_spec.spec(self.params)  # the liquid of params: V back to params.V
+        _apply_liquid(spec.liquid)
+        O.dt = spec.dt
         self._retime()
 
     def _change(self, **values):
@@ -313,7 +317,7 @@ class ShearRun:
 
     def _retime(self):
         """Runner periods (set in strain) for the current shear rate and time step."""
-        for label, period in shear_scene.runner_periods(self.params, self.servo.shearRate, O.dt).items():
+        for label, period in timestep.steps_per(scene_spec.runner_every(self.params), self.servo.shearRate, O.dt).items():
             _named(label).iterPeriod = period
 
     def run(self, progress_every=10.0):

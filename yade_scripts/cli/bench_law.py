@@ -85,7 +85,7 @@ def shear_run(state, out, **params):
 def build_case(case, state):
     from yade import Matrix3, utils, wrapper
     from yade_scripts import pendular, scene
-    from yade_scripts.core import units
+    from yade_scripts.core import scene_spec, units
     from yade_scripts.core.params import ShearParams
     from yade_scripts.core.model import hertz_prefactor
     O = scene.O
@@ -103,12 +103,12 @@ def build_case(case, state):
                                    density=units.DENSITY, Capillar=True, Vb=V, gamma=gamma, theta=0.0,
                                    CapillarType="Lambert")
     else:
-        mat = scene.grain_material(kappa, nu, mu)
+        mat = scene.grain_material(scene_spec.material(kappa, nu, mu))
     O.materials.append(mat)
     O.bodies.append([utils.sphere(tuple(c), units.RADIUS, material=mat) for c in state["pos"]])
     scene.set_flowing_state(state["vel"], state["angvel"], state["velgrad"])
     gdot = state["velgrad"][0, 1]
-    servo = scene.shear_servo(gdot, ShearParams.servo_factor)
+    servo = scene.shear_servo(scene_spec.servo(gdot, ShearParams.servo_factor))
     newton = wrapper.NewtonIntegrator(damping=0)
     bo1, ig2 = wrapper.Bo1_Sphere_Aabb(), wrapper.Ig2_Sphere_Sphere_ScGeom()
     if case.startswith("a"):
@@ -124,7 +124,7 @@ def build_case(case, state):
     else:
         wet = case[0] in "cf"
         p = ShearParams(N=len(state["pos"]), P_star=P_STAR if wet else math.inf, V=V)
-        engines, _ = scene.engines(scene.liquid_physics(p), servo, loop="generic" if case.endswith("generic") else "fast")
+        engines, _ = scene.engines(scene_spec.liquid(p), servo, loop="generic" if case.endswith("generic") else "fast")
         engines = engines[1:3]
     O.engines = [wrapper.ForceResetter()] + engines + [servo, newton]
     O.cell.velGrad = Matrix3(*state["velgrad"].flatten())

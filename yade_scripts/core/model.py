@@ -54,17 +54,29 @@ def soulie_force(h, r1, r2, volume, gamma, rupture):
     ``C = 0.0018 ln(V/R2^3) + 0.078``; its contact value for ``h <= 0``; 0 beyond ``D0``.
     """
     h = np.asarray(h, dtype=float)
-    R2 = max(r1, r2)
-    v = volume / R2**3
-    A, B, C = -1.1 * v**-0.53, -0.0082 * np.log(v) + 0.48, 0.0018 * np.log(v) + 0.078
+    R2, A, B, C = _soulie_coefficients(r1, r2, volume)
     f = -np.pi * gamma * np.sqrt(r1 * r2) * (C + np.exp(A * np.maximum(h, 0.0) / R2 + B))
     return np.where(h <= rupture, f, 0.0)
+
+
+def _soulie_coefficients(r1, r2, volume):
+    """(R2, A, B, C) of ``soulie_force``."""
+    R2 = max(r1, r2)
+    v = volume / R2**3
+    return R2, -1.1 * v**-0.53, -0.0082 * np.log(v) + 0.48, 0.0018 * np.log(v) + 0.078
 
 
 def hertz_prefactor(young, poisson, a):
     """``k`` of ``F_N = k h^(3/2)`` for equal spheres of diameter ``a`` (Eq. 2): ``Et sqrt(a)/3``,
     ``Et = E/(1-nu^2)``."""
     return young / (1.0 - poisson**2) * np.sqrt(a) / 3.0
+
+
+def hertz_stiffness_at_force(force, young, poisson, a):
+    """Tangent normal stiffness ``dF/d(delta)`` of ``hertz_force`` where it carries ``force``:
+    ``K_N = 3/2 k^(2/3) F^(1/3)``."""
+    k = hertz_prefactor(young, poisson, a)
+    return 1.5 * k ** (2.0 / 3.0) * force ** (1.0 / 3.0)
 
 
 def hertz_force(deflection, young, poisson, a):
@@ -135,3 +147,27 @@ def maugis_contact_slope(a, volume, gamma, form="radius"):
     ``F0 sqrt(pi a / (lambda V))`` (the time-step rule's capillary stiffness; the plugin's
     ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.contactSlope``)."""
     return tensile_strength(gamma, a) * np.sqrt(np.pi * a / (MAUGIS_GAP_FACTOR[form] * volume))
+
+
+def soulie_contact_slope(r1, r2, volume, gamma):
+    """``|dF/dh|`` of ``soulie_force`` as the gap opens from contact (h -> 0+):
+    ``pi Gamma sqrt(R1 R2) |A| / R2 exp(B)``."""
+    R2, A, B, _ = _soulie_coefficients(r1, r2, volume)
+    return float(np.pi * gamma * np.sqrt(r1 * r2) * abs(A) / R2 * np.exp(B))
+
+
+MAUGIS_FORMS = {"maugis": "radius", "maugis_printed": "printed"}  # force model -> form of maugis_force
+
+
+def contact_slope(force_model, r1, r2, volume, gamma):
+    """``|dF/dh|`` at contact of the bridge law ``force_model`` (a name of the plugin's
+    registry, ``core.registry.FORCE_MODELS``) for spheres ``r1``, ``r2`` joined by a bridge of
+    ``volume`` at surface tension ``gamma``: the capillary stiffness of the time-step rule (the
+    plugin's ``Ip2_FrictMat_FrictMat_CapillaryHertzPhys.contactSlope``); 0 for ``none``."""
+    if force_model == "none":
+        return 0.0
+    if force_model in MAUGIS_FORMS:
+        return float(maugis_contact_slope(effective_diameter(r1, r2), volume, gamma, MAUGIS_FORMS[force_model]))
+    if force_model == "soulie":
+        return soulie_contact_slope(r1, r2, volume, gamma)
+    raise ValueError(f"no contact slope for the force model {force_model!r}")

@@ -5,7 +5,7 @@ need, CPU hours and wall time, for one run and for the whole table on C cores (Y
 The model, term by term:
 
 * **steps per strain** ``1 / (gdot dt)``, with ``gdot = I / t_i`` (``units``) and ``dt`` the
-  time-step rule (``timestep.run_step``, the Maugis slope at contact for wet runs);
+  time-step rule (``scene_spec.time_step``: each force model's own slope at contact);
 * **strain** a run shears: the transient (``TRANSIENT``: from a fresh packing, or
   continued from the run above) plus the window its targets need, at least ``MIN_WINDOW``
   (the shortest window the stop takes, ``core.stopping``) and at most the run's
@@ -27,7 +27,7 @@ import math
 import os
 from typing import NamedTuple
 
-from . import autocorrelation, model, timestep, units
+from . import autocorrelation, scene_spec, units
 from .stopping import MIN_WINDOW, shortest_window
 
 # strain before a run's window (the end of its transient, MSER-5 starts measured at N = 1000,
@@ -82,12 +82,8 @@ class LinePlan(NamedTuple):
 
 
 def time_step(params):
-    """``timestep.run_step`` for ``params`` in internal units (the scene's rule, without YADE)."""
-    slope = 0.0
-    if params.wet:
-        gamma = units.surface_tension(params.P_star)
-        slope = float(model.maugis_contact_slope(units.DIAMETER, params.V, gamma))
-    return timestep.run_step(params, slope)
+    """The run's step in internal units (``scene_spec.time_step``: its force model's slope)."""
+    return scene_spec.time_step(params)
 
 
 def steps_per_strain(params):

@@ -22,7 +22,7 @@ at I = 0.562 (``make stability``) within 2 % of the turnover.
 import math
 
 from . import units
-from .model import hertz_prefactor
+from .model import hertz_stiffness_at_force
 
 # v_c / (gdot a I^(-1/4)): the largest normal approach speed of just-formed contacts, over
 # 20 instants of N = 1000 in steady shear, was 1.35 (dry) and 1.64 (P* = 1) gdot a at
@@ -34,6 +34,9 @@ IMPACT_FRACTION = 0.015
 # twice the time to the deepest overlap, 2 int_0^1 (1 - s^(5/2))^(-1/2) ds x_max / v with
 # x_max = (15 m* v^2 / (16 Y* sqrt(r*)))^(2/5), and the integral (2/5) B(2/5, 1/2).
 HERTZ_IMPACT = (2 * 0.4 * math.gamma(0.4) * math.gamma(0.5) / math.gamma(0.9)) * (15.0 / 16.0) ** 0.4
+# The reference force of the static limit, in units of P a^2: the mean contact force is about
+# P a^2, and 10 times it covers the exponential tail of the force distribution.
+FORCE_RATIO = 10.0
 
 
 def _positive(**values):
@@ -57,7 +60,7 @@ def impact_speed(shear_rate, a, inertial_number):
     return IMPACT_SPEED * shear_rate * a * inertial_number ** -0.25
 
 
-def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1, force_ratio=10.0,
+def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1, force_ratio=FORCE_RATIO,
               shear_rate=0.0, inertial_number=None, impact_fraction=0.0):
     """Time step for grains of mass ``mass``, diameter ``a`` at normal stress ``pressure``.
 
@@ -70,9 +73,8 @@ def time_step(mass, young, poisson, a, pressure, capillary_slope=0.0, factor=0.1
     for name, v in dict(capillary_slope=capillary_slope, shear_rate=shear_rate, impact_fraction=impact_fraction).items():
         if not (v >= 0 and math.isfinite(v)):
             raise ValueError(f"{name} must be finite and >= 0, got {v}")
-    k = hertz_prefactor(young, poisson, a)
-    k_hertz = 1.5 * k ** (2.0 / 3.0) * (force_ratio * pressure * a * a) ** (1.0 / 3.0)
-    dt = factor * math.sqrt(mass / max(k_hertz, capillary_slope))
+    dt = static_limit(mass, max(hertz_stiffness_at_force(force_ratio * pressure * a * a, young, poisson, a),
+                                capillary_slope), factor)
     if impact_fraction > 0 and shear_rate > 0:
         dt = min(dt, impact_fraction * _grain_impact_time(mass, young, poisson, a, shear_rate, inertial_number))
     return dt
@@ -91,10 +93,27 @@ def flow_impact_time(params):
                               units.DIAMETER, units.shear_rate(params.I), params.I)
 
 
-def run_step(params, capillary_slope):
-    """The step of a shear run with ShearParams ``params`` (its kappa, I, ``dt_factor`` and
-    ``impact_fraction``) in internal units (``units``), ``capillary_slope`` its law's slope at contact."""
-    return time_step(units.MASS, units.young_modulus(params.kappa, params.poisson), params.poisson, units.DIAMETER,
-                     units.PRESSURE, capillary_slope=capillary_slope, factor=params.dt_factor,
-                     shear_rate=units.shear_rate(params.I), inertial_number=params.I,
-                     impact_fraction=params.impact_fraction)
+def static_limit(mass, stiffness, factor):
+    """``factor sqrt(m / K_max)``: the static limit for grains of mass ``mass`` whose stiffest
+    spring is ``stiffness``."""
+    _positive(mass=mass, stiffness=stiffness, factor=factor)
+    return factor * math.sqrt(mass / stiffness)
+
+
+def run_step(params, stiffness):
+    """The step of a shear run with ShearParams ``params`` in internal units (``units``):
+    the static limit at ``stiffness``, the largest a grain meets (the Hertz stiffness at
+    ``FORCE_RATIO`` P a^2, or the capillary slope at contact if larger:
+    ``core.scene_spec.stiffness``), with its ``dt_factor``, and the collision limit at its I
+    (``impact_fraction`` of ``flow_impact_time``)."""
+    dt = static_limit(units.MASS, stiffness, params.dt_factor)
+    if params.impact_fraction > 0:
+        dt = min(dt, params.impact_fraction * flow_impact_time(params))
+    return dt
+
+
+def steps_per(periods, shear_rate, dt):
+    """{name: steps} of ``periods`` ({name: strain, > 0 only}) at this shear rate and step,
+    rounded down: the k-th call comes at or before k periods of strain, so a run of a whole
+    number of periods gets its last one."""
+    return {name: max(1, int(e / (shear_rate * dt) + 1e-6)) for name, e in periods.items() if e > 0}

@@ -138,6 +138,24 @@ def shadow_prefix(build, libdir):
         os.symlink(os.path.join(build, LIBNAME), plugin)
 
 
+COMPILE_MEMORY = 3.5e9  # bytes one compile of a source against YADE's headers takes at its peak (3.3 GB measured)
+
+
+def compile_jobs():
+    """Compiles at once: one per core, as many as the available memory holds
+    (``WETGRAN_BUILD_JOBS`` overrides). All seven at once took 21 of 24 GB on a 2-core
+    machine, for no gain in time over two."""
+    if os.environ.get("WETGRAN_BUILD_JOBS"):
+        return max(1, int(os.environ["WETGRAN_BUILD_JOBS"]))
+    available = None
+    with open("/proc/meminfo") as fh:
+        for line in fh:
+            if line.startswith("MemAvailable:"):
+                available = int(line.split()[1]) * 1024
+    by_memory = int(available // COMPILE_MEMORY) if available else 1
+    return max(1, min(len(os.sched_getaffinity(0)), by_memory))
+
+
 def main():
     source_root = os.environ.get("WETGRAN_YADE_SOURCE")
     if not source_root or not os.path.isfile(os.path.join(source_root, "core", "Scene.hpp")):
@@ -156,12 +174,15 @@ def main():
         print("build_plugin: compiling", LIBNAME, file=sys.stderr)
         # Only the objects whose source or headers changed (a stamp per object).
         todo = [(c, s) for c, s in zip(compiles, SOURCES) if stale(c, s, c[-1])]
-        jobs = [subprocess.Popen(c) for c, _ in todo]
-        for (c, s), j in zip(todo, jobs):
-            if j.wait():
-                raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(c)}")
-            with open(c[-1] + ".stamp", "w") as fh:
-                fh.write(fingerprint([c], [s]))
+        width = compile_jobs()
+        for start in range(0, len(todo), width):
+            batch = todo[start:start + width]
+            jobs = [subprocess.Popen(c) for c, _ in batch]
+            for (c, s), j in zip(batch, jobs):
+                if j.wait():
+                    raise SystemExit(f"build_plugin: compilation failed:\n{shlex.join(c)}")
+                with open(c[-1] + ".stamp", "w") as fh:
+                    fh.write(fingerprint([c], [s]))
         if subprocess.run(link).returncode:
             raise SystemExit(f"build_plugin: link failed:\n{shlex.join(link)}")
         os.replace(out + ".tmp", out)  # atomic: a running YADE never sees a half-written library

@@ -76,6 +76,19 @@ namespace pairsums {
 
 	inline Matrix3r outer(const Vector3r& f, const Vector3r& branch) { return -f * branch.transpose(); }
 
+	// One pair's share of what the shear servo sums (into Acc: contact, k, c): its contact
+	// stress f (x) b, and its stiffness kn and dashpot ``damping`` against an affine D_22,
+	// each weighted by the arm (n_2 b_2)^2. The one statement of the term: SimpleShearServo's
+	// own pass and PendularLoop's (which sums it for the servo) both add it here.
+	template <class Acc> inline void addServoTerm(Acc& acc, const Vector3r& force, const Vector3r& branch, Real kn, Real damping)
+	{
+		acc.contact += outer(force, branch);
+		const Real b2   = branch[1] * branch[1];
+		const Real arm2 = b2 * b2 / branch.squaredNorm(); // (n_2 b_2)^2
+		acc.k += kn * arm2;
+		acc.c += damping * arm2;
+	}
+
 	// Kinetic stress - sum m v' v' / Omega, v' the fluctuation about the mean field L x
 	// (L the cell's previous velocity gradient), tension positive.
 	inline Matrix3r kineticStress(const Scene* scene)

@@ -58,17 +58,21 @@ namespace pendular {
 	};
 
 	// What a pair keeps for its life: stiffness prefactors, friction, damping and, wet, its
-	// liquid. Equal spheres of one material share one class: a table holds a few.
+	// liquid. Equal spheres of one material share one class: a table holds a few. The one
+	// list of a class's fields, X(type, name), each named as in CapillaryHertzPhys: the
+	// structs, classOf and sameClass are written from it.
+#define PENDULAR_DRY_CLASS_FIELDS(X) X(Real, kno) X(Real, kso) X(Real, tangensOfFrictionAngle) X(Real, dampingRatio) X(Real, reducedMass)
+#define PENDULAR_WET_CLASS_FIELDS(X)                                                                                                       \
+	X(Vector3r, bridgeCoefs) X(Real, bridgeCoef3) X(Real, volume) X(Real, D0) X(Real, F0) X(int, forceModel) X(bool, wet) X(bool, hysteresis)
+#define PENDULAR_DECLARE_FIELD(type, name) type name;
 	struct DryPairClass {
-		Real kno, kso, tangensOfFrictionAngle, dampingRatio, reducedMass;
+		PENDULAR_DRY_CLASS_FIELDS(PENDULAR_DECLARE_FIELD)
 	};
 	struct WetPairClass : DryPairClass {
-		Vector3r    bridgeCoefs;
-		Real        bridgeCoef3, volume, D0, F0;
-		int         forceModel;
-		bool        wet, hysteresis;
+		PENDULAR_WET_CLASS_FIELDS(PENDULAR_DECLARE_FIELD)
 		BridgeCoefs coefs() const { return BridgeCoefs { bridgeCoefs[0], bridgeCoefs[1], bridgeCoefs[2], bridgeCoef3 }; }
 	};
+#undef PENDULAR_DECLARE_FIELD
 
 	// What changes: the contact (and, wet, the bridge) state, and the normal of the last step.
 	struct DryPairState {
@@ -101,36 +105,29 @@ namespace pendular {
 	// The normal force the law applied, as it computed it.
 	template <class S> Vector3r normalForce(const S& s) { return (s.fElastic + s.fViscous + capillaryForce(s)) * s.normal; }
 
-	// A phys's constants, as a pair class.
+	// A phys's constants, as a pair class; two classes equal field by field.
+#define PENDULAR_COPY_FIELD(type, name) c.name = p.name;
+#define PENDULAR_SAME_FIELD(type, name) &&a.name == b.name
 	inline DryPairClass classOf(const CapillaryHertzPhys& p, const DryPairClass*)
 	{
-		return DryPairClass { p.kno, p.kso, p.tangensOfFrictionAngle, p.dampingRatio, p.reducedMass };
+		DryPairClass c;
+		PENDULAR_DRY_CLASS_FIELDS(PENDULAR_COPY_FIELD)
+		return c;
 	}
 	inline WetPairClass classOf(const CapillaryHertzPhys& p, const WetPairClass*)
 	{
 		WetPairClass c;
 		static_cast<DryPairClass&>(c) = classOf(p, static_cast<const DryPairClass*>(nullptr));
-		c.bridgeCoefs                = p.bridgeCoefs;
-		c.bridgeCoef3                = p.bridgeCoef3;
-		c.volume                     = p.volume;
-		c.D0                         = p.D0;
-		c.F0                         = p.F0;
-		c.forceModel                 = p.forceModel;
-		c.wet                        = p.wet;
-		c.hysteresis                 = p.hysteresis;
+		PENDULAR_WET_CLASS_FIELDS(PENDULAR_COPY_FIELD)
 		return c;
 	}
-	inline bool sameClass(const DryPairClass& a, const DryPairClass& b)
-	{
-		return a.kno == b.kno && a.kso == b.kso && a.tangensOfFrictionAngle == b.tangensOfFrictionAngle && a.dampingRatio == b.dampingRatio
-		        && a.reducedMass == b.reducedMass;
-	}
+	inline bool sameClass(const DryPairClass& a, const DryPairClass& b) { return true PENDULAR_DRY_CLASS_FIELDS(PENDULAR_SAME_FIELD); }
 	inline bool sameClass(const WetPairClass& a, const WetPairClass& b)
 	{
-		return sameClass(static_cast<const DryPairClass&>(a), static_cast<const DryPairClass&>(b)) && a.bridgeCoefs == b.bridgeCoefs
-		        && a.bridgeCoef3 == b.bridgeCoef3 && a.volume == b.volume && a.D0 == b.D0 && a.F0 == b.F0 && a.forceModel == b.forceModel
-		        && a.wet == b.wet && a.hysteresis == b.hysteresis;
+		return sameClass(static_cast<const DryPairClass&>(a), static_cast<const DryPairClass&>(b)) PENDULAR_WET_CLASS_FIELDS(PENDULAR_SAME_FIELD);
 	}
+#undef PENDULAR_COPY_FIELD
+#undef PENDULAR_SAME_FIELD
 
 	// The pair classes of a table, looked up by value when a pair joins it. A deque: states
 	// point into it, and it grows (under a lock) while the loop runs.

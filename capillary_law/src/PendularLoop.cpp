@@ -325,13 +325,10 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 		if (wantServo) {
 			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
 			const S&       s      = states[e.slot];
+			const auto&    c      = pendular::constantsOf(s);
 			const Vector3r branch = (s2.position - s1.position) + shift2;
-			servo.contact += pairsums::outer(pendular::normalForce(s) + s.shearForce, branch);
-			const Real b2   = branch[1] * branch[1];
-			const Real arm2 = b2 * b2 / branch.squaredNorm();
-			servo.k += s.kn * arm2;
-			const auto& c = pendular::constantsOf(s);
-			servo.c += pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn) * arm2;
+			pairsums::addServoTerm(servo, pendular::normalForce(s) + s.shearForce, branch, s.kn,
+			                       pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn));
 		}
 	}
 		mine.servo = servo;

@@ -86,14 +86,12 @@ void SimpleShearServo::action()
 	const auto capIndex = CapillaryHertzPhys::getClassIndexStatic();
 	const auto sums = fromLoop ? ServoSums { fromLoop->contact, fromLoop->k, fromLoop->c }
 	                           : pairsums::reduceRealPairs<ServoSums>(scene, [capIndex](ServoSums& acc, const pairsums::PairTerm& t) {
-                acc.contact += pairsums::outer(t.phys->normalForce + t.phys->shearForce, t.branch);
-                const Real b2   = t.branch[1] * t.branch[1];
-                const Real arm2 = b2 * b2 / t.branch.squaredNorm(); // (n_2 b_2)^2
-                acc.k += t.phys->kn * arm2;
+                Real damping = 0; // only the plugin's pairs have dashpots
                 if (t.phys->getClassIndex() == capIndex) {
                         const auto* p = static_cast<const CapillaryHertzPhys*>(t.phys);
-                        acc.c += pendular::dampingCoefficient(p->dampingRatio, p->reducedMass, p->kn) * arm2;
+                        damping       = pendular::dampingCoefficient(p->dampingRatio, p->reducedMass, p->kn);
                 }
+                pairsums::addServoTerm(acc, t.phys->normalForce + t.phys->shearForce, t.branch, t.phys->kn, damping);
         });
 	const Matrix3r& contact = sums.contact;
 	const Real      k = sums.k, c = sums.c;

@@ -48,7 +48,7 @@ sweep:  ## TABLE=... OUT=... [SWEEP_ARGS=...]: a table through the Dask sweep
 # 8 identical small runs through the sweep and through yade-batch, interleaved: wall time,
 # core use, overhead per run (~6 min on two cores).
 bench-sweep:  ## 8 small runs through the sweep and through yade-batch, alternated
-	$(YADE_ENV) python3 -m yade_scripts.cli.bench_sweep
+	$(YADE_ENV) python3 -m yade_scripts.bench.sweep
 
 check-table:  ## TABLE=...: every problem of every line of a table
 	$(YADE_ENV) python3 -m yade_scripts.cli.check_table $(TABLE)
@@ -85,16 +85,16 @@ bench-analysis:  ## seconds per snapshot of each measurement at N = 8000
 # Long: prepares and shears N = 4000 once (cached in results/bench-law/), then times 4 laws x 2
 # thread counts in 3 rounds alternating the thread count (QUICK=1: N = 1000, short).
 bench-law:  ## the contact law's cost against YADE's stock laws
-	$(YADE_ENV) python3 -m yade_scripts.cli.bench_law $(if $(QUICK),--quick)
+	$(YADE_ENV) python3 -m yade_scripts.bench.law $(if $(QUICK),--quick)
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
 bench-shear: omp-regions  ## the driver's speed: fast and generic loop, 1 and 2 threads, N = 4000
-	$(YADE_ENV) python3 -m yade_scripts.cli.bench_shear $(if $(QUICK),--quick)
+	$(YADE_ENV) python3 -m yade_scripts.bench.shear $(if $(QUICK),--quick)
 
 # The fast route against the generic one on a run's numbers: mu*, Phi, z_c with error bars,
 # N = 1000, P* = 1, I = 0.1, strain 6 (one thread, ~2 min).
 bench-agreement:  ## the fast loop against the generic route, step for step
-	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.cli.bench_agreement
+	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.bench.agreement
 
 # The preloaded counter of OpenMP parallel regions bench-shear reads (regions per step).
 omp-regions:  ## the parallel regions a fast step opens
@@ -103,17 +103,17 @@ omp-regions:  ## the parallel regions a fast step opens
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.
 bench-lammps:  ## the same dry packing in LAMMPS and here
-	$(YADE_ENV) --with lammps python3 -m yade_scripts.cli.bench_lammps $(if $(QUICK),--quick)
+	$(YADE_ENV) --with lammps python3 -m yade_scripts.bench.lammps $(if $(QUICK),--quick)
 
 # Where a wet N = 4000 step goes, one thread: perf samples sorted into the parts of a step, and
 # YADE's engine timing (PROFILE_N, PROFILE_STEPS): results/profile/profile.md. Installs linux-perf
 # into the YADE root on first use.
 profile:  ## where a wet N = 4000 step goes, by perf samples
-	OMP_NUM_THREADS=1 $(YADE_ENV) --with linux-perf python3 -m yade_scripts.cli.profile_step
+	OMP_NUM_THREADS=1 $(YADE_ENV) --with linux-perf python3 -m yade_scripts.bench.profile
 
 # The stress feedback over I = 1e-4 ... 0.562 and P* = 0.1 ... inf (short stretches, N = 256).
 servo-check:  ## the stress feedback over I and P*, short stretches
-	$(YADE_ENV) python3 -m yade_scripts.cli.servo_check
+	$(YADE_ENV) python3 -m yade_scripts.bench.servo_check
 
 # The feedback at steady state where servo-check only sees the start: I = 0.01 (dry, P* = 1,
 # 0.1), I = 0.1 and 0.562 at P* = 0.1, N = 256, strains 5-10 (~15 min on two cores).
@@ -204,7 +204,7 @@ accuracy:  ## [QUICK=1]: mu*, Phi, z_c against time step, N and damping, and the
 # 0.562; 18 short runs of N = 256 with energy tracking) and a verdict per case, resumable:
 # results/stability/report.md.
 stability:  ## 18 stiff and extreme short runs with their energy balance
-	$(YADE_ENV) python3 -m yade_scripts.cli.stability
+	$(YADE_ENV) python3 -m yade_scripts.bench.stability
 
 # The sweep on a real SLURM (tests/test_slurm.py, part of make test): a single-node cluster on
 # loopback inside the root, Debian's SLURM installed into it on first use. slurm-up leaves
@@ -213,11 +213,11 @@ SLURM_PACKAGES = slurmctld,slurmd,slurm-client,slurm-wlm-basic-plugins,slurm-wlm
 test-slurm:  ## the sweep on a single-node SLURM on loopback inside the root
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m pytest -q tests/test_slurm.py $(PYTEST_ARGS)
 slurm-up:  ## that SLURM left up for a demonstration sweep
-	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm up
+	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.testing.slurm up
 slurm-down:  ## the SLURM of slurm-up ended
-	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.cli.slurm down
+	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.testing.slurm down
 tls-check:  ## whether a dying Dask worker breaks the other connections, TCP and TLS
-	$(YADE_ENV) python3 -m yade_scripts.cli.tls_check
+	$(YADE_ENV) python3 -m yade_scripts.testing.tls_check
 
 setup:  ## set the environment up only
 	$(YADE_ENV) --setup

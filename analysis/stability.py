@@ -1,5 +1,5 @@
 """Verdicts on the stiff and extreme cases of ``make stability`` (one row per case, as
-``yade_scripts/cli/stability.py`` records them), and their report table."""
+``yade_scripts/bench/stability.py`` records them), and their report table."""
 import math
 from typing import NamedTuple
 

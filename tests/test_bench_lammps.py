@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from yade_scripts.cli import bench_lammps
+from yade_scripts.bench import lammps as bench_lammps
 
 LOG = """run 50
 Step c_virial[2] c_virial[4]

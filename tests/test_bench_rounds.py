@@ -1,7 +1,7 @@
 """Benchmark rounds: medians, per-round ratios and verdicts on hand-made rows."""
 import pytest
 
-from yade_scripts.cli import bench_rounds
+from yade_scripts.bench import rounds as bench_rounds
 
 ROWS = [dict(case=c, threads=n, round=k, steps_per_s=rate)
         for k, scale in enumerate((1.0, 0.5, 0.8))  # the machine drifts between rounds

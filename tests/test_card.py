@@ -8,7 +8,7 @@ import pytest
 
 from yade_scripts.cli import card as card_cli
 from yade_scripts.core import card, table, units
-from yade_scripts.sweep import _store_card
+from yade_scripts.sweep.loop import store_card
 from yade_scripts.core.runfolder import RunFolder
 
 EXAMPLE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "yade_scripts", "tables",
@@ -142,5 +142,5 @@ def test_the_example_card_gives_a_good_table_and_the_sweep_stores_the_card(tmp_p
     md = (tmp_path / card_cli.REPORT).read_text()
     assert "kappa policy 'study'" in md and "gravimetric water content w = 0.005" in md
     folder = RunFolder(str(tmp_path / "s1kPa-I0.1"))
-    _store_card(str(tmp_path), folder)
+    store_card(str(tmp_path), folder)
     assert card.load(folder.file(card.CARD_FILE)) == c

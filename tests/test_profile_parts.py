@@ -1,7 +1,7 @@
 """make profile's sorting of perf samples into the parts of a step (hand-made report lines)."""
 import pytest
 
-from yade_scripts.cli import profile_step
+from yade_scripts.bench import profile as profile_step
 
 REPORT = """
     30.00%  libPendularCapillary.so  [.] yade::PendularLoop::action() [clone ._omp_fn.0]

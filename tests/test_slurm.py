@@ -1,5 +1,5 @@
 """The sweep on a real SLURM: a single-node cluster on loopback inside the root
-(``yade_scripts.slurm_local``), jobs submitted by dask-jobqueue's SLURMCluster. Where SLURM
+(``yade_scripts.testing.slurm_local``), jobs submitted by dask-jobqueue's SLURMCluster. Where SLURM
 cannot start the module skips with the reason; under ``CI=true`` that fails instead."""
 import contextlib
 import json
@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from tests.sockets import is_loopback, listening, process_tree
-from yade_scripts import slurm_local
+from yade_scripts.testing import slurm_local
 
 pytestmark = [pytest.mark.yade, pytest.mark.slow]
 

@@ -1,6 +1,6 @@
 """Loaded by every Python process of ``test_write_audit`` (this folder leads its PYTHONPATH):
 with ``WETGRAN_AUDIT_LOG`` set, each write under ``WETGRAN_AUDIT_ROOT`` is logged as a JSON
-line, with whether ``yade_scripts/core/runfolder.py`` was on the call stack.
+line, with whether a module of ``yade_scripts/core/runfolder/`` was on the call stack.
 
 Writes seen: ``open`` for writing (Python's audit event: ``savefig`` and every other
 Python-level open meet it), ``os.replace``/``os.rename``, ``os.remove`` and
@@ -13,14 +13,14 @@ import os
 import sys
 
 LOG = os.environ.get("WETGRAN_AUDIT_LOG")
-OWNER = os.path.join("yade_scripts", "core", "runfolder.py")
+OWNER = os.sep + os.path.join("yade_scripts", "core", "runfolder") + os.sep  # the package, any of its modules
 WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_TRUNC
 
 
 def _through_owner():
     f = sys._getframe(2)
     while f is not None:
-        if f.f_code.co_filename.endswith(OWNER):
+        if OWNER in f.f_code.co_filename:
             return True
         f = f.f_back
     return False

@@ -1,6 +1,6 @@
 """A single-node SLURM cluster on loopback, inside the package's Debian 13 root: what the
 sweep's ``--cluster slurm`` is tested on (``tests/test_slurm.py``) and demonstrated with
-(``make slurm-up`` / ``make slurm-down``, ``yade_scripts.cli.slurm``).
+(``make slurm-up`` / ``make slurm-down``, ``yade_scripts.testing.slurm``).
 
 It needs root inside the root (``capillary_law/yade-env``'s chroot route) and Debian's SLURM
 (the Makefile's ``SLURM_PACKAGES``, installed with ``yade-env --with``). ``LocalSlurm.start`` then:
@@ -25,7 +25,7 @@ import subprocess
 import tempfile
 import time
 
-from .core import processes
+from ..core import processes
 
 DAEMONS = {"slurmctld": "/usr/sbin/slurmctld", "slurmd": "/usr/sbin/slurmd", "munged": "/usr/sbin/munged"}
 DRAIN = 20.0  # seconds stop waits for cancelled jobs to leave the queue (KillWait is 5)

@@ -30,7 +30,7 @@ def ensure(N, wet, I):
     path = folder(N, wet, I)
     if not os.path.exists(os.path.join(path, "checkpoint.json")):
         print(f"bench-states: preparing {os.path.basename(path)} on {PREP_THREADS} thread(s)", file=sys.stderr, flush=True)
-        subprocess.run([sys.executable, "-m", "yade_scripts.cli.bench_states", str(N), str(int(wet)), repr(I)], check=True,
+        subprocess.run([sys.executable, "-m", "yade_scripts.bench.states", str(N), str(int(wet)), repr(I)], check=True,
                        env=dict(os.environ, OMP_NUM_THREADS=str(PREP_THREADS)))
     return path
 

@@ -1,7 +1,7 @@
 """``make slurm-up`` / ``make slurm-down``: the single-node SLURM on loopback
-(``yade_scripts.slurm_local``) left running for a demonstration sweep, and ended.
+(``yade_scripts.testing.slurm_local``) left running for a demonstration sweep, and ended.
 
-    capillary_law/yade-env --with <the Makefile's SLURM_PACKAGES> python3 -m yade_scripts.cli.slurm up|down
+    capillary_law/yade-env --with <the Makefile's SLURM_PACKAGES> python3 -m yade_scripts.testing.slurm up|down
 
 ``up`` starts it in ``slurm_local.DEMO_FOLDER`` (inside the root) with a dask-jobqueue
 configuration beside it, and prints the command line of a sweep on it; ``down`` cancels
@@ -10,7 +10,7 @@ every job, ends the daemons and removes the folder.
 import os
 import sys
 
-from yade_scripts import slurm_local
+from yade_scripts.testing import slurm_local
 
 
 def up(folder=slurm_local.DEMO_FOLDER):
@@ -36,7 +36,7 @@ def down(folder=slurm_local.DEMO_FOLDER):
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if argv not in (["up"], ["down"]):
-        sys.exit("usage: python3 -m yade_scripts.cli.slurm up|down")
+        sys.exit("usage: python3 -m yade_scripts.testing.slurm up|down")
     reason = slurm_local.unavailable_reason()
     if reason:
         sys.exit(f"slurm: cannot start here: {reason}")

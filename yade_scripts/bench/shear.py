@@ -1,12 +1,12 @@
 """``make bench-shear``: speed of the whole shear driver on N = 4000 (``BENCH_N``).
 
-Each case starts from its own steady state (``bench_states``: dry or wet, sheared at I = 0.1,
+Each case starts from its own steady state (``bench.states``: dry or wet, sheared at I = 0.1,
 or continued down to I = 1e-3), on the fast route (PendularLoop, SphereNewtonIntegrator,
 PendularSync) and on the generic one (InteractionLoop, NewtonIntegrator), with 1 and 2
 OpenMP threads; one more case runs the wet I = 0.1 fast route beside a busy core (a
 process spinning on one core), where the run fits its threads to the idle cores
 (``threads.fit_to_idle_cores``). Thread counts alternate over ``BENCH_ROUNDS`` = 3 rounds of
-child processes (``bench_rounds``; ``--quick``: N = 1000, short). Printed per case: median
+child processes (``bench.rounds``; ``--quick``: N = 1000, short). Printed per case: median
 steps/s with its spread, microseconds per grain-step, real interactions, the fraction of
 steps on which the collider ran, syncs per 1000 steps and table bytes per pair (fast
 route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 
-from yade_scripts.cli import bench_law, bench_rounds, bench_states
+from yade_scripts.bench import common, rounds, states
 from yade_scripts.core import plan, runfolder
 
 CASES = [(wet, I, loop, False) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
@@ -48,7 +48,7 @@ def run_case(N, wet, I, loop, busy, warmup, steps):
     from yade import timing, wrapper
     from yade_scripts import shear, threads
     name = case_name(wet, I, loop, busy)
-    bench_states.start(N, wet, I, loop, os.path.join(bench_law.OUT, "bench-shear-run"))
+    states.start(N, wet, I, loop, os.path.join(common.OUT, "bench-shear-run"))
     O = shear.O
     spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if busy else None
     try:
@@ -80,19 +80,19 @@ def run_case(N, wet, I, loop, busy, warmup, steps):
 
 
 def main():
-    bench_rounds.quick_environment(sys.argv)
-    N = bench_law.env_int("BENCH_N", 4000)
-    warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
-    os.makedirs(bench_law.OUT, exist_ok=True)
+    rounds.quick_environment(sys.argv)
+    N = common.env_int("BENCH_N", 4000)
+    warmup, steps = common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", 1000)
+    os.makedirs(common.OUT, exist_ok=True)
     if "--child" in sys.argv:
         json.dump([run_case(N, *case, warmup, steps) for case in CASES], sys.stdout)
         return
     for wet in (False, True):
         for I in (0.1, 1e-3):
-            bench_states.ensure(N, wet, I)
+            states.ensure(N, wet, I)
     preload = dict(LD_PRELOAD=os.path.abspath(REGIONS)) if os.path.exists(REGIONS) else {}
-    rows = bench_rounds.alternate("yade_scripts.cli.bench_shear", bench_law.env_int("BENCH_ROUNDS", 3), env=preload)
-    rates = bench_rounds.summarise(rows, "case")
+    rows = rounds.alternate("yade_scripts.bench.shear", common.env_int("BENCH_ROUNDS", 3), env=preload)
+    rates = rounds.summarise(rows, "case")
     lines = [f"# bench-shear: N = {N}, {len({r['round'] for r in rows})} alternated rounds, each case from its own "
              f"steady state", "",
              "| case | threads | steps/s (median) | spread | us per grain-step | real | collider runs/step | syncs/1000 steps | "
@@ -108,15 +108,15 @@ def main():
                          f"{fmt(r['bytes_per_pair'], 'd')} | {fmt(r['regions_per_step'], '.2f')} | "
                          f"{100 * r['driver_cost']:.1f}% | {top} |")
     lines.append("")
-    lines += bench_rounds.speedup_lines([r for r in rows if not r["busy"]], "case")
+    lines += rounds.speedup_lines([r for r in rows if not r["busy"]], "case")
     for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast" and not r["busy"]):
         for n in (1, 2):
-            lines.append(f"- fast route / generic route, {c[:-5]}, {n} thread(s): " + bench_rounds.verdict(
-                bench_rounds.ratios(rows, "case", dict(case=c, threads=n), dict(case=c[:-4] + "generic", threads=n)), 2.0))
+            lines.append(f"- fast route / generic route, {c[:-5]}, {n} thread(s): " + rounds.verdict(
+                rounds.ratios(rows, "case", dict(case=c, threads=n), dict(case=c[:-4] + "generic", threads=n)), 2.0))
     busy = case_name(True, 0.1, "fast", True)
-    lines.append(f"- beside a busy core, {busy}: 2 threads / 1 thread = " + bench_rounds.verdict(
-        bench_rounds.ratios(rows, "case", dict(case=busy, threads=2), dict(case=busy, threads=1)), 0.95))
-    bench_law.publish(lines, os.path.join(bench_law.OUT, "bench-shear.md"))
+    lines.append(f"- beside a busy core, {busy}: 2 threads / 1 thread = " + rounds.verdict(
+        rounds.ratios(rows, "case", dict(case=busy, threads=2), dict(case=busy, threads=1)), 0.95))
+    common.publish(lines, os.path.join(common.OUT, "bench-shear.md"))
     cases = {kind: case_name(kind == "wet", 0.1, "fast", False) for kind in ("wet", "dry")}
     runfolder.write_json(COSTS, dict(what=f"bench-shear: I = 0.1, fast route, N = {N}, medians of "
                                           f"{len({r['round'] for r in rows})} rounds",

@@ -5,7 +5,7 @@ I = 0.1 to steady state (strain ``BENCH_STRAIN`` = 2, flipped cell) once; its st
 (positions, velocities, cell) is cached. Each case rebuilds that same state with its
 own law, runs ``BENCH_WARMUP`` steps and times ``BENCH_STEPS`` more, for 1 and 2
 OpenMP threads: ``BENCH_ROUNDS`` rounds of one child process per thread count, alternated
-(``bench_rounds``), every case timed once in each child; medians with their spreads, and
+(``bench.rounds``), every case timed once in each child; medians with their spreads, and
 ratios per round checked against their goals (``--quick``: N = 1000, short, for development):
 
 (a) Law2_ScGeom_MindlinPhys_Mindlin, dry (betan = 1.5, betas = 0: our damping);
@@ -27,59 +27,12 @@ import os
 import sys
 import time
 
-import numpy as np
+from yade_scripts.bench import rounds
+from yade_scripts.bench.common import I, OUT, env_int, publish, sheared_state
 
-from yade_scripts.cli import bench_rounds
-
-OUT = os.environ.get("BENCH_OUT", os.path.join("results", "bench-law"))
 CASES = ("a_mindlin_dry", "b_pendular_dry", "c_pendular_wet", "d_viscelcap_wet", "e_pendular_dry_generic",
          "f_pendular_wet_generic")
-V, P_STAR, I = 1e-3, 1.0, 0.1
-
-
-def env_int(name, default):
-    return int(os.environ.get(name, default))
-
-
-def publish(lines, path):
-    """Print a benchmark's table and write it to ``path`` (Markdown)."""
-    text = "\n".join(lines)
-    print(text)
-    with open(path, "w") as fh:
-        fh.write(text + "\n")
-
-
-def sheared_state(N, strain):
-    """Positions, velocities and cell of a dry packing sheared to ``strain`` (cached)."""
-    path = os.path.join(OUT, f"state-N{N}-strain{strain:g}.npz")
-    if os.path.exists(path):
-        with np.load(path) as f:
-            return {k: f[k] for k in f.files}
-    from yade_scripts import shear
-    from yade_scripts.core import runfolder
-    from yade_scripts.core.params import ShearParams
-    p = ShearParams(N=N, I=I, strain=strain, record_every=0.05, checkpoint_every=0)
-    run = shear.ShearRun.create(p, os.path.join(OUT, f"prep-N{N}"))
-    if run.run()["stopped"]:
-        raise SystemExit("bench-law: the preparatory shear was interrupted; nothing cached")
-    O = shear.O
-    bodies = list(O.bodies)
-    state = dict(pos=np.array([tuple(b.state.pos) for b in bodies]), vel=np.array([tuple(b.state.vel) for b in bodies]),
-                 angvel=np.array([tuple(b.state.angVel) for b in bodies]),
-                 hsize=runfolder.as_array(O.cell.hSize), velgrad=runfolder.as_array(O.cell.velGrad), dt=np.float64(O.dt))
-    np.savez(path, **state)
-    return state
-
-
-def shear_run(state, out, **params):
-    """A ShearRun (``ShearParams(**params)``, no checkpoints, endless) started from a cached
-    ``sheared_state``, its folder ``out``, its log discarded."""
-    from yade_scripts import shear
-    from yade_scripts.core.params import ShearParams
-    p = ShearParams(N=len(state["pos"]), strain=1e3, checkpoint_every=0, **params)
-    start = dict(positions=state["pos"], hsize=state["hsize"], velocities=state["vel"], angular_velocities=state["angvel"],
-                 velgrad=state["velgrad"])
-    return shear.ShearRun.create(p, out, log=open(os.devnull, "w"), start=start)
+V, P_STAR = 1e-3, 1.0
 
 
 def build_case(case, state):
@@ -150,7 +103,7 @@ def time_cases(state, warmup, steps):
 
 
 def main():
-    bench_rounds.quick_environment(sys.argv)
+    rounds.quick_environment(sys.argv)
     N, strain = env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
     warmup, steps, rounds = env_int("BENCH_WARMUP", 200), env_int("BENCH_STEPS", 800), env_int("BENCH_ROUNDS", 3)
     os.makedirs(OUT, exist_ok=True)
@@ -160,7 +113,7 @@ def main():
     t0 = time.time()
     sheared_state(N, strain)
     print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
-    report(bench_rounds.alternate("yade_scripts.cli.bench_law", rounds), N)
+    report(rounds.alternate("yade_scripts.bench.law", rounds), N)
 
 
 def report(rows, N):
@@ -168,7 +121,7 @@ def report(rows, N):
              f"{len({r['round'] for r in rows})} alternated rounds", "",
              "| case | threads | steps/s (median) | spread | real interactions | updates/s | collider runs/step |",
              "|---|---|---|---|---|---|---|"]
-    rates = bench_rounds.summarise(rows, "case")
+    rates = rounds.summarise(rows, "case")
     for r in rows:
         if r["round"] == 0:
             rate, spread = rates[(r["case"], r["threads"])]
@@ -184,8 +137,8 @@ def report(rows, N):
                  ("fast path dry (b)/(a) stock Mindlin", "b", "a", "steps_per_s", 2.0)]
         for name, num, den, value, goal in goals:
             lines.append(f"- {threads} thread(s): {name} = "
-                         + bench_rounds.verdict(bench_rounds.ratios(rows, "case", case(num), case(den), value), goal))
-    lines += bench_rounds.speedup_lines(rows, "case")
+                         + rounds.verdict(rounds.ratios(rows, "case", case(num), case(den), value), goal))
+    lines += rounds.speedup_lines(rows, "case")
     publish(lines, os.path.join(OUT, "bench-law.md"))
 
 

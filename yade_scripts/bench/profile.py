@@ -1,7 +1,7 @@
 """``make profile``: where a wet N = 4000 step goes (one thread). (Not named profile.py: that
 name would shadow the standard library's profile module for scripts run from this folder.)
 
-From the wet steady state at I = 0.1 (``bench_states``: P* = 1, the fast route), the run
+From the wet steady state at I = 0.1 (``bench.states``: P* = 1, the fast route), the run
 goes on ``PROFILE_WARMUP`` = 300 steps, then
 ``PROFILE_STEPS`` = 2000 more under ``perf record`` (sampling this process only, so no
 timer sits in the loop), with YADE's per-engine timing (``O.timingEnabled``) beside it.
@@ -15,7 +15,7 @@ import signal
 import subprocess
 import time
 
-from yade_scripts.cli import bench_law, bench_states
+from yade_scripts.bench import common, states
 
 OUT = os.path.join("results", "profile")
 
@@ -132,11 +132,11 @@ def floor_lines(loop, N, pairs, contacts, distant, threads, ms):
 
 
 def main():
-    N = bench_law.env_int("PROFILE_N", 4000)
-    warmup, steps = bench_law.env_int("PROFILE_WARMUP", 300), bench_law.env_int("PROFILE_STEPS", 2000)
+    N = common.env_int("PROFILE_N", 4000)
+    warmup, steps = common.env_int("PROFILE_WARMUP", 300), common.env_int("PROFILE_STEPS", 2000)
     os.makedirs(OUT, exist_ok=True)
     from yade_scripts import shear
-    bench_states.start(N, True, 0.1, "fast", os.path.join(OUT, "run"))
+    states.start(N, True, 0.1, "fast", os.path.join(OUT, "run"))
     O = shear.O
     O.run(warmup, True)
     data = os.path.join(OUT, "perf.data")
@@ -173,7 +173,7 @@ def main():
     contacts = sum(1 for i in O.interactions if i.isReal and i.phys.isContact)
     lines += floor_lines(loop, N, len(O.interactions), contacts, real - contacts, 1, wall / steps * 1e3)
     lines += ["", f"`perf report -i {data}` shows the symbols."]
-    bench_law.publish(lines, os.path.join(OUT, "profile.md"))
+    common.publish(lines, os.path.join(OUT, "profile.md"))
 
 
 if __name__ == "__main__":

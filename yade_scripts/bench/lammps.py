@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from yade_scripts.cli import bench_law, bench_rounds
+from yade_scripts.bench import common, rounds
 
 OUT = os.path.join("results", "bench-lammps")
 SKIN = 0.1  # grain diameters
@@ -125,7 +125,7 @@ def ours_case(state, warmup, steps):
     over 20 samples 10 steps apart (untimed)."""
     from yade import wrapper
     from yade_scripts import shear
-    bench_law.shear_run(state, os.path.join(OUT, "bench-lammps-run"), I=0.1)
+    common.shear_run(state, os.path.join(OUT, "bench-lammps-run"), I=0.1)
     shear.O.run(warmup, True)
     t = time.time()
     shear.O.run(steps, True)
@@ -140,16 +140,16 @@ def ours_case(state, warmup, steps):
 
 
 def main():
-    bench_rounds.quick_environment(sys.argv)
-    N = bench_law.env_int("BENCH_N", 4000)
-    warmup, steps = bench_law.env_int("BENCH_WARMUP", 200), bench_law.env_int("BENCH_STEPS", 1000)
-    state = bench_law.sheared_state(N, 2.0)
+    rounds.quick_environment(sys.argv)
+    N = common.env_int("BENCH_N", 4000)
+    warmup, steps = common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", 1000)
+    state = common.sheared_state(N, 2.0)
     if "--child" in sys.argv:
         json.dump(ours_case(state, warmup, steps), sys.stdout)
         return
     rounds = []
-    for k in range(bench_law.env_int("BENCH_ROUNDS", 3)):
-        out = subprocess.run([sys.executable, "-m", "yade_scripts.cli.bench_lammps", "--child"], check=True,
+    for k in range(common.env_int("BENCH_ROUNDS", 3)):
+        out = subprocess.run([sys.executable, "-m", "yade_scripts.bench.lammps", "--child"], check=True,
                              capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1")).stdout
         rounds.append(dict(ours=json.loads(out.strip().splitlines()[-1]), lammps=lammps_case(state, warmup, steps)))
     us = lambda rate: 1e6 / (rate * N)  # noqa: E731
@@ -164,8 +164,8 @@ def main():
                      + f" | {o['sigma22']:.3f}, {o['mu']:.3f} | {m['p22']:.3f}, {m['mu']:.3f} |")
     ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in rounds]
     lines += ["", "- ours within 1.25x of LAMMPS per grain-step (ours steps/s over LAMMPS's, goal >= 0.8): "
-              + bench_rounds.verdict(ratio, 0.8)]
-    bench_law.publish(lines, os.path.join(OUT, "bench-lammps.md"))
+              + rounds.verdict(ratio, 0.8)]
+    common.publish(lines, os.path.join(OUT, "bench-lammps.md"))
 
 
 if __name__ == "__main__":

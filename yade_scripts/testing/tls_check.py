@@ -1,7 +1,7 @@
 """Does one Dask worker dying break the other connections? Over TCP and over TLS, on this
 machine's Python, OpenSSL and distributed (why the sweep's ``--tls`` is off by default).
 
-    capillary_law/yade-env python3 -m yade_scripts.cli.tls_check [--rounds 4] [--workers 3]
+    capillary_law/yade-env python3 -m yade_scripts.testing.tls_check [--rounds 4] [--workers 3]
 
 A ``LocalCluster`` on 127.0.0.1 (TLS: ``Security.temporary()``) gets one task per worker;
 each round SIGKILLs one worker mid-task, waits for the nanny to restart it, and counts the

@@ -10,7 +10,7 @@ import subprocess
 import sys
 import time
 
-from yade_scripts.cli.bench_law import env_int, publish
+from yade_scripts.bench.common import env_int, publish
 
 OUT = os.path.join("results", "bench-sweep")
 RUNS = env_int("BENCH_RUNS", 8)

@@ -5,8 +5,9 @@ folder for writing: the driver, the sweep and the reports write through this pac
 ``save_figure``), and the analysis package reads through it (no YADE needed).
 
 Its modules: ``schema`` (file names, columns, the sign convention), ``writers`` (CSV logs
-and atomic writes), ``snapshots`` (the HDF5 store), ``folder`` (``RunFolder``) and
-``legacy`` (older formats); everything is asked for as ``runfolder.NAME``.
+and atomic writes), ``snapshots`` (the HDF5 store), ``folder`` (``RunFolder``), ``legacy``
+(version-1 snapshots) and ``migration`` (version-2 sweep folders); everything is asked
+for as ``runfolder.NAME``.
 
 Files (format version 3, ``FORMAT_VERSION``, recorded as ``format_version`` in
 ``params.json``):
@@ -40,7 +41,7 @@ in these files is compression-positive, as in the study (sigma_22 = P > 0, sigma
 normal, positive when repulsive (``f_cap`` < 0 attracts); ``ft`` is the tangential force.
 """
 from .folder import RunFolder
-from .legacy import migrate_sweep_v2
+from .migration import migrate_sweep_v2
 from .schema import (ATTEMPTS, CHECKPOINT_META, CHECKPOINT_SCENE, COMPONENTS, COST, ENDINGS, ENDING_COLUMNS, FIGURES,
                      FORMAT_VERSION, FRAME_COLUMNS, GRAIN_COLUMNS, LOCK, PAIR_COLUMNS, PARAMS, PROFILE_SLICES, REPORT_DIR,
                      RUN_LOG, SNAPSHOTS, STRESS_PARTS, SUMMARY, TIMESERIES, TIMESERIES_GZ, TS_COLUMNS, V1_SNAPSHOTS,

@@ -1,13 +1,11 @@
-"""Older formats, read as they are and made current: version-1 snapshots (CSV files in
-``snapshots/``) and version-2 sweep folders (the runs' states in ``state/<name>.json``)."""
-import json
+"""Version-1 snapshots (CSV files in ``snapshots/``), read as they are and moved into the
+HDF5 store when such a run goes on."""
 import os
 import shutil
 
 import pandas as pd
 
-from .. import states
-from .schema import PARAMS, V1_SNAPSHOTS, V2_STATE
+from .schema import V1_SNAPSHOTS
 
 
 def v1_index(folder):
@@ -31,29 +29,3 @@ def convert_v1_snapshots(folder):
             folder.snapshots.append(row, grains, pairs)
         folder.snapshots.close()
         shutil.rmtree(folder.file(V1_SNAPSHOTS))
-
-
-def migrate_sweep_v2(out, names):
-    """A sweep folder ``out`` of format 2 kept each run's state in ``state/<name>.json``: its
-    tries become the run's ``attempts.json``, a run it had given up gets its failed
-    summary, and the state files go. Returns the state folder moved, or None."""
-    old = os.path.join(out, V2_STATE)
-    if not os.path.isdir(old):
-        return None
-    for name in names:
-        path = os.path.join(old, f"{name}.json")
-        if not os.path.exists(path):
-            continue
-        with open(path) as fh:
-            s = json.load(fh)
-        from .folder import RunFolder  # the folder module imports this one
-        folder = RunFolder(os.path.join(out, name))
-        if folder.exists(PARAMS) and not folder.attempts():
-            for _ in range(int(s.get("tries", 0))):
-                folder.record_attempt(started=s.get("started"), host=s.get("host"), worker_pid=s.get("worker_pid"))
-        if s.get("status") == "failed" and folder.state() not in states.FINAL:
-            params = folder.params() if folder.exists(PARAMS) else {}
-            folder.write_summary(dict(params=params, status=states.FAILED, failure=s.get("failure"),
-                                      tries=int(s.get("tries", 0))))
-    shutil.rmtree(old)
-    return old

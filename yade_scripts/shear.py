@@ -435,6 +435,18 @@ def _load_scene(path):
     return O.iter, json.loads(O.tags[CHECKPOINT_TAG]) if CHECKPOINT_TAG in O.tags.keys() else None
 
 
+def pause():
+    """``O.pause()``, then wait until the step in progress has ended. YADE's ``O.pause()``
+    only asks its worker thread to stop after the current step, and ``O.wait()`` returns as
+    soon as it has asked: Python may then read the scene while that step still runs, e.g.
+    before ``PendularSync`` has written the pairs back (measured: 3 reads in 5 half a step
+    old on a busy machine). ``O.subStep`` is -1 between steps."""
+    O.pause()
+    O.wait()
+    while O.subStep >= 0:
+        time.sleep(1e-3)
+
+
 def scene_for_shell(out_dir="results/shell", **params):
     """Interactive use: build a run with live ``plot.addData`` plots (``plot.plot()`` shows them)."""
     from yade import plot

@@ -27,6 +27,7 @@ import time
 
 from ..core import processes
 
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the checkout (yade_scripts/testing/..)
 DAEMONS = {"slurmctld": "/usr/sbin/slurmctld", "slurmd": "/usr/sbin/slurmd", "munged": "/usr/sbin/munged"}
 DRAIN = 20.0  # seconds stop waits for cancelled jobs to leave the queue (KillWait is 5)
 STATE = "daemons.json"  # the daemons' pids, for ``stop`` from another process (``make slurm-down``)
@@ -144,7 +145,7 @@ class LocalSlurm:
         ``--cluster pbs`` through SLURM's Torque wrappers (``qsub``, ``qdel``; sbatch reads the
         ``#PBS`` lines); point ``DASK_CONFIG`` at ``folder``. Returns ``folder``."""
         os.makedirs(folder, exist_ok=True)
-        repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        repo = REPO
         with open(os.path.join(folder, "jobqueue.yaml"), "w") as fh:
             fh.write("jobqueue:\n" + "".join(JOBQUEUE.format(kind=k, memory=memory, walltime=walltime, repo=repo,
                                                               folder=folder) for k in ("slurm", "pbs")))

@@ -150,9 +150,10 @@ quasistatic-replicas:  ## 5 chains per P* = 1 and dry, I = 0.1 down to 1e-3 (N =
 # (a sweep folder, under this checkout); reference-report rebuilds their study report and
 # figures from the kept copy alone, into results/reference-report.
 REFERENCE_FROM ?= results/quasistatic-replicas
+REFERENCE_COMMIT ?= $(shell git rev-parse --short HEAD)
 REFERENCE = analysis/reference/quasistatic-replicas
-reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=...)
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE)
+reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=...)
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit $(REFERENCE_COMMIT)
 reference-report:  ## the study report of analysis/reference, into results/reference-report
 	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
 

@@ -1,6 +1,7 @@
 """Reference data (``core.reference``): a sweep's finished runs cut to params, summary and a
 compressed time series, read back by the analysis as the sweep itself is."""
 import gzip
+import json
 import os
 
 import numpy as np
@@ -36,9 +37,11 @@ def _sweep(root, rng, going=True):
 def test_finished_runs_are_kept_small_and_read_back_as_the_sweep_is(tmp_path):
     sweep, dest = str(tmp_path / "sweep"), str(tmp_path / "ref")
     _sweep(sweep, np.random.default_rng(3))
-    names = reference.export(sweep, dest)
+    names = reference.export(sweep, dest, commit="abc123")
     assert names == ["qs-I0.0316", "qs-I0.1"]  # the run still going is not a result yet
-    assert sorted(os.listdir(dest)) == ["qs-I0.0316", "qs-I0.1", reference.TABLE]
+    assert sorted(os.listdir(dest)) == ["qs-I0.0316", "qs-I0.1", reference.SOURCE, reference.TABLE]
+    source = json.load(open(os.path.join(dest, reference.SOURCE)))
+    assert (source["sweep"], source["commit"], source["runs"]) == ("sweep", "abc123", 2)
     for name in names:
         assert sorted(os.listdir(os.path.join(dest, name))) == sorted(
             [runfolder.PARAMS, runfolder.SUMMARY, runfolder.TIMESERIES_GZ])

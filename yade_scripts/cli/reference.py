@@ -16,8 +16,9 @@ def main(argv):
     parser = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.reference", description=__doc__)
     parser.add_argument("sweep", help="a sweep folder (one run folder per line of its table)")
     parser.add_argument("dest", help="the reference folder, e.g. analysis/reference/quasistatic-replicas")
+    parser.add_argument("--commit", help="the package's commit the sweep ran at (recorded in source.json)")
     args = parser.parse_args(argv)
-    names = reference.export(args.sweep, args.dest)
+    names = reference.export(args.sweep, args.dest, args.commit)
     if not names:
         parser.exit(2, f"reference: no finished runs under {args.sweep}\n")
     mb, root = reference.size(args.dest) / 1e6, os.path.dirname(os.path.abspath(args.dest))

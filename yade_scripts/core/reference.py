@@ -10,6 +10,7 @@ taken (``states.FINAL``): a run still going, or stopped, is not a result yet.
 """
 import gzip
 import os
+import time
 
 from . import collect, runfolder, states
 
@@ -17,12 +18,14 @@ from . import collect, runfolder, states
 COLUMNS = ("iter", "time", "strain", "wall", "cpu", "Phi", "s11", "s22", "s33", "s12",
            "z_c", "z_d", "n_real", "Delta", "err22", "z_b")
 TABLE = "table.txt"  # the sweep's copy of its table, kept beside the runs
+SOURCE = "source.json"  # where the runs came from: the sweep, the commit it ran at, when they were copied
 FLOAT_FORMAT = "%.8g"  # the series' precision: 8 digits, well inside any quantity's scatter
 
 
-def export(sweep, dest):
+def export(sweep, dest, commit=None):
     """Copy the finished runs of the sweep folder ``sweep`` into ``dest`` in the reference
-    form (runs already there are replaced; others are kept). Returns the names copied."""
+    form (runs already there are replaced; others are kept), with ``source.json`` naming the
+    sweep and ``commit``, the package's commit it ran at. Returns the names copied."""
     names = []
     for path in collect.run_folders(sweep):
         folder = runfolder.RunFolder(path)
@@ -45,6 +48,10 @@ def export(sweep, dest):
     if names and os.path.exists(table):
         with open(table) as fh:
             runfolder.write_text(os.path.join(dest, TABLE), fh.read())
+    if names:
+        runfolder.write_json(os.path.join(dest, SOURCE), dict(sweep=os.path.basename(os.path.abspath(sweep)),
+                                                              commit=commit, exported=time.strftime("%Y-%m-%d"),
+                                                              runs=len(collect.run_folders(dest))))
     return names
 
 

@@ -67,3 +67,20 @@ def test_the_study_report_reads_the_reference_form(tmp_path):
     a = open(study_report(sweep, str(tmp_path / "a"))).read()
     b = open(study_report(dest, str(tmp_path / "b"))).read()
     assert ": 2 runs," in a and b == a.replace("`sweep`", "`ref`")
+
+
+SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "analysis", "reference")
+
+
+def test_the_shipped_reference_data_read_as_finished_runs():
+    # What the repository keeps must stay readable by the package as it changes.
+    for dest in sorted(os.listdir(SHIPPED)):
+        folder = os.path.join(SHIPPED, dest)
+        source = json.load(open(os.path.join(folder, reference.SOURCE)))
+        table = collect.batch_table(folder)
+        assert len(table) == source["runs"] > 0 and source["commit"]
+        assert set(table["status"]) <= set(states.FINAL)
+        assert table["mu_star"].notna().all()
+        ts = load_run(os.path.join(folder, table["run"].iloc[0])).ts
+        assert list(ts.columns) == list(reference.COLUMNS) and len(ts) > 100
+    assert reference.size(SHIPPED) < 10e6  # the repository's budget for reference data

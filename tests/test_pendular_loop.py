@@ -79,8 +79,10 @@ def test_the_fast_path_refuses_other_shapes():
     O.engines = [wrapper.ForceResetter()] + engines + [wrapper.NewtonIntegrator()]
     O.bodies.append([utils.sphere((0, 0, 0), 0.5), utils.box((0.9, 0, 0), (0.5, 0.5, 0.5))])
     O.dt = 1e-5
+    # O.step(), not O.run(1, True): YADE's O.wait() returns without raising when the worker
+    # thread threw and stopped before wait() looked (seen on a busy machine).
     with pytest.raises(Exception, match="spheres only"):
-        O.run(1, True)
+        O.step()
 
 
 def test_a_scene_with_other_shapes_gets_the_generic_loop_and_says_so():

@@ -70,6 +70,24 @@ def scatter(means):
     return Combined(float(m.mean()), between, np.nan, between, np.nan, np.nan, k)
 
 
+CONSISTENT_P = 0.05  # a chi-square p-value below this: the error bars do not cover the scatter
+
+
+def which_error(within, between, p_value):
+    """Which error a combination reports, and why, in words: the replicas' own error bars
+    (``within``) or their scatter (``between``), the larger; and whether they disagree
+    (chi-square p below ``CONSISTENT_P``)."""
+    if not np.isfinite(within):
+        return "the scatter (a replica has no error bar of its own)"
+    if not np.isfinite(between):
+        return "the error bar (one replica)"
+    if p_value < CONSISTENT_P:
+        return f"the scatter: the error bars are too small for it (p {p_value:.2g})"
+    if between > within:
+        return f"the scatter, consistent with the error bars (p {p_value:.2g})"
+    return f"the error bars, consistent with the scatter (p {p_value:.2g})"
+
+
 def combine_table(table, names=("mu_star", "Phi", "z_c")):
     """One row per state point of a run table (``collect.batch_table``): the runs that differ
     in ``seed`` only, combined (``scatter`` where a replica has no error bar); columns

@@ -210,11 +210,16 @@ def _replicas(table):
         return []
     md = ["## Replicas", "", "State points run as independent chains from different packings, combined "
           "(`analysis.replicas`: weighted mean; error the larger of within- and between-replica; p of their "
-          "chi-square):", ""]
+          "chi-square), and which error each reports:", ""]
+    names = ("mu_star", "Phi")
     rows = [(f"{r['P_star']:g}", f"{r['I']:g}", int(r["replicas"]),
              *(f"{_pm(r[n], r[f'{n}_error'])} ({r[f'{n}_within']:.2g} / {r[f'{n}_between']:.2g}; p {r[f'{n}_p']:.2g})"
-               for n in ("mu_star", "Phi")), _hours(r["cpu"])) for _, r in combined.iterrows()]
-    return md + _table(["P*", "I", "replicas", "mu* (within / between; p)", "Phi (within / between; p)", "CPU hours"], rows)
+               for n in names),
+             "; ".join(f"{label}: {replicas.which_error(r[f'{n}_within'], r[f'{n}_between'], r[f'{n}_p'])}"
+                       for n, label in zip(names, ("mu*", "Phi"))),
+             _hours(r["cpu"])) for _, r in combined.iterrows()]
+    return md + _table(["P*", "I", "replicas", "mu* (within / between; p)", "Phi (within / between; p)", "error reported",
+                        "CPU hours"], rows)
 
 
 def _variants(table):

@@ -68,3 +68,14 @@ def test_bad_input():
         replicas.combine([1, 2], [1, 0])
     with pytest.raises(ValueError):
         replicas.combine([], [])
+
+
+def test_the_error_reported_is_named_with_why():
+    assert replicas.which_error(np.nan, 0.01, np.nan) == "the scatter (a replica has no error bar of its own)"
+    assert replicas.which_error(0.01, np.nan, np.nan) == "the error bar (one replica)"
+    assert replicas.which_error(0.0002, 0.0005, 5e-5) == "the scatter: the error bars are too small for it (p 5e-05)"
+    assert replicas.which_error(0.002, 0.003, 0.3).startswith("the scatter, consistent")
+    assert replicas.which_error(0.003, 0.001, 0.9).startswith("the error bars, consistent")
+    # combine() picks the same one: the larger
+    c = replicas.combine([1.0, 1.1, 0.9, 1.05], [0.01] * 4)
+    assert c.error == c.between and "too small" in replicas.which_error(c.within, c.between, c.p_value)

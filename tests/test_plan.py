@@ -35,11 +35,15 @@ def test_a_wet_step_follows_the_capillary_slope_only_when_it_is_stiffer():
 
 
 def test_the_window_rule_and_measured_windows():
+    # The rule: the error a 6-strain window gave at N = 4000, scaled as 1/e^2 and 1/N, and at
+    # least the shortest window that gives the rule's tau_int an error bar: 100 tau.
     p = ShearParams(N=4000, target_mu=0.01, target_phi=0.001, strain=10)
     w, source = plan.window(p)
-    assert source == "rule" and w == pytest.approx(max(6 * 0.3**2, 6 * 0.5**2))  # Phi's 1.5 strain governs
-    w, _ = plan.window(ShearParams(N=1000, target_mu=0.01, strain=10))
-    assert w == pytest.approx(6 * 0.3**2 * 4)  # variance of a cell average ~ 1/N
+    assert source == "rule" and w == pytest.approx(100 * plan.RULE_TAU["Phi"])  # Phi's correlation governs
+    w, _ = plan.window(ShearParams(N=250, target_mu=0.01, strain=10))
+    assert w == pytest.approx(6 * 0.3**2 * 16)  # variance of a cell average ~ 1/N: 8.64 strains, over 4
+    w, _ = plan.window(ShearParams(N=1000, target_mu=0.0223607, strain=8))
+    assert w == pytest.approx(100 * plan.RULE_TAU["mu_star"])  # the replicas: 4 strains (the stop took 4-6.5)
     # measured: 2 tau (sigma / (e mean))^2 = 2 * 0.05 * (0.02 / (0.01 * 0.5))^2 = 1.6, but an
     # error bar at all needs halves of MIN_DOF (2 * 5 tau) each: 2 * 5 * 10 * 0.05 = 5 strains
     w, source = plan.window(ShearParams(target_mu=0.01, strain=10), {"mu_star": (0.5, 0.02, 0.05)})
@@ -50,9 +54,9 @@ def test_the_window_rule_and_measured_windows():
 
 
 def test_strain_needed_has_the_transient_and_the_cap():
-    p = ShearParams(N=4000, target_mu=0.01, target_phi=0.001, strain=10)
-    assert plan.strain_needed(p)[0] == pytest.approx(3.0 + 1.5)
-    assert plan.strain_needed(p, continued=True)[0] == pytest.approx(1.5 + 1.5)
+    p = ShearParams(N=4000, target_mu=0.01, strain=10)
+    assert plan.strain_needed(p)[0] == pytest.approx(3.0 + 4.0)
+    assert plan.strain_needed(p, continued=True)[0] == pytest.approx(1.5 + 4.0)
     assert plan.strain_needed(ShearParams(N=100, target_phi=0.001, strain=10))[0] == 10  # capped
     assert plan.strain_needed(ShearParams(strain=7))[0] == 7
 

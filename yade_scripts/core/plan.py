@@ -14,7 +14,8 @@ The model, term by term:
   exists (``autocorrelation.records_for``), and at least the window that gives an error bar
   at all (``stopping.shortest_window``: about 100 tau_int); otherwise the rule ``RULE_WINDOWS``: the error
   a window of known strain gave at N = 4000, scaled as ``1/e^2`` and ``1/N`` (a cell
-  average's variance falls as 1/N). A run without targets shears its ``strain``;
+  average's variance falls as 1/N), and at least the shortest window of the rule's
+  correlation time ``RULE_TAU``. A run without targets shears its ``strain``;
 * **cost** of a step: microseconds per grain-step at T threads, wet or dry (``Costs``,
   measured on the machine by ``make bench-shear`` or given), so a run takes ``steps N us(T)`` of wall time
   and T times that of CPU time;
@@ -37,6 +38,10 @@ TRANSIENT = {"fresh": 3.0, "continued": 1.5}
 # (relative error, window strain) measured at N = 4000 (study.py): 0.3 % on mu*, 0.05 % on Phi in 6 strains
 RULE_WINDOWS = {"mu_star": (0.003, 6.0), "Phi": (0.0005, 6.0)}
 RULE_N = 4000
+# tau_int in strain: medians over the state points of the quasistatic replicas (N = 1000,
+# P* = 1 and dry, I = 0.1 to 0.01; analysis/reference): mu* 0.03-0.05, Phi 0.08-0.38. Without
+# it the rule priced a window by its error alone, 1.2 strain, where the stop took 4-6.5.
+RULE_TAU = {"mu_star": 0.04, "Phi": 0.3}
 
 
 # The costs file: written by make bench-shear (this machine's), read by the planner; without
@@ -102,7 +107,7 @@ def window(params, measured=None):
             need += [float(autocorrelation.records_for(target, mean, sigma, tau)), shortest_window(tau)]
         else:
             error, strain = RULE_WINDOWS[name]
-            need.append(strain * (error / target) ** 2 * RULE_N / params.N)
+            need += [strain * (error / target) ** 2 * RULE_N / params.N, shortest_window(RULE_TAU[name])]
     return max(MIN_WINDOW, *need), "measured" if measured else "rule"
 
 

@@ -89,6 +89,11 @@ def test_the_shipped_costs_serve_where_nothing_was_measured(tmp_path, monkeypatc
     shipped = plan.read_costs()
     assert shipped.source.startswith("the shipped costs") and shipped.per_grain_step(1, wet=True) == pytest.approx(0.66)
     assert shipped.per_grain_step(2, wet=False) == pytest.approx(0.30)
+    # a grain-step of N = 1000 (the replicas' whole runs) is cheaper than one of 4000; sizes in between take the nearest
+    assert shipped.per_grain_step(1, wet=True, N=1000) == pytest.approx(0.43)
+    assert shipped.per_grain_step(1, wet=False, N=800) == pytest.approx(0.33)
+    assert shipped.per_grain_step(1, wet=False, N=3000) == pytest.approx(0.66)
+    assert shipped.per_grain_step(2, wet=True, N=1000) == pytest.approx(0.43)  # 2 threads not measured there: no speed-up
     (tmp_path / "results" / "bench-law").mkdir(parents=True)
     (tmp_path / plan.COSTS_FILE).write_text('{"what": "here", "us_per_grain_step": {"wet": {"1": 2.0}}}')
     here = plan.read_costs()

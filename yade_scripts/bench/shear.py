@@ -119,7 +119,7 @@ def main():
     common.publish(lines, os.path.join(common.OUT, "bench-shear.md"))
     cases = {kind: case_name(kind == "wet", 0.1, "fast", False) for kind in ("wet", "dry")}
     runfolder.write_json(COSTS, dict(what=f"bench-shear: I = 0.1, fast route, N = {N}, medians of "
-                                          f"{len({r['round'] for r in rows})} rounds",
+                                          f"{len({r['round'] for r in rows})} rounds", N=N,
                                      us_per_grain_step={kind: {t: 1e6 / (rates[(c, t)][0] * N) for t in (1, 2)
                                                                if (c, t) in rates} for kind, c in cases.items()}))
 

@@ -81,7 +81,7 @@ def check(path, costs, threads, out=sys.stdout):
             continue
         p = ShearParams.from_record(s["params"])
         steps = s["strain"] * plan.steps_per_strain(p)
-        predicted = steps * p.N * costs.per_grain_step(threads, p.wet) * 1e-6 * threads
+        predicted = steps * p.N * costs.per_grain_step(threads, p.wet, p.N) * 1e-6 * threads
         ratios.append(predicted / s["cpu"])
         print(f"| {os.path.basename(folder.path)} | {steps:.0f} ({s['steps']} taken) | {s['cpu']:.0f} | {predicted:.0f} | "
               f"{ratios[-1]:.2f} |", file=out)

@@ -50,25 +50,47 @@ COSTS_FILE = os.path.join("results", "bench-law", "costs.json")
 SHIPPED_COSTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tables", "default_costs.json")
 
 
+def _table(us):
+    return {kind: {int(k): float(v) for k, v in by_threads.items()} for kind, by_threads in us.items()}
+
+
 def read_costs(path=None):
-    """``Costs`` from the JSON file ``path`` (``{"what": ..., "us_per_grain_step": {"wet":
-    {threads: us}, "dry": ...}}``); without one, ``COSTS_FILE`` where make bench-shear has
-    written it, else ``SHIPPED_COSTS`` (the source says which)."""
+    """``Costs`` from the JSON file ``path`` (``{"what": ..., "N": N, "us_per_grain_step":
+    {"wet": {threads: us}, "dry": ...}, "by_N": {N: {"wet": ...}}}``; ``N`` and ``by_N``
+    optional); without one, ``COSTS_FILE`` where make bench-shear has written it, else
+    ``SHIPPED_COSTS`` (the source says which)."""
     path = path or (COSTS_FILE if os.path.exists(COSTS_FILE) else SHIPPED_COSTS)
     with open(path) as fh:
         data = json.load(fh)
-    return Costs({kind: {int(k): float(v) for k, v in us.items()} for kind, us in data["us_per_grain_step"].items()},
-                 f"{os.path.relpath(path) if path != SHIPPED_COSTS else 'the shipped costs'} ({data.get('what', '')})")
+    by_n = {int(n): _table(us) for n, us in data.get("by_N", {}).items()}
+    return Costs(_table(data["us_per_grain_step"]),
+                 f"{os.path.relpath(path) if path != SHIPPED_COSTS else 'the shipped costs'} ({data.get('what', '')})",
+                 data.get("N"), by_n)
 
 
 class Costs(NamedTuple):
     """Microseconds per grain-step by kind and thread count ({"wet"/"dry": {threads: us}};
-    a kind missing takes the other's), and where they come from."""
+    a kind missing takes the other's), measured at ``n`` grains (None: any), and the same
+    at other sizes (``by_n``: {N: table}), and where they come from. A run takes the table
+    of the size nearest its own (in log N): a grain-step is dearer in a larger cell (1.6x
+    from N = 1000 to 4000 here, the cache)."""
     us: dict
     source: str
+    n: object = None
+    by_n: dict = {}
 
-    def per_grain_step(self, threads, wet=True):
-        us = self.us.get("wet" if wet else "dry") or self.us.get("dry" if wet else "wet")
+    def table_for(self, N=None):
+        """The table measured nearest ``N`` grains."""
+        if N is None or not self.by_n:
+            return self.us
+        tables = dict(self.by_n)
+        if self.n is not None:
+            tables.setdefault(int(self.n), self.us)
+        return tables[min(tables, key=lambda n: abs(math.log(n / N)))]
+
+    def per_grain_step(self, threads, wet=True, N=None):
+        table = self.table_for(N)
+        us = table.get("wet" if wet else "dry") or table.get("dry" if wet else "wet")
         if threads in us:
             return us[threads]
         known = max(t for t in us if t <= threads) if any(t <= threads for t in us) else min(us)
@@ -130,7 +152,7 @@ def plan_line(name, params, costs, threads=1, continued=False, measured=None):
     """The ``LinePlan`` of one run."""
     sps = steps_per_strain(params)
     strain, w, source = strain_needed(params, continued, measured)
-    wall = sps * strain * params.N * costs.per_grain_step(threads, params.wet) * 1e-6 / 3600
+    wall = sps * strain * params.N * costs.per_grain_step(threads, params.wet, params.N) * 1e-6 / 3600
     return LinePlan(name, params.I, sps, strain, w, source, wall, wall * threads)
 
 

@@ -4,7 +4,7 @@ import numpy as np
 from yade import utils, wrapper
 from yade.wrapper import Omega
 
-from .core import timestep, units
+from .core import units
 from .pendular import VERLET_DIST, capillary_physics, contact_engines
 
 O = Omega()
@@ -43,13 +43,6 @@ def set_flowing_state(velocities, angular_velocities, velgrad):
 def shear_servo(settings):
     """The SimpleShearServo of ``core.scene_spec.servo``'s settings."""
     return wrapper.SimpleShearServo(label="servo", **settings)
-
-
-def static_step(kappa, poisson, dt_factor):
-    """Time step of the static limit of the documented rule (``timestep.time_step``) for dry
-    grains: a scene without flow (packing preparation)."""
-    return timestep.time_step(units.MASS, units.young_modulus(kappa, poisson), poisson, units.DIAMETER, units.PRESSURE,
-                              factor=dt_factor)
 
 
 def engines(liquid, servo, record_endings=False, verlet_dist=VERLET_DIST, extra=(), loop="fast"):

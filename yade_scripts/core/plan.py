@@ -77,7 +77,7 @@ class Costs(NamedTuple):
     us: dict
     source: str
     n: object = None
-    by_n: dict = {}
+    by_n: object = None  # {N: table}, or None
 
     def table_for(self, N=None):
         """The table measured nearest ``N`` grains."""

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -156,6 +156,14 @@ reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit $(REFERENCE_COMMIT)
 reference-report:  ## the study report of analysis/reference, into results/reference-report
 	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
+
+# Finite size (MODEL.md, "Finite size"): the replicas' chains at N = 500 and 2000 down to
+# I = 0.01 (yade_scripts/core/study.py: about 5 CPU hours, resumable), and the report that
+# pools them with the N = 1000 replicas the repository keeps: mu* and Phi against 1/N.
+finite-size:  ## 5 chains per P* = 1 and dry at N = 500 and 2000, I = 0.1 down to 0.01
+	$(MAKE) study TABLE=yade_scripts/tables/finite_size.table OUT=results/finite-size
+finite-size-report:  ## mu* and Phi against N: results/finite-size with the N = 1000 reference
+	$(YADE_ENV) python3 -m analysis finite-size results/finite-size $(REFERENCE) --out results/finite-size-report
 
 # How often the error-target stop's reported errors cover the truth: synthetic series of
 # known mean through the stop as a run applies it (analysis.stop_coverage), SERIES per case,

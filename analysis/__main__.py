@@ -8,6 +8,8 @@ DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on
 export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``).
 ``python -m analysis stop-coverage [--series N --workers W --out DIR]``: the coverage of the
 error-target stop's reported errors on synthetic series (``analysis.stop_coverage``).
+``python -m analysis finite-size DIR [DIR ...] --out DIR``: mu* and Phi against N at the state
+points the folders' runs share, and the 1/N trend (``analysis.finite_size``).
 ``report`` and ``study`` add a section in a material card's units (``--card CARD``, or the
 folder's own ``card.toml``), with ``--data FILE.csv`` (the user's tests) beside it."""
 import argparse
@@ -19,6 +21,7 @@ from yade_scripts.core import card as cards
 from .accuracy import accuracy_report
 from .card_report import find_card
 from .card_results import read_lab_data
+from .finite_size_report import finite_size_report
 from .geomechanics import Material
 from .report import report
 from .study import MOHR_COULOMB_MIN_P_STAR
@@ -57,6 +60,10 @@ def main(argv=None):
     cov.add_argument("--out", default=os.path.join("results", "stop-coverage"), help="default results/stop-coverage")
     cov.add_argument("--series", type=int, default=1000, help="series per case (default 1000)")
     cov.add_argument("--workers", type=int, default=1, help="processes, one case each (default 1: one core)")
+    fs = sub.add_parser("finite-size", help="mu* and Phi against N, pooled from folders of runs, and the 1/N trend")
+    fs.add_argument("paths", nargs="+", help="folders of run folders (e.g. results/finite-size and the N = 1000 replicas)")
+    fs.add_argument("--out", default=os.path.join("results", "finite-size-report"),
+                    help="default results/finite-size-report")
     vtk = sub.add_parser("export-vtk", help="a run's snapshots as .vtu files and a .pvd collection")
     vtk.add_argument("path", help="a run folder with snapshots")
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
@@ -69,6 +76,8 @@ def main(argv=None):
             target = report(args.path, args.out, args.mc_min_p_star, card, data)
         elif args.command == "accuracy":
             target = accuracy_report(args.path, args.out)
+        elif args.command == "finite-size":
+            target = finite_size_report(args.paths, args.out)
         elif args.command == "stop-coverage":
             target = coverage_report(args.out, args.series, workers=args.workers)
         else:

@@ -183,3 +183,22 @@ def intervals(series, setting, path):
         ax.set_xlabel(setting)
         ax.set_ylabel(f"relative difference of {name}")
     return _save(fig, path)
+
+
+def against_inverse_size(panels, path):
+    """Values with error bars against 1/N, one panel per quantity, one series per state point,
+    with its fitted line to 1/N = 0: ``panels`` maps a quantity's name to ``{label: (N,
+    values, errors, (y_inf, slope) or None)}``."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 3.8))
+    for ax, (name, series) in zip(np.atleast_1d(axes), panels.items()):
+        for label, (n, y, e, line) in series.items():
+            x = 1 / np.asarray(n, dtype=float)
+            pts = ax.errorbar(x, y, yerr=e, fmt="o", ms=4, capsize=2, label=label)
+            if line is not None:
+                grid = np.linspace(0, x.max(), 20)
+                ax.plot(grid, line[0] + line[1] * grid, "-", lw=0.8, color=pts[0].get_color())
+        ax.set_xlim(left=0)
+        ax.set_xlabel(r"$1/N$")
+        ax.set_ylabel(name)
+        ax.legend(fontsize=7)
+    return _save(fig, path)

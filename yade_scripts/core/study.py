@@ -40,13 +40,17 @@ LOCAL = dict(I=(0.1, 0.178, 0.316, 0.562), P_star=(1.0, 2.0, 5.0, math.inf))
 LOCAL_STRAINS = dict(strain=8.0, steady_from=3.0, target_mu=None, target_phi=None)
 TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of make study-local",
           "accuracy.table": "make accuracy", "accuracy_quick.table": "make accuracy QUICK=1",
-          "quasistatic_local.table": "make quasistatic-local", "quasistatic_replicas.table": "make quasistatic-replicas"}
+          "quasistatic_local.table": "make quasistatic-local", "quasistatic_replicas.table": "make quasistatic-replicas",
+          "finite_size.table": "make finite-size"}
 # make quasistatic-local: one chain per P* = 1 and dry at N = 1000, from I = 0.1 down with the
 # study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
 # replicas' table runs I = 1e-3 as K chains from K packings, each at the mu* target times
 # sqrt(K) and no Phi target (quasistatic_grid says why)
 QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
 QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
+# make finite-size: the replicas' chains at N = 500 and 2000, down to I = 0.01 (the same
+# steps, so the same transients); N = 1000 is the replicas' own (MODEL.md, "Finite size").
+FINITE_SIZE = dict(N=(500, 2000), I=(0.1, 0.0316, 0.01))
 FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
 
 
@@ -90,19 +94,21 @@ def local_grid():
             and r["I"] in LOCAL["I"] and r["P_star"] in LOCAL["P_star"]]
 
 
-def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"]):
+def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATIC["N"]):
     """Chains down in I (run with ``--continuation``): N = 1000, P* = 1 and dry, the study's
     targets, ``replicas`` seeds per state point. Replicas run at the mu* target times
     sqrt(replicas), so that the replicas combined meet it, and with no Phi target: at N = 1000
     Phi's correlation time is of the order of the strains a run can afford (a replica at
     I = 0.1 had no Phi error bar after 6 strains of window), so a Phi target would run every
-    replica to its largest strain; the state point's Phi error is the replicas' scatter."""
+    replica to its largest strain; the state point's Phi error is the replicas' scatter.
+    A cell of ``n`` grains other than ``QUASISTATIC["N"]`` is named ``qsN<n>-...``."""
     rows = []
+    family = "qs" if n == QUASISTATIC["N"] else f"qsN{n}"
     scale = math.sqrt(replicas)
     for p in QUASISTATIC["P_star"]:
         for seed in range(1, replicas + 1):
             for i in inertial_numbers:
-                row = _point("qs", p, i, N=QUASISTATIC["N"], strain=QUASISTATIC["strain"], snapshot_every=None,
+                row = _point(family, p, i, N=n, strain=QUASISTATIC["strain"], snapshot_every=None,
                              endings=None, target_mu=TARGETS["target_mu"] * scale,
                              target_phi=TARGETS["target_phi"] if replicas == 1 else None)
                 row["seed"] = seed if replicas > 1 else None
@@ -144,7 +150,15 @@ def tables():
             "quasistatic_local.table": table_text(quasistatic_grid(), "make quasistatic-local", COLUMNS + ("seed",)),
             "quasistatic_replicas.table": table_text(
                 quasistatic_grid(QUASISTATIC_REPLICAS["K"], QUASISTATIC_REPLICAS["I"]), "make quasistatic-replicas",
-                COLUMNS + ("seed",))}
+                COLUMNS + ("seed",)),
+            "finite_size.table": table_text(finite_size_grid(), "make finite-size", COLUMNS + ("seed",))}
+
+
+def finite_size_grid():
+    """The lines of ``make finite-size``: ``quasistatic_grid``'s replicas (K chains per P*, at
+    the same targets) in cells of ``FINITE_SIZE["N"]`` grains, from I = 0.1 down to 0.01."""
+    return [r for n in FINITE_SIZE["N"]
+            for r in quasistatic_grid(QUASISTATIC_REPLICAS["K"], FINITE_SIZE["I"], n=n)]
 
 
 def write_tables(folder=FOLDER):

@@ -8,6 +8,8 @@ DIR``: mu*, Phi, z_c against the time step, N and damping, and the cost of 1% on
 export-vtk RUN [--out DIR]``: the run's snapshots as VTK files for ParaView (default ``RUN/vtk``).
 ``python -m analysis stop-coverage [--series N --workers W --out DIR]``: the coverage of the
 error-target stop's reported errors on synthetic series (``analysis.stop_coverage``).
+``python -m analysis stop-replay DIR [--out DIR]``: the stop of this checkout replayed on a
+folder's recorded runs, and their replicas' chi-square (``analysis.stop_replay``).
 ``python -m analysis finite-size DIR [DIR ...] --out DIR``: mu* and Phi against N at the state
 points the folders' runs share, and the 1/N trend (``analysis.finite_size``).
 ``report`` and ``study`` add a section in a material card's units (``--card CARD``, or the
@@ -26,6 +28,7 @@ from .geomechanics import Material
 from .report import report
 from .study import MOHR_COULOMB_MIN_P_STAR
 from .stop_coverage import coverage_report
+from .stop_replay import replay_report
 from .study_report import study_report
 from .vtk_export import export
 
@@ -64,6 +67,9 @@ def main(argv=None):
     fs.add_argument("paths", nargs="+", help="folders of run folders (e.g. results/finite-size and the N = 1000 replicas)")
     fs.add_argument("--out", default=os.path.join("results", "finite-size-report"),
                     help="default results/finite-size-report")
+    rp = sub.add_parser("stop-replay", help="the stop of this checkout replayed on recorded runs, replicas checked")
+    rp.add_argument("path", help="a folder of run folders with error targets (e.g. analysis/reference/quasistatic-replicas)")
+    rp.add_argument("--out", help="where report.md and replay.csv go (default PATH/report/stop-replay)")
     vtk = sub.add_parser("export-vtk", help="a run's snapshots as .vtu files and a .pvd collection")
     vtk.add_argument("path", help="a run folder with snapshots")
     vtk.add_argument("--out", help="where the files go (default PATH/vtk)")
@@ -76,6 +82,8 @@ def main(argv=None):
             target = report(args.path, args.out, args.mc_min_p_star, card, data)
         elif args.command == "accuracy":
             target = accuracy_report(args.path, args.out)
+        elif args.command == "stop-replay":
+            target = replay_report(args.path, args.out)
         elif args.command == "finite-size":
             target = finite_size_report(args.paths, args.out)
         elif args.command == "stop-coverage":

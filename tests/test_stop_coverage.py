@@ -2,9 +2,9 @@
 series of known mean passed through the stop sequentially, as a run applies it
 (``analysis.stop_coverage``). The goal in every case: +-1.96 e covers 93-97 % of the series,
 +-1 e 63-73 %. The bounds below widen the goal by 2.5 binomial errors of the fraction
-measured (300 series: 3.1 points at 95 %), so a stop on the goal fails them by chance in
+measured (1000 series: 1.7 points at 95 %), so a stop on the goal fails them by chance in
 about 1 % of cases, and the stop before issue 30 (38-81 % at +-1.96) fails them by 5 to 20
-binomial errors. The seeds are fixed: the outcome is the same on every run. ``make
+binomial errors. The seeds are fixed (``make stop-coverage``'s): the outcome is the same on every run. ``make
 stop-coverage`` measures the full table (1000 series per case). Where the stop does not reach the goal yet, the case is an expected
 failure (strict: it fails the run once it passes), with what is measured in MODEL.md."""
 import numpy as np
@@ -52,21 +52,23 @@ def test_the_reported_errors_cover_the_truth_fast(name):
     assert not _check(table), _check(table)
 
 
-# Cases that do not reach the goal yet (MODEL.md, "Coverage of the stop"): tau_int 10 (its
-# halves hold 5-8 degrees of freedom in an 8-strain run, where the widened error is still
-# optimistic), a slow mode the window cannot see, and transients whose tail MSER leaves
-# inside the window.
-SHORT = {"AR(1) tau 10", "two scales 5+60 (30 % slow)", "two scales 5+150 (50 % slow)", "transient 0.5 strain",
-         "transient 1 strain", "transient 2 strain"}
+# Cases that do not reach the goal yet (MODEL.md, "Coverage of the stop"): tau_int 10-30
+# (halves of 5-8 degrees of freedom in an 8-strain run, where Student's factor falls short
+# once the stop has chosen the moment), a slow mode the window cannot see, and transients
+# whose tail MSER leaves inside the window.
+SHORT = {"AR(1) tau 10", "AR(1) tau 20", "AR(1) tau 30", "two scales 5+60 (30 % slow)", "two scales 5+150 (50 % slow)",
+         "transient 0.5 strain", "transient 1 strain", "transient 2 strain"}
 CLAIMS = 50  # series with an error bar needed to judge a coverage (fewer: the stop mostly declines)
+SERIES = 1000  # as MODEL.md's table: at 300 the bounds (+-4 points) cannot tell 90 % from 93 %
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", sc.CASES, ids=[c.name for c in sc.CASES])
 def test_the_reported_errors_cover_the_truth(case):
-    # 300 series per case; a target with fewer than CLAIMS error bars (tau_int 20-30, and Phi
-    # with tau_int 0.6 strain: an 8-strain run mostly gives none, method "none") is not judged.
-    table = sc.coverage(case, sc.run_case(case, 300, seed=7))
+    # SERIES series per case; a target with fewer than CLAIMS error bars (Phi with tau_int
+    # 0.6 strain: an 8-strain run mostly gives none, method "none") is not judged.
+    # each case's seed is make stop-coverage's (its index): this judges MODEL.md's table itself
+    table = sc.coverage(case, sc.run_case(case, SERIES, seed=sc.CASES.index(case)))
     judged = table[table["with_error"] * table["series"] >= CLAIMS]
     off = _check(judged)
     if case.name in SHORT:

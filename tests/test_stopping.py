@@ -54,8 +54,9 @@ def test_stationary_series_meets_targets_with_the_ar1_error_bars():
 def test_error_bar_methods():
     rng = np.random.default_rng(3)
     assert stopping.error_bar(ar1(10, 1.0, rng)).method == "none"  # below MIN_RECORDS
-    # tau 4.5, M about 23: a half needs MIN_DOF (2M + 1), about 235 records, for an error bar
-    assert stopping.error_bar(ar1(250, 1.0, rng)).method == "none"
+    # tau 4.5, M about 23: a first half needs MIN_DOF (2M + 1), about 235 records, for an
+    # error bar; one of 60 would need M <= 5
+    assert stopping.error_bar(ar1(120, 1.0, rng)).method == "none"
     e = stopping.error_bar(ar1(1000, 1.0, rng))
     assert e.method == "tau_int"
     expected = np.sqrt(2 * TAU / 1000) * autocorrelation.student_factor(500 / 47)
@@ -69,9 +70,35 @@ def test_the_first_half_decides_and_the_second_reports():
     x = np.concatenate([ar1(1000, 1.0, rng), ar1(1000, 3.0, rng)])
     e = stopping.error_bar(x)
     assert e.error / e.decision == pytest.approx(3.0, rel=0.35)
-    for part, got in ((x[:1000], e.decision), (x[1000:], e.error)):
-        t = autocorrelation.integrated_time(part)
+    first = autocorrelation.integrated_time(x[:1000])
+    second = autocorrelation.integrated_time(x[1000:], window=first.window)  # summed to the first half's M
+    for t, got in ((first, e.decision), (second, e.error)):
         assert got == pytest.approx(t.sigma * np.sqrt(2 * t.tau / 2000) * autocorrelation.student_factor(t.dof))
+
+
+def test_the_first_half_alone_decides_whether_there_is_an_error_bar():
+    # White noise then AR(1) with tau 30: the second half's own window (M about 150 on 400
+    # records: 1.3 degrees of freedom) would give no error bar; summed to the first half's
+    # (M about 3) it gives one, from its own records. Swapped, the first half has none to give.
+    rng = np.random.default_rng(6)
+    white, slow = rng.normal(size=400), ar1(400, 1.0, rng, phi=59 / 61)  # tau_int (1 + phi)/(2 (1 - phi)) = 30
+    assert not autocorrelation.integrated_time(slow).dof >= autocorrelation.MIN_DOF
+    e = stopping.error_bar(np.concatenate([white, slow]))
+    m = autocorrelation.integrated_time(white).window
+    assert e.method == "tau_int" and e.error == pytest.approx(
+        autocorrelation.widened(autocorrelation.integrated_time(slow, window=m), 800))
+    assert stopping.error_bar(np.concatenate([slow, white])).method == "none"
+
+
+def test_a_window_given_sums_to_it():
+    # integrated_time at its own self-consistent window is the same estimate; a window given
+    # is summed to, whatever the records say
+    rng = np.random.default_rng(7)
+    x = ar1(2000, 5.0, rng)
+    t = autocorrelation.integrated_time(x)
+    assert autocorrelation.integrated_time(x, window=t.window) == t
+    rho = autocorrelation.autocorrelation(x)
+    assert autocorrelation.integrated_time(x, window=7).tau == pytest.approx((0.5 + rho[1:8].sum()) / (1 - 15 / 2000))
 
 
 def test_a_transient_still_going_at_the_search_limit_is_not_steady():
@@ -134,7 +161,7 @@ def test_too_short_a_window_meets_nothing():
 def test_unmet_targets_are_named():
     v = stopping.judge(series(n=2000), {"mu_star": 0.001})
     assert not v.met and "mu_star above target" in stopping.ending_note(v, "strain")
-    v = stopping.judge(series(n=400), {"mu_star": 0.001})  # halves of 175 records: under 5 dof
+    v = stopping.judge(series(n=120), {"mu_star": 0.001})  # a first half of 35 records: M <= 3 for 5 dof
     assert "mu_star without an error bar" in stopping.ending_note(v, "strain")
 
 

@@ -52,10 +52,12 @@ def autocorrelation(x):
     return acf / acf[0] if acf[0] > 0 else np.zeros(n)
 
 
-def integrated_time(x, c=WINDOW_FACTOR):
+def integrated_time(x, c=WINDOW_FACTOR, window=None):
     """``IntegratedTime`` of the series ``x`` (needs ``MIN_RECORDS``; a constant series has
     ``tau = 0.5`` and ``sigma = 0``). A window that takes in the whole series (a correlation
-    as long as the series) has ``tau`` inf and ``dof`` 0."""
+    as long as the series) has ``tau`` inf and ``dof`` 0. ``window``: sum to this M instead
+    of Sokal's self-consistent one (e.g. a window chosen on other records, so that this
+    estimate is not selected by its own noise)."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     n = len(x)
@@ -63,8 +65,11 @@ def integrated_time(x, c=WINDOW_FACTOR):
         raise ValueError(f"an autocorrelation time needs >= {MIN_RECORDS} records, got {n}")
     rho = autocorrelation(x)
     taus = np.cumsum(rho) - 0.5  # tau_int(M) = 1/2 + sum_{t=1}^{M} rho(t)
-    ok = np.nonzero(np.arange(n) >= c * taus)[0]
-    m = int(ok[0]) if len(ok) else n - 1
+    if window is None:
+        ok = np.nonzero(np.arange(n) >= c * taus)[0]
+        m = int(ok[0]) if len(ok) else n - 1
+    else:
+        m = min(int(window), n - 1)
     kept = 1 - (2 * m + 1) / n  # what the mean's subtraction leaves of the windowed sum
     tau = max(float(taus[m]), 0.5) / kept if kept > 0 else np.inf
     return IntegratedTime(tau, tau * np.sqrt(2 * (2 * m + 1) / n), m, float(np.std(x)), n / (2 * m + 1))

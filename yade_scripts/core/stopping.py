@@ -12,7 +12,9 @@ The rule, in order:
    window's mean is predicted from each half alone, ``sigma sqrt(2 tau_int / n)`` with the
    half's sigma and tau_int (``autocorrelation``: corrected for the subtracted mean) and
    the whole window's ``n``, widened by Student's factor for the half's degrees of freedom
-   ``n_half / (2M + 1)``, which must be at least ``MIN_DOF``. The *first* half's prediction
+   ``n_half / (2M + 1)``, which must be at least ``MIN_DOF``. Both halves sum their
+   autocorrelation to the first half's window M, so that nothing of the second half's
+   noise decides whether it gives an error bar. The *first* half's prediction
    decides whether the target is met; the *second* half's is the error bar the run
    reports. A stop judged every few records on the error it reports stops where that
    estimate happens to dip (optional stopping: issue 30 measured 38-81 % coverage of
@@ -142,16 +144,22 @@ def shortest_window(tau):
 
 
 def error_bar(x):
-    """``ErrorBar`` of the mean of ``x``: the second half's ``autocorrelation.widened_error``
-    of the whole mean (reported), and the first half's (the stop's decision); "none" (NaN)
-    when the second half cannot give one."""
+    """``ErrorBar`` of the mean of ``x``: the second half's widened prediction of the whole
+    mean's error (reported), and the first half's (the stop's decision), both summed to the
+    first half's autocorrelation window; "none" (NaN) when the first half holds fewer than
+    ``MIN_DOF`` degrees of freedom."""
     x = np.asarray(x, dtype=float)
     x = x[np.isfinite(x)]
     mean = float(np.mean(x)) if len(x) else np.nan
     half = len(x) // 2
-    reported = autocorrelation.widened_error(x[half:], len(x))
-    return ErrorBar(mean, reported, "tau_int" if np.isfinite(reported) else "none",
-                    autocorrelation.widened_error(x[:half], len(x)))
+    if half < MIN_RECORDS:
+        return ErrorBar(mean, np.nan, "none")
+    first = autocorrelation.integrated_time(x[:half])
+    decision = autocorrelation.widened(first, len(x))
+    # The second half sums to the first half's window: its own self-consistent window (and
+    # the degrees of freedom that gate an error bar) would select its low estimates.
+    reported = autocorrelation.widened(autocorrelation.integrated_time(x[half:], window=first.window), len(x))
+    return ErrorBar(mean, reported, "tau_int" if np.isfinite(reported) else "none", decision)
 
 
 def drift(x):

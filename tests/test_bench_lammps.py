@@ -43,3 +43,17 @@ def test_the_timed_run_is_read_from_the_log():
     assert out["mu"] == pytest.approx(0.4)
     with pytest.raises(ValueError, match="no timed second run"):
         bench_lammps.parse_log(LOG, 200)
+
+
+def test_same_mechanics_within_five_percent():
+    ours = [dict(sigma22=1.00, mu=0.400), dict(sigma22=0.98, mu=0.404)]
+    same = bench_lammps.same_mechanics(ours, [dict(p22=1.02, mu=0.41), dict(p22=1.00, mu=0.40)])
+    assert "yes" in same and "sigma_22 0.980" in same  # 0.99 / 1.01
+    # the LAMMPS p22 of about 0.6 against ours at 1: a different mechanics
+    assert "NO" in bench_lammps.same_mechanics(ours, [dict(p22=0.6, mu=0.41)] * 2)
+
+
+def test_the_damping_that_matches_lammps_tsuji():
+    # alpha(0) = 1.2728: zeta = 1.2728 sqrt(2/3) / 2; at e = 1 Tsuji's alpha is ~0 (no damping)
+    assert bench_lammps.tsuji_damping_ratio(0.0) == pytest.approx(1.2728 * np.sqrt(2 / 3) / 2, rel=1e-12)
+    assert abs(bench_lammps.tsuji_damping_ratio(1.0)) < 0.01

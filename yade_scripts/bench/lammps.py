@@ -12,14 +12,18 @@ velocities, spins, cell, time step) and run ``BENCH_WARMUP`` steps, then time
   the YADE root): ``pair_style granular`` with ``hertz/material`` (the same E and nu),
   ``tangential mindlin_rescale`` (K_T from the material, 8 G* a, as ours; no tangential
   damping; mu = 0.3) and ``damping tsuji`` at restitution 0 (the closest LAMMPS has to our
-  damping ratio 1.5: Tsuji's form, sqrt(m* F_N/h), is ours up to a constant, and its
-  largest constant is about half ours); ``fix nve/sphere``; ``fix deform xy erate`` with
-  ``remap v`` (the cell sheared at constant volume: LAMMPS has no stress feedback here);
+  damping ratio 1.5: Tsuji's form is ours up to a constant, and its largest constant is a
+  third of ours, so ours runs here at the damping ratio that matches it,
+  ``tsuji_damping_ratio``: 0.52); ``fix nve/sphere``; ``fix deform xy erate`` with
+  ``remap v`` (the cell sheared at constant volume: LAMMPS has no stress feedback here, so
+  ours runs with its servo frozen, ``FROZEN``);
   neighbour skin 0.1 a, as our Verlet range (0.2 of the radius).
 
 Printed per round: steps/s and microseconds per grain-step of both, the ratio, LAMMPS's
 own time breakdown, and as a check that both integrate the same packing, the mean
-contact normal stress and stress ratio of each over the timed steps.
+contact normal stress and stress ratio of each over the timed steps; the verdict says
+whether they agree within ``MECHANICS_TOLERANCE`` (``same_mechanics``). Both start without
+contact history (the state holds positions and velocities only).
 """
 import json
 import os
@@ -34,6 +38,7 @@ from yade_scripts.bench import common, rounds
 
 OUT = os.path.join("results", "bench-lammps")
 SKIN = 0.1  # grain diameters
+THERMO = 50  # steps between the stresses both codes average over the timed steps
 
 
 def num(value):
@@ -89,7 +94,7 @@ fix integrate all nve/sphere
 fix shear all deform 1 xy erate {num(state["velgrad"][0, 1])} remap v flip yes
 compute virial all pressure NULL virial
 thermo_style custom step c_virial[2] c_virial[4]
-thermo 50
+thermo {THERMO}
 run {warmup}
 run {steps}
 """
@@ -119,24 +124,64 @@ def parse_log(text, steps):
                 mu=float(abs(rows[:, 2]).mean() / rows[:, 1].mean()))
 
 
+def tsuji_damping_ratio(restitution=0.0):
+    """Our damping ratio zeta that gives the damping of LAMMPS's ``damping tsuji`` at
+    ``restitution``: Tsuji's ``eta = alpha(e) sqrt(m* k)`` with the secant Hertz stiffness
+    ``k = 4/3 E* a`` against our ``2 zeta sqrt(m* K_N)`` with the tangent one ``K_N = 2 E* a``
+    (a the contact radius), so ``zeta = alpha(e) sqrt(2/3) / 2``: 0.520 at e = 0, Tsuji's
+    largest (our default 1.5 is beyond what it can give)."""
+    e = restitution
+    alpha = 1.2728 - 4.2783 * e + 11.087 * e**2 - 22.348 * e**3 + 27.467 * e**4 - 18.022 * e**5 + 4.8218 * e**6
+    return alpha * np.sqrt(2.0 / 3.0) / 2.0
+
+
+# The servo's gain and strain-rate cap while timing: it must have positive ones, and these
+# leave the cell's height where it is, so that ours runs at constant volume as LAMMPS's fix
+# deform does (the same mechanics), while the servo's own work stays in the timed step.
+FROZEN = 1e-30
+
+
 def ours_case(state, warmup, steps):
-    """Our shear run (the fast route) from the same state as LAMMPS's: steps/s over ``steps``
-    timed steps after ``warmup``, then the mean contact sigma_22 and |sigma_12|/sigma_22
-    over 20 samples 10 steps apart (untimed)."""
+    """Our shear run (the fast route) from the same state as LAMMPS's, at constant volume
+    (the servo frozen: ``FROZEN``) and LAMMPS's damping (``tsuji_damping_ratio``): steps/s over ``steps`` timed steps after ``warmup``;
+    then, from the same state again and untimed, the mean contact sigma_22 and
+    |sigma_12|/sigma_22 at the steps LAMMPS reports them (every ``THERMO`` over the timed
+    steps), so that both means cover the same stretch of the same trajectory."""
     from yade import wrapper
     from yade_scripts import shear
-    common.shear_run(state, os.path.join(OUT, "bench-lammps-run"), I=0.1)
+
+    def start():
+        run = common.shear_run(state, os.path.join(OUT, "bench-lammps-run"), I=0.1, damping=tsuji_damping_ratio())
+        run.servo.gain = run.servo.maxStrainRate = FROZEN
+    start()
     shear.O.run(warmup, True)
     t = time.time()
     shear.O.run(steps, True)
     row = dict(steps_per_s=steps / (time.time() - t))
+    start()
+    shear.O.run(warmup, True)
     samples = []
-    for _ in range(20):
-        shear.O.run(10, True)
+    for _ in range(steps // THERMO + 1):
         s = -np.array(wrapper.ShearMeasurement().stressParts()["contact"])  # compression positive
         samples.append((s[1, 1], abs(s[0, 1])))
+        shear.O.run(THERMO, True)
     s22, s12 = np.mean(samples, axis=0)
     return dict(row, sigma22=float(s22), mu=float(s12 / s22))
+
+
+MECHANICS_TOLERANCE = 0.05  # relative: the two codes' mean stresses over the timed steps
+
+
+def same_mechanics(ours, theirs, tolerance=MECHANICS_TOLERANCE):
+    """Whether the two codes integrated the same mechanics: their mean sigma_22 and mu* over
+    the rounds agree within ``tolerance``; one line. A speed ratio between different
+    mechanics is not a result."""
+    s22 = np.mean([o["sigma22"] for o in ours]) / np.mean([m["p22"] for m in theirs])
+    mu = np.mean([o["mu"] for o in ours]) / np.mean([m["mu"] for m in theirs])
+    same = abs(s22 - 1) <= tolerance and abs(mu - 1) <= tolerance
+    return (f"the same mechanics (mean sigma_22 and mu* within {100 * tolerance:g} %): "
+            f"{'yes' if same else 'NO: the speed ratio compares different mechanics'} "
+            f"(ours/LAMMPS sigma_22 {s22:.3f}, mu* {mu:.3f})")
 
 
 def main():
@@ -147,24 +192,25 @@ def main():
     if "--child" in sys.argv:
         json.dump(ours_case(state, warmup, steps), sys.stdout)
         return
-    rounds = []
+    results = []
     for k in range(common.env_int("BENCH_ROUNDS", 3)):
         out = subprocess.run([sys.executable, "-m", "yade_scripts.bench.lammps", "--child"], check=True,
                              capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1")).stdout
-        rounds.append(dict(ours=json.loads(out.strip().splitlines()[-1]), lammps=lammps_case(state, warmup, steps)))
+        results.append(dict(ours=json.loads(out.strip().splitlines()[-1]), lammps=lammps_case(state, warmup, steps)))
     us = lambda rate: 1e6 / (rate * N)  # noqa: E731
-    lines = [f"# bench-lammps: dry N = {N}, I = 0.1, one thread, {len(rounds)} interleaved rounds of {steps} steps", "",
-             "| round | ours steps/s | ours us per grain-step | LAMMPS steps/s | LAMMPS us per grain-step | LAMMPS/ours time "
+    lines = [f"# bench-lammps: dry N = {N}, I = 0.1, one thread, {len(results)} interleaved rounds of {steps} steps, "
+             "both at constant volume", "",
+             "| round | ours steps/s | ours us per grain-step | LAMMPS steps/s | LAMMPS us per grain-step | ours/LAMMPS steps/s "
              "| LAMMPS Pair / Neigh / Modify | ours sigma22, mu* | LAMMPS p22 (virial), mu* |", "|---|---|---|---|---|---|---|---|---|"]
-    for k, r in enumerate(rounds):
+    for k, r in enumerate(results):
         o, m = r["ours"], r["lammps"]
         lines.append(f"| {k} | {o['steps_per_s']:.1f} | {us(o['steps_per_s']):.3f} | {m['steps_per_s']:.1f} | "
                      f"{us(m['steps_per_s']):.3f} | {o['steps_per_s'] / m['steps_per_s']:.2f} | "
                      + " / ".join(f"{m['shares'].get(part, 0):.0f}%" for part in ("Pair", "Neigh", "Modify"))
                      + f" | {o['sigma22']:.3f}, {o['mu']:.3f} | {m['p22']:.3f}, {m['mu']:.3f} |")
-    ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in rounds]
-    lines += ["", "- ours within 1.25x of LAMMPS per grain-step (ours steps/s over LAMMPS's, goal >= 0.8): "
-              + rounds.verdict(ratio, 0.8)]
+    ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in results]
+    lines += ["", "- ours/LAMMPS steps/s (issue 32's goal >= 1.3): " + rounds.verdict(ratio, 1.3),
+              "- " + same_mechanics([r["ours"] for r in results], [r["lammps"] for r in results])]
     common.publish(lines, os.path.join(OUT, "bench-lammps.md"))
 
 

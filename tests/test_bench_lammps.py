@@ -46,11 +46,22 @@ def test_the_timed_run_is_read_from_the_log():
 
 
 def test_same_mechanics_within_five_percent():
-    ours = [dict(sigma22=1.00, mu=0.400), dict(sigma22=0.98, mu=0.404)]
-    same = bench_lammps.same_mechanics(ours, [dict(p22=1.02, mu=0.41), dict(p22=1.00, mu=0.40)])
+    ours = [dict(sigma22=1.00, mu=0.400, z=3.2, overlap=3e-4), dict(sigma22=0.98, mu=0.404, z=3.2, overlap=3e-4)]
+    lmp = [dict(p22=1.02, mu=0.41, z=3.1, overlap=3.1e-4), dict(p22=1.00, mu=0.40, z=3.1, overlap=3.1e-4)]
+    same = bench_lammps.same_mechanics(ours, lmp)
     assert "yes" in same and "sigma_22 0.980" in same  # 0.99 / 1.01
     # the LAMMPS p22 of about 0.6 against ours at 1: a different mechanics
-    assert "NO" in bench_lammps.same_mechanics(ours, [dict(p22=0.6, mu=0.41)] * 2)
+    assert "NO" in bench_lammps.same_mechanics(ours, [dict(m, p22=0.6) for m in lmp])
+    assert "NO" in bench_lammps.same_mechanics(ours, [dict(m, z=2.9) for m in lmp])  # 3.2/2.9: 10 % apart
+
+
+def test_contacts_and_overlaps_are_read_from_the_pair_dump():
+    dump = ("ITEM: TIMESTEP\n200\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS\n0 1\n0 1\n0 1\nITEM: ENTRIES c_pl\n"
+            "0.999\n0.998\n1.05\nITEM: TIMESTEP\n250\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS\n0 1\n0 1\n0 1\n"
+            "ITEM: ENTRIES c_pl\n0.996\n")
+    out = bench_lammps.parse_pairs(dump, 4)
+    assert out["z"] == pytest.approx((2 * 2 / 4 + 2 * 1 / 4) / 2)      # 2 then 1 contacts among 4 grains
+    assert out["overlap"] == pytest.approx((0.0015 + 0.004) / 2)
 
 
 def test_the_damping_that_matches_lammps_tsuji():

@@ -73,8 +73,10 @@ def write_data(state, path):
         fh.write("\n".join(lines) + "\n")
 
 
-def input_deck(state, data, warmup, steps):
-    """The LAMMPS input: the same grains, law parameters, time step and shear rate."""
+def input_deck(state, data, warmup, steps, pairs=None):
+    """The LAMMPS input: the same grains, law parameters, time step and shear rate; with
+    ``pairs`` (a file), the distances of the pairs in contact range every ``THERMO`` steps of
+    the second run, dumped there."""
     from yade_scripts.core import units
     from yade_scripts.core.params import ShearParams
     p = ShearParams()
@@ -96,19 +98,44 @@ compute virial all pressure NULL virial
 thermo_style custom step c_virial[2] c_virial[4]
 thermo {THERMO}
 run {warmup}
-run {steps}
+""" + (f"""compute pl all pair/local dist
+dump pairs all local {THERMO} {pairs} c_pl
+dump_modify pairs first yes
+""" if pairs else "") + f"""run {steps}
 """
 
 
 def lammps_case(state, warmup, steps):
-    """Steps/s, LAMMPS's timing breakdown and mean stresses of one LAMMPS run."""
+    """One LAMMPS run timed (steps/s, its timing breakdown) and one from the same state
+    untimed, for the mechanics over the same steps: the mean virial stresses, contacts per
+    grain and overlap (``parse_pairs``)."""
     os.makedirs(OUT, exist_ok=True)
-    data, deck, log = (os.path.join(OUT, name) for name in ("packing.data", "shear.in", "log.lammps"))
+    data, deck, log, pairs = (os.path.join(OUT, name) for name in ("packing.data", "shear.in", "log.lammps", "pairs.dump"))
     write_data(state, data)
-    with open(deck, "w") as fh:
-        fh.write(input_deck(state, data, warmup, steps))
-    subprocess.run(["lmp", "-in", deck, "-log", log, "-screen", "none"], check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
-    return parse_log(open(log).read(), steps)
+    out = {}
+    for dump in (None, pairs):
+        with open(deck, "w") as fh:
+            fh.write(input_deck(state, data, warmup, steps, dump))
+        subprocess.run(["lmp", "-in", deck, "-log", log, "-screen", "none"], check=True, env=dict(os.environ, OMP_NUM_THREADS="1"))
+        row = parse_log(open(log).read(), steps)
+        out.update(row if dump is None else dict(p22=row["p22"], mu=row["mu"], **parse_pairs(open(pairs).read(), len(state["pos"]))))
+    return out
+
+
+def parse_pairs(text, n):
+    """From a LAMMPS local dump of pair distances: the mean over its snapshots of the
+    contacts per grain (``2 contacts / n``, a contact closer than a diameter) and of their
+    overlap."""
+    from yade_scripts.core import units
+    z, overlap = [], []
+    for block in text.split("ITEM: TIMESTEP")[1:]:
+        lines = block.strip().splitlines()
+        first = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ENTRIES")) + 1
+        d = np.array([float(v) for v in lines[first:]])
+        touching = d[d < units.DIAMETER]
+        z.append(2 * len(touching) / n)
+        overlap.append(float(np.mean(units.DIAMETER - touching)) if len(touching) else 0.0)
+    return dict(z=float(np.mean(z)), overlap=float(np.mean(overlap)))
 
 
 def parse_log(text, steps):
@@ -163,25 +190,29 @@ def ours_case(state, warmup, steps):
     samples = []
     for _ in range(steps // THERMO + 1):
         s = -np.array(wrapper.ShearMeasurement().stressParts()["contact"])  # compression positive
-        samples.append((s[1, 1], abs(s[0, 1])))
+        overlaps = [i.geom.penetrationDepth for i in shear.O.interactions if i.isReal and i.geom.penetrationDepth > 0]
+        samples.append((s[1, 1], abs(s[0, 1]), 2 * len(overlaps) / len(state["pos"]), np.mean(overlaps)))
         shear.O.run(THERMO, True)
-    s22, s12 = np.mean(samples, axis=0)
-    return dict(row, sigma22=float(s22), mu=float(s12 / s22))
+    s22, s12, z, overlap = np.mean(samples, axis=0)
+    return dict(row, sigma22=float(s22), mu=float(s12 / s22), z=float(z), overlap=float(overlap))
 
 
 MECHANICS_TOLERANCE = 0.05  # relative: the two codes' mean stresses over the timed steps
 
 
+MECHANICS = (("sigma22", "p22", "sigma_22"), ("mu", "mu", "mu*"), ("z", "z", "contacts per grain"),
+             ("overlap", "overlap", "mean overlap"))  # (ours, LAMMPS's, name)
+
+
 def same_mechanics(ours, theirs, tolerance=MECHANICS_TOLERANCE):
-    """Whether the two codes integrated the same mechanics: their mean sigma_22 and mu* over
-    the rounds agree within ``tolerance``; one line. A speed ratio between different
-    mechanics is not a result."""
-    s22 = np.mean([o["sigma22"] for o in ours]) / np.mean([m["p22"] for m in theirs])
-    mu = np.mean([o["mu"] for o in ours]) / np.mean([m["mu"] for m in theirs])
-    same = abs(s22 - 1) <= tolerance and abs(mu - 1) <= tolerance
-    return (f"the same mechanics (mean sigma_22 and mu* within {100 * tolerance:g} %): "
+    """Whether the two codes integrated the same mechanics: their means over the rounds of
+    each of ``MECHANICS`` agree within ``tolerance``; one line. A speed ratio between
+    different mechanics is not a result."""
+    ratios = {name: np.mean([o[a] for o in ours]) / np.mean([m[b] for m in theirs]) for a, b, name in MECHANICS}
+    same = all(abs(r - 1) <= tolerance for r in ratios.values())
+    return (f"the same mechanics ({', '.join(ratios)} within {100 * tolerance:g} %): "
             f"{'yes' if same else 'NO: the speed ratio compares different mechanics'} "
-            f"(ours/LAMMPS sigma_22 {s22:.3f}, mu* {mu:.3f})")
+            f"(ours/LAMMPS {', '.join(f'{n} {r:.3f}' for n, r in ratios.items())})")
 
 
 def main():
@@ -201,13 +232,15 @@ def main():
     lines = [f"# bench-lammps: dry N = {N}, I = 0.1, one thread, {len(results)} interleaved rounds of {steps} steps, "
              "both at constant volume", "",
              "| round | ours steps/s | ours us per grain-step | LAMMPS steps/s | LAMMPS us per grain-step | ours/LAMMPS steps/s "
-             "| LAMMPS Pair / Neigh / Modify | ours sigma22, mu* | LAMMPS p22 (virial), mu* |", "|---|---|---|---|---|---|---|---|---|"]
+             "| LAMMPS Pair / Neigh / Modify | ours sigma22, mu*, z, overlap | LAMMPS p22 (virial), mu*, z, overlap |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for k, r in enumerate(results):
         o, m = r["ours"], r["lammps"]
         lines.append(f"| {k} | {o['steps_per_s']:.1f} | {us(o['steps_per_s']):.3f} | {m['steps_per_s']:.1f} | "
                      f"{us(m['steps_per_s']):.3f} | {o['steps_per_s'] / m['steps_per_s']:.2f} | "
                      + " / ".join(f"{m['shares'].get(part, 0):.0f}%" for part in ("Pair", "Neigh", "Modify"))
-                     + f" | {o['sigma22']:.3f}, {o['mu']:.3f} | {m['p22']:.3f}, {m['mu']:.3f} |")
+                     + f" | {o['sigma22']:.3f}, {o['mu']:.3f}, {o['z']:.3f}, {o['overlap']:.3g} "
+                     f"| {m['p22']:.3f}, {m['mu']:.3f}, {m['z']:.3f}, {m['overlap']:.3g} |")
     ratio = [r["ours"]["steps_per_s"] / r["lammps"]["steps_per_s"] for r in results]
     lines += ["", "- ours/LAMMPS steps/s (issue 32's goal >= 1.3): " + rounds.verdict(ratio, 1.3),
               "- " + same_mechanics([r["ours"] for r in results], [r["lammps"] for r in results])]

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -214,6 +214,8 @@ accuracy:  ## [QUICK=1]: mu*, Phi, z_c against time step, N and damping, and the
 # results/stability/report.md.
 stability:  ## 18 stiff and extreme short runs with their energy balance
 	$(YADE_ENV) python3 -m yade_scripts.bench.stability
+stability-impact:  ## the energy balance at impact_fraction 0.015, 0.03, 0.06, I = 0.1 and 0.01
+	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m yade_scripts.bench.stability --impact
 
 # The sweep on a real SLURM (tests/test_slurm.py, part of make test): a single-node cluster on
 # loopback inside the root, Debian's SLURM installed into it on first use. slurm-up leaves

@@ -40,12 +40,14 @@ def report_lines(cases):
              f"Rules: largest overlap < {MAX_OVERLAP:g} a; >= {MIN_STEPS_PER_PERIOD} steps per oscillation period "
              f"2 pi sqrt(m*/K_N) of the stiffest contact; energy imbalance |stored + dissipated - work| / turnover <= "
              f"{TOLERANCE:g} (analysis.energy); |<sigma_22/P - 1>| <= {MAX_STRESS_ERROR:g} over the measured stretch.", "",
-             "| kappa | P* | V/a^3 | I | strain | max overlap / a | steps per period | <sigma22/P - 1> | max error | "
-             "work in | dissipated | energy imbalance | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| kappa | P* | V/a^3 | I | impact fraction | dt | strain | max overlap / a | steps per period | "
+             "<sigma22/P - 1> | max error | work in | dissipated | energy imbalance | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in cases.iterrows():
         v = verdict(r)
-        lines.append(f"| {r['kappa']:g} | {r['P_star']:g} | {r['V']:g} | {r['I']:g} | {r['strain']:.3g} | "
+        impact = r.get("impact_fraction", float("nan"))
+        lines.append(f"| {r['kappa']:g} | {r['P_star']:g} | {r['V']:g} | {r['I']:g} | "
+                     f"{'the rule' if impact != impact else f'{impact:g}'} | {r['dt']:.3g} | {r['strain']:.3g} | "
                      f"{r['max_overlap']:.3g} | {r['steps_per_period']:.3g} | {r['err22_mean']:+.3f} | {r['err22_max']:.3f} | "
                      f"{r['work']:.3g} | {r['dissipated']:.3g} | {r['imbalance']:+.3g} | {v.summary} |")
     return lines

@@ -9,10 +9,13 @@ take 2e7 steps; at I = 0.562 and kappa = 1e5 the collision limit of the step mak
 then measured over the other half: the largest overlap over a, the
 steps per oscillation period of the stiffest contact, the sigma_22 error, and the energy
 balance (``analysis.energy``). Resumable: a case already in ``results/stability/cases.csv`` is
-not run again. Writes that table and ``report.md``.
+not run again. Writes that table and ``report.md``. ``--impact`` (``make stability-impact``):
+instead the collision limit's ``impact_fraction`` 0.015, 0.03 and 0.06 at kappa 8400, P* = 1
+and dry, I = 0.1 and 0.01 (``IMPACT_CASES``), into ``results/stability-impact``.
 """
 import math
 import os
+import sys
 
 import numpy as np
 import pandas as pd
@@ -24,6 +27,11 @@ from yade_scripts.core.params import ShearParams
 OUT = os.path.join("results", "stability")
 CASES = [dict(kappa=k, P_star=p, V=v, I=i) for k in (8400.0, 39000.0, 1e5) for p in (0.1, math.inf)
          for v in ((1e-6, 1e-2) if math.isfinite(p) else (1e-3,)) for i in (1e-4, 0.562)]
+# --impact (make stability-impact, issue 32): the collision limit's fraction against the energy
+# balance where the study's steps cost most, kappa 8400, P* = 1 and dry, I = 0.1 and 0.01
+IMPACT_OUT = os.path.join("results", "stability-impact")
+IMPACT_CASES = [dict(kappa=8400.0, P_star=p, V=1e-3, I=i, impact_fraction=f) for p in (1.0, math.inf)
+                for i in (0.1, 0.01) for f in (0.015, 0.03, 0.06)]
 SAMPLES = 30
 WARM_UP_STRAIN = 2.0
 WARM_UP_CAP = 20
@@ -36,7 +44,8 @@ def _probe(O):
 
 
 def case_name(case):
-    return "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+    name = "kappa{kappa:g}-P{P_star:g}-V{V:g}-I{I:g}".format(**case)
+    return name + (f"-impact{case['impact_fraction']:g}" if "impact_fraction" in case else "")
 
 
 def run_case(case, N, steps):
@@ -67,24 +76,25 @@ def run_case(case, N, steps):
                 imbalance=b.imbalance)
 
 
-def main():
+def main(argv=()):
     N, steps = int(os.environ.get("STABILITY_N", 256)), int(os.environ.get("STABILITY_STEPS", 6000))
-    os.makedirs(OUT, exist_ok=True)
-    path = os.path.join(OUT, "cases.csv")
+    cases, out = (IMPACT_CASES, IMPACT_OUT) if "--impact" in argv else (CASES, OUT)
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, "cases.csv")
     done = pd.read_csv(path) if os.path.exists(path) else pd.DataFrame(columns=["case"])
-    for k, case in enumerate(CASES):
+    for k, case in enumerate(cases):
         name = case_name(case)
         if name in set(done["case"]):
             continue
         row = run_case(case, N, steps)
         done = pd.concat([done, pd.DataFrame([row])], ignore_index=True)
         done.to_csv(path, index=False)
-        print(f"stability: {k + 1}/{len(CASES)} {name}: {stability.verdict(row).summary}", flush=True)
+        print(f"stability: {k + 1}/{len(cases)} {name}: {stability.verdict(row).summary}", flush=True)
     report = stability.report_lines(done)
-    with open(os.path.join(OUT, "report.md"), "w") as fh:
+    with open(os.path.join(out, "report.md"), "w") as fh:
         fh.write("\n".join(report) + "\n")
     print("\n".join(report))
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -191,6 +191,15 @@ step-scan-%-I0.562:
 		--factors 0.05,0.1,0.1,0.1 --impact 0.0075,0.015,0.03,0
 step-scan-%-I0.01:
 	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.01 results/step-scan/$*-I0.01 --strain $(STEP_SCAN_STRAIN)
+# The collision limit's fraction at I = 0.1 and 0.01 (issue 32; make stability-impact has
+# its energy balance): each from the chain's state at that I (STEP_SCAN_FROM: any folder of
+# qs-<P*>-I<I> chains with checkpoints), paired against the halved rule (0.05, 0.0075),
+# STEP_SCAN_STRAIN strains each; about 0.5 CPU hours per P* at I = 0.1 and 3 at 0.01.
+STEP_SCAN_FROM ?= results/quasistatic-local
+step-scan-impact: step-scan-impact-P1-I0.1 step-scan-impact-Pinf-I0.1 step-scan-impact-P1-I0.01 step-scan-impact-Pinf-I0.01  ## paired differences of impact_fraction 0.015, 0.03, 0.06 at I = 0.1 and 0.01
+step-scan-impact-%:
+	$(STEP_SCAN) $(STEP_SCAN_FROM)/qs-$* results/step-scan-impact/$* --strain $(STEP_SCAN_STRAIN) \
+		--factors 0.05,0.1,0.1,0.1 --impact 0.0075,0.015,0.03,0.06
 step-scan-%-I0.001:
 	$(STEP_SCAN) results/quasistatic-local/qs-$*-I0.00316 results/step-scan/$*-I0.001 --I 0.001 --strain $(STEP_SCAN_STRAIN) --lead-in 1
 

@@ -1,15 +1,8 @@
 """The liquid content: saturation (Eq. 5) and the pendular-range check."""
 from typing import NamedTuple
 
-import numpy as np
-
 from yade_scripts.core.model import PENDULAR_RANGE
-
-
-def saturation(z, phi, volume_ratio):
-    """Eq. 5: ``S = (3 z / pi) (Phi / (1 - Phi)) V/a^3``, the share of the pore volume the
-    bridges fill (``z`` bridges per grain, each of volume V)."""
-    return 3 * z / np.pi * phi / (1 - phi) * volume_ratio
+from yade_scripts.core.units import saturation  # noqa: F401  (Eq. 5; the card refuses S > 1 with it)
 
 
 class PendularCheck(NamedTuple):

@@ -82,7 +82,8 @@ def test_water_content_and_saturation_to_volume_and_back():
     assert saturation(5, card.SOLID_FRACTION, s.volume_ratio) == pytest.approx(0.05, rel=1e-12)
     v = card.parse(_with(liquid={"water_content": None, "bridge_volume": "1e-15 m3"}))
     assert v.volume_ratio == pytest.approx(1e-3, rel=1e-12)  # 1e-15 m^3 / (1e-4 m)^3
-    wet = card.parse(_with(liquid={"water_content": 0.05}))  # 10x the liquid: outside the pendular range
+    # 10x the liquid: outside the pendular range, an error unless allowed, and then a warning
+    wet = card.parse(_with(liquid={"water_content": 0.05, "allow_outside_pendular": True}))
     assert any("pendular range" in w for w in wet.warnings)
     assert any("outside the study's P*" in w for w in card.parse(_with(test={"normal_stresses": ["100 kPa"]})).warnings)
 
@@ -117,6 +118,10 @@ def test_a_conserved_water_content_is_the_total_liquid_whatever_z(tmp_path):
     (dict(grain={"young": "1 MPa"}), "test.normal_stresses[1]: at 5 kPa these grains have kappa = 36.4"),  # (1e6/0.91/5e3)^(2/3)
     (dict(test=None), "[test]: the section is missing"),
     (dict(liquid={"conserve": "yes"}), "liquid.conserve: true or false"),
+    (dict(liquid={"water_content": 0.05}), "liquid.water_content: V/a^3 = 0.0218 per bridge (saturation S = 0.187) is "
+                                           "outside the pendular range 0.0001 ... 0.008"),
+    (dict(liquid={"water_content": 0.05, "allow_outside_pendular": "yes"}), "liquid.allow_outside_pendular: true or false"),
+    (dict(liquid={"water_content": None, "bridge_volume": 1e-5}), "outside the pendular range"),  # too little
 ])
 def test_every_bad_card_names_its_field(changes, message):
     with pytest.raises(card.CardError) as e:
@@ -144,3 +149,28 @@ def test_the_example_card_gives_a_good_table_and_the_sweep_stores_the_card(tmp_p
     folder = RunFolder(str(tmp_path / "s1kPa-I0.1"))
     store_card(str(tmp_path), folder)
     assert card.load(folder.file(card.CARD_FILE)) == c
+
+
+def test_more_liquid_than_pore_space_is_refused_even_when_allowed():
+    # The README's glass beads with w = 0.5 (meant: 0.5 %): V/a^3 = 0.5 pi 2.5/18 = 0.218 per
+    # bridge, S = (18/pi) 1.5 V/a^3 = 1.87 at z = 6 and Phi = 0.6 (Eq. 5)
+    for allow in (False, True):
+        with pytest.raises(card.CardError) as e:
+            card.parse(_with(liquid={"water_content": 0.5, "allow_outside_pendular": allow}))
+        assert ("liquid.water_content: V/a^3 = 0.218 per bridge is a saturation S = 1.87 at z = 6 and Phi = 0.6 "
+                "(Eq. 5): more liquid than pore space; water_content is a fraction of the grains' mass (0.5 is 50 %: "
+                "for 0.5 % write 0.005)") in str(e.value)
+    s = units.saturation(6, 0.6, 0.5 * math.pi * 2.5 / 18)
+    assert s == pytest.approx(18 / math.pi * 1.5 * 0.5 * math.pi * 2.5 / 18, rel=1e-12)
+    assert units.volume_for_saturation(s, 6, 0.6) == pytest.approx(0.5 * math.pi * 2.5 / 18, rel=1e-12)
+
+
+def test_every_problem_is_told_at_once():
+    with pytest.raises(card.CardError) as e:
+        card.parse(_with(grain={"diameter": "1 GPa", "poisson": 0.7}, test={"inertial_number": 2.0},
+                         model={"kappa": "soft"}))
+    text = str(e.value)
+    assert text.startswith("the card has 4 problems:")
+    for part in ("grain.diameter: the unit 'GPa'", "grain.poisson: 0.7 is outside", "test.inertial_number: 2.0 is outside",
+                 "model.kappa: 'soft'"):
+        assert part in text

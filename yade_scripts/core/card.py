@@ -17,6 +17,7 @@ The card (every dimensional value a string with its unit, e.g. ``"0.1 mm"``)::
     bridges_per_grain = 6       # z, turning w or S into V per bridge (default 6)
     solid_fraction = 0.6        # Phi, with saturation only (default 0.6)
     conserve = false            # true: hold the total liquid z V instead of V per bridge
+    allow_outside_pendular = false  # true: run a V/a^3 outside the pendular range (a warning)
     [test]
     normal_stresses = ["1 kPa", "5 kPa", "20 kPa"]
     inertial_number = 0.1       # or shear_rate = "0.01 1/s", or rate = "quasistatic"
@@ -34,6 +35,9 @@ the grains' own ``kappa = (E/(1-nu^2)/sigma)^(2/3)``, ``I = gdot sqrt(m/(a sigma
 ``m = rho_s pi a^3/6``. Liquid: V per bridge from Eq. 5 with the stated z,
 ``w = (rho_l/rho_s) 3 z V/(pi a^3)`` and ``S = (3z/pi) Phi/(1-Phi) V/a^3``, each run with V
 fixed per bridge; the water content a run ends with comes from its own z (the report).
+Refused: more liquid than pore space (``S > 1`` at the card's z and Phi, whatever else the
+card says), and a V/a^3 outside the pendular range (``model.PENDULAR_RANGE``) unless
+``allow_outside_pendular = true``. Every problem of a card is told at once.
 With ``conserve = true`` the total liquid is the input instead: ``z V/a^3 = w pi rho_s/(3
 rho_l)`` (no z assumed), held by the liquid-conserving variant (``liquid_total``, rescaled
 every ``CONSERVE_EVERY`` of strain), V per bridge following the bridges there are.
@@ -219,7 +223,7 @@ def _one_of(section, table, keys, last_hint=""):
 def _liquid(liquid, grain):
     """(Gamma, rho_l, V/a^3, how V was given)."""
     known = ("surface_tension", "density", "water_content", "saturation", "bridge_volume", "bridges_per_grain",
-             "solid_fraction", "conserve")
+             "solid_fraction", "conserve", "allow_outside_pendular")
     _unknown("liquid", liquid, known)
     gamma = quantity(_need("liquid", liquid, "surface_tension"), "surface tension", "liquid.surface_tension")
     rho_l = quantity(liquid.get("density", "1000 kg/m3"), "density", "liquid.density")
@@ -232,7 +236,7 @@ def _liquid(liquid, grain):
     elif key == "saturation":
         s = _number(liquid[key], "liquid.saturation", 0, 1)
         phi = _number(liquid.get("solid_fraction", SOLID_FRACTION), "liquid.solid_fraction", 0, 0.74)
-        v = s * math.pi * (1 - phi) / (3 * z * phi)
+        v = units.volume_for_saturation(s, z, phi)
         how = f"saturation S = {s:g} at z = {z:g} bridges per grain and Phi = {phi:g} (Eq. 5)"
     else:
         b = liquid[key]
@@ -242,7 +246,28 @@ def _liquid(liquid, grain):
     conserve = liquid.get("conserve", False)
     if not isinstance(conserve, bool):
         raise CardError(f"liquid.conserve: true or false, got {conserve!r}")
+    _refuse_impossible_liquid(liquid, key, v, z)
     return gamma, rho_l, v, how, conserve
+
+
+def _refuse_impossible_liquid(liquid, key, v, z):
+    """More liquid than pore space (Eq. 5's S > 1 at the card's z and Phi) is an error, and so
+    is V/a^3 outside the pendular range unless ``allow_outside_pendular = true``."""
+    allow = liquid.get("allow_outside_pendular", False)
+    if not isinstance(allow, bool):
+        raise CardError(f"liquid.allow_outside_pendular: true or false, got {allow!r}")
+    phi = float(liquid.get("solid_fraction", SOLID_FRACTION))
+    s = units.saturation(z, phi, v)
+    if s > 1:
+        hint = (f"; water_content is a fraction of the grains' mass ({liquid[key]:g} is {100 * liquid[key]:g} %: "
+                f"for {liquid[key]:g} % write {liquid[key] / 100:g})" if key == "water_content" else "")
+        raise CardError(f"liquid.{key}: V/a^3 = {v:.3g} per bridge is a saturation S = {s:.3g} at z = {z:g} and "
+                        f"Phi = {phi:g} (Eq. 5): more liquid than pore space{hint}")
+    low, high = PENDULAR_RANGE
+    if not low <= v <= high and not allow:
+        raise CardError(f"liquid.{key}: V/a^3 = {v:.3g} per bridge (saturation S = {s:.3g}) is outside the pendular "
+                        f"range {low:g} ... {high:g} of the model (MODEL.md); allow_outside_pendular = true runs it "
+                        f"anyway, with a warning")
 
 
 def _rate(test, grain, stresses):
@@ -272,27 +297,51 @@ def _rate(test, grain, stresses):
     return inertial[0], f"shear rate {gdot:g} 1/s: I = {inertial[0]:.3g}"
 
 
-def parse(data):
-    """A ``Card`` from the card's TOML data (a dict), or ``CardError`` naming the field."""
-    _unknown("card", data, ("grain", "liquid", "test", "model"))
+class _Problems:
+    """The problems of one card, gathered so that all are told at once (as the table checker
+    does): ``attempt`` runs one part of the parse and keeps its CardError."""
+
+    def __init__(self):
+        self.found = []
+
+    def attempt(self, part, *args):
+        try:
+            return part(*args)
+        except CardError as e:
+            self.found.append(str(e))
+            return None
+
+    def raise_any(self):
+        if len(self.found) == 1:
+            raise CardError(self.found[0])
+        if self.found:
+            raise CardError(f"the card has {len(self.found)} problems:\n  " + "\n  ".join(self.found))
+
+
+def _grain(data, problems):
     g = _table(data, "grain")
     _unknown("grain", g, ("diameter", "density", "young", "poisson", "friction"))
-    grain = dict(diameter=quantity(_need("grain", g, "diameter"), "length", "grain.diameter"),
-                 density=quantity(_need("grain", g, "density"), "density", "grain.density"),
-                 young=quantity(_need("grain", g, "young"), "pressure", "grain.young"),
-                 poisson=_number(_need("grain", g, "poisson"), "grain.poisson", -1, 0.5),
-                 friction=_number(g.get("friction", ShearParams.mu), "grain.friction", 0, 10, closed_low=True))
-    liquid = _table(data, "liquid", required=False)
-    gamma, rho_l, v, how, conserve = _liquid(liquid, grain) if liquid is not None else (0.0, 1000.0, 0.0, "dry", False)
-    test = _table(data, "test")
-    _unknown("test", test, ("normal_stresses", "inertial_number", "shear_rate", "rate"))
+    fields = dict(diameter=lambda: quantity(_need("grain", g, "diameter"), "length", "grain.diameter"),
+                  density=lambda: quantity(_need("grain", g, "density"), "density", "grain.density"),
+                  young=lambda: quantity(_need("grain", g, "young"), "pressure", "grain.young"),
+                  poisson=lambda: _number(_need("grain", g, "poisson"), "grain.poisson", -1, 0.5),
+                  friction=lambda: _number(g.get("friction", ShearParams.mu), "grain.friction", 0, 10, closed_low=True))
+    grain = {k: problems.attempt(f) for k, f in fields.items()}
+    return grain if None not in grain.values() else None
+
+
+def _stresses(test):
     raw = _need("test", test, "normal_stresses")
     if not isinstance(raw, list) or not raw:
         raise CardError("test.normal_stresses: a list of stresses with units, e.g. [\"1 kPa\", \"5 kPa\"]")
     stresses = tuple(quantity(s, "pressure", f"test.normal_stresses[{k}]") for k, s in enumerate(raw))
     if len(set(stresses)) != len(stresses):
         raise CardError("test.normal_stresses: a stress is given twice")
-    inertial, note = _rate(test, grain, stresses)
+    return stresses
+
+
+def _model(data):
+    """(kappa policy, {ShearParams field: value}) of the optional [model] section."""
     m = _table(data, "model", required=False) or {}
     _unknown("model", m, ("kappa",) + tuple(MODEL_FIELDS))
     policy = m.get("kappa", "study")
@@ -307,6 +356,29 @@ def parse(data):
             if not ok:
                 raise CardError(f"model.{key}: {KINDS[kind]} is wanted, got {value!r}")
             model[field] = kind(value)
+    return policy, model
+
+
+def parse(data):
+    """A ``Card`` from the card's TOML data (a dict), or ``CardError`` naming the field of
+    every problem found (all of them at once)."""
+    problems = _Problems()
+    problems.attempt(_unknown, "card", data, ("grain", "liquid", "test", "model"))
+    grain = problems.attempt(_grain, data, problems)
+    liquid = problems.attempt(_table, data, "liquid", False)
+    wet = liquid if grain is not None and liquid is not None else None
+    parsed = problems.attempt(_liquid, wet, grain) if wet is not None else None
+    gamma, rho_l, v, how, conserve = parsed or (0.0, 1000.0, 0.0, "dry", False)
+    test = problems.attempt(_table, data, "test")
+    if test is not None:
+        problems.attempt(_unknown, "test", test, ("normal_stresses", "inertial_number", "shear_rate", "rate"))
+    stresses = problems.attempt(_stresses, test) if test is not None else None
+    # a shear rate needs the grain to become I; the other rates are told without it
+    ready = test is not None and stresses is not None and (grain is not None or "shear_rate" not in test)
+    rate = problems.attempt(_rate, test, grain, stresses) if ready else None
+    model = problems.attempt(_model, data)
+    problems.raise_any()
+    (inertial, note), (policy, model) = rate, model
     if conserve:  # the total liquid z V is the input: the liquid-conserving variant holds it, whatever z becomes
         z = float(liquid.get("bridges_per_grain", BRIDGES_PER_GRAIN))
         model.update(liquid_every=CONSERVE_EVERY, liquid_total=z * v)
@@ -318,14 +390,14 @@ def parse(data):
 
 
 def _check(card):
-    """Errors for what the model cannot run (CardError); the warnings for the rest."""
-    out = []
+    """Errors for what the model cannot run (CardError, all at once); the warnings for the rest."""
+    out, problems = [], _Problems()
     for k, s in enumerate(card.stresses):
         kappa = card.kappa_real(s)
         if 1 / kappa > MAX_DEFLECTION:
-            raise CardError(f"test.normal_stresses[{k}]: at {s / 1e3:g} kPa these grains have kappa = {kappa:.3g}, "
-                            f"a deflection h/a ~ 1/kappa = {1 / kappa:.2g} above {MAX_DEFLECTION:g}: too soft "
-                            f"for the model (Hertz contacts between rigid-like grains)")
+            problems.found.append(f"test.normal_stresses[{k}]: at {s / 1e3:g} kPa these grains have kappa = "
+                                  f"{kappa:.3g}, a deflection h/a ~ 1/kappa = {1 / kappa:.2g} above {MAX_DEFLECTION:g}: "
+                                  f"too soft for the model (Hertz contacts between rigid-like grains)")
         ps = card.p_star(s)
         if card.wet and not WARN_P_STAR[0] <= ps <= WARN_P_STAR[1]:
             out.append(f"{s / 1e3:g} kPa is P* = {ps:.3g}, outside the study's P* {WARN_P_STAR[0]:g} ... "
@@ -334,6 +406,7 @@ def _check(card):
         low, high = PENDULAR_RANGE
         if not low <= card.volume_ratio <= high:
             out.append(f"V/a^3 = {card.volume_ratio:.3g} is outside the pendular range {low:g} ... {high:g}")
+    problems.raise_any()
     try:
         card.points()  # the runs' own checks (ShearParams)
     except ValueError as e:

@@ -67,6 +67,17 @@ def water_content(z, volume_ratio, liquid_density, grain_density):
     return liquid_density / grain_density * 3 * z * volume_ratio / math.pi
 
 
+def saturation(z, phi, volume_ratio):
+    """Eq. 5: ``S = (3 z / pi) (Phi / (1 - Phi)) V/a^3``, the share of the pore volume that
+    ``z`` bridges per grain of ``V/a^3`` each fill at solid fraction ``Phi``."""
+    return 3 * z / math.pi * phi / (1 - phi) * volume_ratio
+
+
+def volume_for_saturation(s, z, phi):
+    """``V/a^3`` per bridge that fills the share ``s`` of the pores (the inverse of ``saturation``)."""
+    return s * math.pi * (1 - phi) / (3 * z * phi)
+
+
 def bridge_volume(water_content, z, liquid_density, grain_density):
     """``V/a^3`` per bridge of gravimetric water content ``w`` at ``z`` bridges per grain (the
     inverse of ``water_content``): ``V/a^3 = w pi rho_s / (3 z rho_l)``."""

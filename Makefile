@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report stop-replay finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -154,6 +154,8 @@ REFERENCE_COMMIT ?= $(shell git rev-parse --short HEAD)
 REFERENCE = analysis/reference/quasistatic-replicas
 reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=...)
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit $(REFERENCE_COMMIT)
+stop-replay:  ## the stop of this checkout replayed on analysis/reference's replicas, with their chi-square
+	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-replay $(REFERENCE) --out results/stop-replay
 reference-report:  ## the study report of analysis/reference, into results/reference-report
 	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
 

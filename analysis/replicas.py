@@ -14,7 +14,10 @@ Replicas are independent runs (chains from different packings: table lines that 
   its p-value. A small p-value says the error bars are too small (correlation longer than
   the windows, or a replica not steady).
 
-The error bar reported is the larger of the two errors. Replicas without error bars of
+The error bar reported is the larger of the two errors. A state point run once has only its
+own error bar; where the replicated points of the same table show the errors too small
+(their pooled scale factor ``S = sqrt(sum chi2 / sum (K - 1))`` above 1, the Particle Data
+Group's rule for inconsistent measurements), ``scale_lone`` widens a lone run's by ``S``. Replicas without error bars of
 their own (a stop that gives none where a run's window is too short for its correlation
 time, ``core.stopping``) are combined by their scatter alone (``scatter``): the plain mean
 and ``std(m_i) / sqrt(K)``; ``combine_table`` does so for a state point where any replica
@@ -108,3 +111,28 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
                             f"{n}_p": c.p_value})
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def scale_factor(combined, name):
+    """The pooled scale factor of ``name`` over the replicated state points of a
+    ``combine_table`` result: ``sqrt(sum chi2 / sum (K - 1))`` over the points of two or more
+    replicas that all have error bars (NaN when there are none)."""
+    chi2 = (combined[f"{name}_between"] / combined[f"{name}_within"]) ** 2 * (combined["replicas"] - 1)
+    ok = (combined["replicas"] >= 2) & np.isfinite(chi2)
+    dof = float((combined.loc[ok, "replicas"] - 1).sum())
+    return float(np.sqrt(chi2[ok].sum() / dof)) if dof > 0 else np.nan
+
+
+def scale_lone(combined, names):
+    """``combined`` with each lone run's (one replica) error of every ``name`` widened by
+    ``max(1, scale_factor)``, and the factor applied in ``<name>_scale`` (1 elsewhere)."""
+    out = combined.copy()
+    for n in names:
+        if f"{n}_error" not in out:
+            continue
+        s = scale_factor(out, n)
+        factor = s if s > 1 else 1.0  # NaN (nothing replicated) is not > 1
+        lone = out["replicas"] == 1
+        out[f"{n}_scale"] = np.where(lone, factor, 1.0)
+        out.loc[lone, f"{n}_error"] = out.loc[lone, f"{n}_error"] * factor
+    return out

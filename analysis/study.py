@@ -104,10 +104,12 @@ FIT_NAMES = ("mu_star", "Phi")
 def state_points(runs):
     """One row per state point of ``runs``: its replicas (runs differing in ``seed`` only)
     combined by ``replicas.combine_table`` (a lone run is its own point, with its own error
-    bar), sorted by P* and I."""
+    bar, widened by the replicated points' scale factor where that exceeds 1:
+    ``replicas.scale_lone``), sorted by P* and I."""
     if runs.empty:
         return runs.assign(replicas=0)  # no rows, and the columns every caller groups by
-    return replicas.combine_table(runs, FIT_NAMES).sort_values(["P_star", "I"]).reset_index(drop=True)
+    points = replicas.scale_lone(replicas.combine_table(runs, FIT_NAMES), FIT_NAMES)
+    return points.sort_values(["P_star", "I"]).reset_index(drop=True)
 
 
 def fits_by_p_star(runs):

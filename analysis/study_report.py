@@ -61,10 +61,15 @@ def _fits(table, series, out):
                      *(_pm(v, e, 4 if k == 0 else 3) for k, (v, e) in enumerate(zip(f.dilatancy.values, f.dilatancy.errors))),
                      f"{f.friction.p_value:.2g} / {f.dilatancy.p_value:.2g} ({f.friction.dof} dof)", _hours(f.cpu)))
     md += _table(["series", "state points (runs)", "mu_0", "c", "alpha", "Phi_0", "e", "nu", "fit p-values mu / Phi", "CPU hours"], rows)
+    points = study.state_points(study.main_runs(table))
+    widened = [f"{n} by {points.loc[points[f'{n}_scale'] > 1, f'{n}_scale'].iloc[0]:.2f}"
+               for n in study.FIT_NAMES if f"{n}_scale" in points and (points[f"{n}_scale"] > 1).any()]
     md += ["Weighted least squares over the state points (`analysis.fits`), the replicas at each combined "
            "first (`analysis.study.state_points`): a point's error bar is the larger of its replicas' own "
-           "errors and their scatter. A p-value below 0.05 says the form or the error bars do not fit.", ""]
-    points = study.state_points(study.main_runs(table))
+           "errors and their scatter; a point run once has its own, widened by the replicated points' scale "
+           "factor where their scatter shows the errors too small (`analysis.replicas.scale_lone`"
+           + (f": {', '.join(widened)}" if widened else ": none needed") + "). A p-value below 0.05 says the form "
+           "or the error bars do not fit.", ""]
     curves = study.fit_curves(points, series)
     for name, k, label in (("mu_star", 1, r"$\mu^*$"), ("Phi", 2, r"$\Phi$")):
         groups = {_label(ps): v for ps, v in study.series_by_p_star(points, name).items()}

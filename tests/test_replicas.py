@@ -79,3 +79,26 @@ def test_the_error_reported_is_named_with_why():
     # combine() picks the same one: the larger
     c = replicas.combine([1.0, 1.1, 0.9, 1.05], [0.01] * 4)
     assert c.error == c.between and "too small" in replicas.which_error(c.within, c.between, c.p_value)
+
+
+def test_a_lone_run_is_widened_by_the_replicated_points_scale_factor():
+    # Two replicated points whose scatter is too large for their error bars, and one lone run:
+    # its error is widened by their pooled scale factor; a quantity whose replicas agree
+    # (S < 1) is left as it is.
+    rows = []
+    for i, means in ((0.1, (1.0, 1.04)), (0.01, (2.0, 2.02, 1.98))):
+        for k, m in enumerate(means):
+            rows.append(dict(family="main", N=1000, I=i, P_star=1.0, seed=k, cpu=1.0, Phi=m, Phi_error=None, mu_star=0.5,
+                             mu_star_error=0.01))
+    t = pd.DataFrame(rows)
+    # errors: for 2 replicas |d| = 0.04, chi2 = 2 (0.02/e)^2 -> e = 0.01 gives 8 on 1 dof; for 3 at
+    # 2, 2.02, 1.98: chi2 = 2 (0.02/e)^2 -> e = 0.01: 8 on 2 dof; pooled S = sqrt(16/3)
+    t["Phi_error"] = 0.01
+    lone = dict(rows[0], I=0.001, seed=0, Phi=3.0, Phi_error=0.01)
+    combined = replicas.combine_table(pd.concat([t, pd.DataFrame([lone])], ignore_index=True), ("mu_star", "Phi"))
+    s = replicas.scale_factor(combined, "Phi")
+    assert s == pytest.approx(np.sqrt(16 / 3), rel=1e-9)
+    scaled = replicas.scale_lone(combined, ("mu_star", "Phi")).set_index("I")
+    assert scaled.loc[0.001, "Phi_error"] == pytest.approx(0.01 * s, rel=1e-9) and scaled.loc[0.001, "Phi_scale"] == s
+    assert scaled.loc[0.1, "Phi_error"] == pytest.approx(combined.set_index("I").loc[0.1, "Phi_error"])  # replicated: as combined
+    assert scaled.loc[0.001, "mu_star_error"] == pytest.approx(0.01)  # mu*: all equal, S = 0, left alone

@@ -17,8 +17,8 @@ Replicas are independent runs (chains from different packings: table lines that 
 The error bar reported is the larger of the two errors. A state point run once has only its
 own error bar; where the replicated points of the same table show the errors too small
 (their pooled scale factor ``S = sqrt(sum chi2 / sum (K - 1))`` above 1, the Particle Data
-Group's rule for inconsistent measurements), ``scale_lone`` widens a lone run's by ``S``. Replicas without error bars of
-their own (a stop that gives none where a run's window is too short for its correlation
+Group's rule for inconsistent measurements), ``scale_lone`` widens a lone run's by ``S``.
+Replicas without error bars of their own (a stop that gives none where a run's window is too short for its correlation
 time, ``core.stopping``) are combined by their scatter alone (``scatter``): the plain mean
 and ``std(m_i) / sqrt(K)``; ``combine_table`` does so for a state point where any replica
 has none.
@@ -108,19 +108,26 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
                 bare = not (errors > 0).all()  # a replica without its own error bar: the scatter only
                 c = scatter(means) if bare else combine(means, errors)
                 row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
-                            f"{n}_p": c.p_value})
+                            f"{n}_chi2": c.chi2, f"{n}_p": c.p_value})
         rows.append(row)
     return pd.DataFrame(rows)
 
 
+def pooled_chi2(combined, name):
+    """(chi-square, degrees of freedom) of ``name`` summed over the replicated state points
+    of a ``combine_table`` result: the points of two or more replicas that all have error
+    bars (a point combined by its scatter alone has no chi-square; a name no run gave, none)."""
+    if f"{name}_chi2" not in combined:
+        return 0.0, 0
+    ok = (combined["replicas"] >= 2) & np.isfinite(combined[f"{name}_chi2"])
+    return float(combined.loc[ok, f"{name}_chi2"].sum()), int((combined.loc[ok, "replicas"] - 1).sum())
+
+
 def scale_factor(combined, name):
-    """The pooled scale factor of ``name`` over the replicated state points of a
-    ``combine_table`` result: ``sqrt(sum chi2 / sum (K - 1))`` over the points of two or more
-    replicas that all have error bars (NaN when there are none)."""
-    chi2 = (combined[f"{name}_between"] / combined[f"{name}_within"]) ** 2 * (combined["replicas"] - 1)
-    ok = (combined["replicas"] >= 2) & np.isfinite(chi2)
-    dof = float((combined.loc[ok, "replicas"] - 1).sum())
-    return float(np.sqrt(chi2[ok].sum() / dof)) if dof > 0 else np.nan
+    """The pooled scale factor ``sqrt(sum chi2 / sum (K - 1))`` of ``name`` over the
+    replicated state points (``pooled_chi2``); NaN when there are none."""
+    chi2, dof = pooled_chi2(combined, name)
+    return float(np.sqrt(chi2 / dof)) if dof > 0 else np.nan
 
 
 def scale_lone(combined, names):

@@ -73,18 +73,11 @@ def replay(path, names=NAMES):
 
 def consistency(runs, name, suffix=""):
     """(chi-square, degrees of freedom, p) of the replicas of every state point of ``runs``
-    together, for the column ``<name><suffix>`` and its ``_error``: only state points whose
-    replicas all have an error bar, two or more of them."""
-    chi2 = dof = 0
-    column, error = f"{name}{suffix}", f"{name}{suffix}_error"
-    keys = [c for c in replicas.STATE_POINT if c in runs.columns]
-    for _, g in runs.groupby(keys, dropna=False):
-        e = g[error].to_numpy(dtype=float)
-        if len(g) < 2 or not np.all(e > 0):
-            continue
-        c = replicas.combine(g[column], e)
-        chi2, dof = chi2 + c.chi2, dof + len(g) - 1
-    return float(chi2), int(dof), float(stats.chi2.sf(chi2, dof)) if dof else np.nan
+    together, for the column ``<name><suffix>`` and its ``_error`` (``replicas.pooled_chi2``:
+    the state points of two or more replicas that all have error bars)."""
+    column = f"{name}{suffix}"
+    chi2, dof = replicas.pooled_chi2(replicas.combine_table(runs, (column,)), column)
+    return chi2, dof, float(stats.chi2.sf(chi2, dof)) if dof else np.nan
 
 
 def replay_report(path, out=None, names=NAMES):

@@ -263,11 +263,17 @@ def _refuse_impossible_liquid(liquid, key, v, z):
                 f"for {liquid[key]:g} % write {liquid[key] / 100:g})" if key == "water_content" else "")
         raise CardError(f"liquid.{key}: V/a^3 = {v:.3g} per bridge is a saturation S = {s:.3g} at z = {z:g} and "
                         f"Phi = {phi:g} (Eq. 5): more liquid than pore space{hint}")
-    low, high = PENDULAR_RANGE
-    if not low <= v <= high and not allow:
-        raise CardError(f"liquid.{key}: V/a^3 = {v:.3g} per bridge (saturation S = {s:.3g}) is outside the pendular "
-                        f"range {low:g} ... {high:g} of the model (MODEL.md); allow_outside_pendular = true runs it "
+    if outside_pendular(v) and not allow:
+        raise CardError(f"liquid.{key}: V/a^3 = {v:.3g} per bridge (saturation S = {s:.3g}) is "
+                        f"{outside_pendular(v)} of the model (MODEL.md); allow_outside_pendular = true runs it "
                         f"anyway, with a warning")
+
+
+def outside_pendular(v):
+    """``"outside the pendular range low ... high"`` for a V/a^3 outside ``PENDULAR_RANGE``,
+    else the empty string."""
+    low, high = PENDULAR_RANGE
+    return "" if low <= v <= high else f"outside the pendular range {low:g} ... {high:g}"
 
 
 def _rate(test, grain, stresses):
@@ -366,8 +372,7 @@ def parse(data):
     problems.attempt(_unknown, "card", data, ("grain", "liquid", "test", "model"))
     grain = problems.attempt(_grain, data, problems)
     liquid = problems.attempt(_table, data, "liquid", False)
-    wet = liquid if grain is not None and liquid is not None else None
-    parsed = problems.attempt(_liquid, wet, grain) if wet is not None else None
+    parsed = problems.attempt(_liquid, liquid, grain) if grain is not None and liquid is not None else None
     gamma, rho_l, v, how, conserve = parsed or (0.0, 1000.0, 0.0, "dry", False)
     test = problems.attempt(_table, data, "test")
     if test is not None:
@@ -402,10 +407,8 @@ def _check(card):
         if card.wet and not WARN_P_STAR[0] <= ps <= WARN_P_STAR[1]:
             out.append(f"{s / 1e3:g} kPa is P* = {ps:.3g}, outside the study's P* {WARN_P_STAR[0]:g} ... "
                        f"{WARN_P_STAR[1]:g}")
-    if card.wet:
-        low, high = PENDULAR_RANGE
-        if not low <= card.volume_ratio <= high:
-            out.append(f"V/a^3 = {card.volume_ratio:.3g} is outside the pendular range {low:g} ... {high:g}")
+    if card.wet and outside_pendular(card.volume_ratio):  # allowed, or parse refused it
+        out.append(f"V/a^3 = {card.volume_ratio:.3g} is {outside_pendular(card.volume_ratio)}")
     problems.raise_any()
     try:
         card.points()  # the runs' own checks (ShearParams)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report stop-replay finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -158,6 +158,16 @@ stop-replay:  ## the stop of this checkout replayed on analysis/reference's repl
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-replay $(REFERENCE) --out results/stop-replay
 reference-report:  ## the study report of analysis/reference, into results/reference-report
 	$(YADE_ENV) python3 -m analysis study $(REFERENCE) --out results/reference-report $(STUDY_UNITS)
+
+# A campaign across machines (a session may end on one and go on on another): campaign-save
+# keeps the finished runs of results/CAMPAIGN in analysis/reference/CAMPAIGN, with the
+# checkpoints its unfinished chains continue from (commit them); campaign-restore puts them
+# back into results/CAMPAIGN on a fresh clone, where the campaign's make target goes on.
+CAMPAIGN ?= finite-size
+campaign-save:  ## CAMPAIGN=finite-size|quasistatic-replicas: finished runs and chain states kept in analysis/reference
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit $(REFERENCE_COMMIT)
+campaign-restore:  ## CAMPAIGN=...: analysis/reference/CAMPAIGN put back into results/CAMPAIGN to go on
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --restore
 
 # Finite size (MODEL.md, "Finite size"): the replicas' chains at N = 500 and 2000 down to
 # I = 0.01 (yade_scripts/core/study.py: about 5 CPU hours, resumable), and the report that

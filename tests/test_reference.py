@@ -84,3 +84,45 @@ def test_the_shipped_reference_data_read_as_finished_runs():
         ts = load_run(os.path.join(folder, table["run"].iloc[0])).ts
         assert list(ts.columns) == list(reference.COLUMNS) and len(ts) > 100
     assert reference.size(SHIPPED) < 10e6  # the repository's budget for reference data
+
+
+TABLE = """description N    I      P_star strain steady_from seed
+qs-I0.1     1000 0.1    1      4      1           1
+qs-I0.0316  1000 0.0316 1      4      1           1
+qs-I0.01    1000 0.01   1      4      1           1
+"""
+
+
+def test_a_campaign_carries_the_state_its_chain_goes_on_from_and_is_put_back(tmp_path):
+    # A chain of three with two finished: only qs-I0.0316 has a run below it still to go, so
+    # only its checkpoint travels; restored into an empty folder the two count as done and
+    # the third can continue from the state.
+    sweep, dest, fresh = (str(tmp_path / n) for n in ("sweep", "ref", "fresh"))
+    _sweep(sweep, np.random.default_rng(5))
+    runfolder.write_text(os.path.join(sweep, reference.TABLE), TABLE)
+    for name in ("qs-I0.1", "qs-I0.0316"):
+        for f, content in zip(reference.STATE_FILES, ("{}", f"state of {name}")):
+            runfolder.write_text(os.path.join(sweep, name, f), content)
+    assert reference.chain_heads(sweep) == {"qs-I0.0316"}
+    reference.export(sweep, dest, commit="abc", states_too=True)
+    kept = {n: sorted(os.listdir(os.path.join(dest, n))) for n in ("qs-I0.1", "qs-I0.0316")}
+    assert kept["qs-I0.1"] == sorted([runfolder.PARAMS, runfolder.SUMMARY, runfolder.TIMESERIES_GZ])
+    assert kept["qs-I0.0316"] == sorted(kept["qs-I0.1"] + list(reference.STATE_FILES))
+    assert reference.restore(dest, fresh) == ["qs-I0.0316", "qs-I0.1"]
+    for name in ("qs-I0.1", "qs-I0.0316"):
+        assert runfolder.RunFolder(os.path.join(fresh, name)).state() == states.COMPLETE
+    assert open(os.path.join(fresh, "qs-I0.0316", runfolder.CHECKPOINT_SCENE)).read() == "state of qs-I0.0316"
+    assert open(os.path.join(fresh, reference.TABLE)).read() == TABLE
+    assert reference.restore(dest, fresh) == []  # what is finished there is left alone
+    # the third run finishes: the chain has no head left, and its state leaves the reference
+    f = runfolder.RunFolder(os.path.join(sweep, "qs-I0.01"))
+    f.write_summary(dict(json.load(open(os.path.join(sweep, "qs-I0.0316", runfolder.SUMMARY))), status=states.COMPLETE))
+    assert reference.chain_heads(sweep) == set()
+    reference.export(sweep, dest, states_too=True)
+    assert not any(os.path.exists(os.path.join(dest, n, f)) for n in os.listdir(dest) for f in reference.STATE_FILES)
+
+
+def test_chain_depths_give_the_sweep_its_priorities():
+    from yade_scripts.core import chains
+    above = {"a1": None, "a2": "a1", "a3": "a2", "b1": None, "b2": "b1"}
+    assert chains.depths(above) == {"a1": 0, "a2": 1, "a3": 2, "b1": 0, "b2": 1}

@@ -30,3 +30,12 @@ def chains(runs):
         for k, (_, name) in enumerate(members):
             above[name] = members[k - 1][1] if k else None
     return above
+
+
+def depths(above):
+    """{name: how many runs its chain has above it} for ``chains``' map: the sweep runs the
+    deeper first, so that a chain ends before the next begins and an interrupted campaign
+    leaves few chains half-way (each with a state to carry, ``core.reference``)."""
+    def depth(name):
+        return 0 if above.get(name) is None else 1 + depth(above[name])
+    return {name: depth(name) for name in above}

@@ -7,12 +7,20 @@ series cut to ``COLUMNS`` and gzip-compressed (``timeseries.csv.gz``, which
 ``runfolder.RunFolder`` reads where ``timeseries.csv`` is absent). Snapshots, endings,
 checkpoints and logs stay behind (they are the bulk). Only runs in a final state are
 taken (``states.FINAL``): a run still going, or stopped, is not a result yet.
+
+A campaign outlives the machine it ran on only through the repository (the next session
+may be on a new machine). ``export(..., states=True)`` therefore also keeps the checkpoint of
+each *chain head*: a finished run that a run of the sweep's table, not finished yet,
+continues from (``--continuation``); a chain's checkpoint leaves the reference folder when
+the run below it is exported. ``restore`` puts the kept runs back into a sweep folder, where
+the sweep counts them as done and continues the chains from their checkpoints.
 """
 import gzip
 import os
+import shutil
 import time
 
-from . import collect, runfolder, states
+from . import chains, collect, runfolder, states
 
 # the time series kept: enough for mu* = -s12/s22, Phi, z_c, z_d, Delta, the stress error and the cost
 COLUMNS = ("iter", "time", "strain", "wall", "cpu", "Phi", "s11", "s22", "s33", "s12",
@@ -22,11 +30,24 @@ SOURCE = "source.json"  # where the runs came from: the sweep, the commit it ran
 FLOAT_FORMAT = "%.8g"  # the series' precision: 8 digits, well inside any quantity's scatter
 
 
-def export(sweep, dest, commit=None):
+STATE_FILES = (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE)
+
+
+def chain_heads(sweep):
+    """The finished runs of ``sweep`` that a run of its table (``TABLE``), not finished yet,
+    continues from."""
+    above = chains.chains(chains.table_runs(os.path.join(sweep, TABLE)))
+    final = lambda name: runfolder.RunFolder(os.path.join(sweep, name)).state() in states.FINAL  # noqa: E731
+    return {up for name, up in above.items() if up is not None and not final(name) and final(up)}
+
+
+def export(sweep, dest, commit=None, states_too=False):
     """Copy the finished runs of the sweep folder ``sweep`` into ``dest`` in the reference
     form (runs already there are replaced; others are kept), with ``source.json`` naming the
-    sweep and ``commit``, the package's commit it ran at. Returns the names copied."""
-    names = []
+    sweep and ``commit``, the package's commit it ran at. ``states_too``: with the checkpoints
+    of the chain heads (``chain_heads``), and without those of runs no longer heads. Returns
+    the names copied."""
+    names, heads = [], chain_heads(sweep) if states_too else set()
     for path in collect.run_folders(sweep):
         folder = runfolder.RunFolder(path)
         if folder.state() not in states.FINAL or folder.timeseries_file() is None:
@@ -43,6 +64,12 @@ def export(sweep, dest, commit=None):
         # mtime=0: the same series gives the same bytes (no diff in the repository when re-exported)
         runfolder.write_atomic(out.file(runfolder.TIMESERIES_GZ),
                                lambda fh: fh.write(gzip.compress(text.encode(), mtime=0)), mode="wb")
+        if states_too:
+            for f in STATE_FILES:
+                if name in heads and folder.exists(f):
+                    shutil.copyfile(folder.file(f), out.file(f))
+                elif out.exists(f):
+                    os.remove(out.file(f))
         names.append(name)
     table = os.path.join(sweep, TABLE)
     if names and os.path.exists(table):
@@ -52,6 +79,26 @@ def export(sweep, dest, commit=None):
         runfolder.write_json(os.path.join(dest, SOURCE), dict(sweep=os.path.basename(os.path.abspath(sweep)),
                                                               commit=commit, exported=time.strftime("%Y-%m-%d"),
                                                               runs=len(collect.run_folders(dest))))
+    return names
+
+
+def restore(dest, sweep):
+    """The runs kept in ``dest`` put back into the sweep folder ``sweep`` (with their
+    checkpoints where kept), where that run is not finished there; ``TABLE`` too when the
+    sweep has none. Returns the names restored."""
+    names = []
+    for path in collect.run_folders(dest):
+        name = os.path.basename(path)
+        target = runfolder.RunFolder(os.path.join(sweep, name))
+        if target.state() in states.FINAL:
+            continue
+        os.makedirs(target.path, exist_ok=True)
+        for f in (runfolder.PARAMS, runfolder.SUMMARY, runfolder.TIMESERIES_GZ) + STATE_FILES:
+            if os.path.exists(os.path.join(path, f)):
+                shutil.copyfile(os.path.join(path, f), target.file(f))
+        names.append(name)
+    if not os.path.exists(os.path.join(sweep, TABLE)) and os.path.exists(os.path.join(dest, TABLE)):
+        shutil.copyfile(os.path.join(dest, TABLE), os.path.join(sweep, TABLE))
     return names
 
 

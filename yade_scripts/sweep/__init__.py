@@ -42,6 +42,7 @@ card there (``DIR/card.toml``, from ``cli/card.py``) is copied into each run fol
 own settings (``core.params.RUN_SETTINGS``) form a chain, run from high I to low; each
 starts from the last checkpoint of the run above it (``ShearRun.continue_from``: the whole
 scene, pairs, tangential forces and bridges), once that run has ended. Chains run in
-parallel. A run whose run above ended without a state to continue from (failed) starts
+parallel, a chain's next run before the chains not yet begun (the fewest chains left
+half-way when a campaign is interrupted: ``make campaign-save`` carries their states). A run whose run above ended without a state to continue from (failed) starts
 from a fresh packing, and its log says so.
 """

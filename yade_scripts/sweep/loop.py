@@ -85,10 +85,12 @@ def sweep(args):
         above = chains_of.chains(runs) if args.continuation else {}
         records, waiting, futures, queue, resubmitted = dict(todo), {}, {}, as_completed(), {}
         work = {name: costs.work(ShearParams.from_record(r), continued=above.get(name) is not None) for name, r in todo}
+        depth = chains_of.depths(above)
 
         def submit(name):
+            # a chain's next run goes before the chains not begun (Dask runs higher priorities first)
             future = client.submit(task.run_task, out, name, records[name], args.tries, above.get(name),
-                                   key=f"run-{name}", pure=False)
+                                   key=f"run-{name}", pure=False, priority=depth.get(name, 0))
             futures[future] = name
             queue.add(future)
 

@@ -53,7 +53,8 @@ def _steady(run, out, ctx):
     v = s["values"]
     md += [f"Averaged over strain {s['window'][0]:.3g} to {s['window'][1]:.3g} ({s['window'][2]} records); "
            f"MSER-5 on mu* and Phi puts the end of the transient at strain {detected:.3g}"
-           + (" (later than the window's start: lengthen the run or move `steady_from`)." if detected > start else "."),
+           + (" (later than the window's start: lengthen the run or move `steady_from`)."
+              if detected > start + steady.record_spacing(ts["strain"]) / 2 else "."),
            ""]
     names = [("mu_star", "mu* = abs(s12)/s22"), ("Phi", "Phi"), ("N1", "N1/P"), ("N2", "N2/P"), ("z_c", "z_c"),
              ("z_d", "z_d"), ("Delta", "Delta (Eq. 8, grains binned by centre)"), ("err22", "sigma_22/P - 1 (the feedback's error)")]
@@ -92,6 +93,8 @@ def _partitions(run, out, ctx):
         return md + ["*Skipped: no steady-state window.*", ""]
     v = ctx["summary"]["values"]
     parts = [p for p in STRESS_PARTS if f"{p}_22" in v]
+    if not parts:  # reference data (core.reference) keep the total stress only
+        return md + ["*Skipped: the time series holds no stress parts.*", ""]
     md += _table(["part", "share of sigma_22", "share of sigma_12"],
                  [(p, _pm(v[f"{p}_22"].mean, v[f"{p}_22"].error, 3), _pm(v[f"{p}_12"].mean, v[f"{p}_12"].error, 3))
                   for p in parts])

@@ -36,8 +36,11 @@ def read_snapshot(run, row):
 
 
 def averaging_start(run):
-    """The strain the run's averages start from (written by the run, from ShearParams)."""
-    return run.params["averaging_start"]
+    """The strain the run's averages start from: its summary's window (an error-target run
+    chooses its start as it goes, ``core.stopping``), else the one it was given
+    (``params.json``, from ShearParams)."""
+    s = run.folder.summary()
+    return float(s["window"][0]) if s and s.get("window") else run.params["averaging_start"]
 
 
 def is_wet(run):

@@ -11,9 +11,9 @@ import pytest
 from tests.conftest import REPO
 from tests.imports import imports
 
-# Entry points and the core are layers of their own; every other module under yade_scripts/
-# (its packages too, e.g. sweep/) is the driver.
-NOT_DRIVER = ("core", "cli", "bench")
+# Entry points (``python3 -m yade_scripts`` too) and the core are layers of their own; every
+# other module under yade_scripts/ (its packages too, e.g. sweep/) is the driver.
+NOT_DRIVER = ("core", "cli", "bench", "__main__")
 # Imported first in a subprocess: YADE cannot be imported after it.
 NO_YADE = ("import sys\n"
            "class NoYade:\n"

@@ -29,6 +29,7 @@ import os
 from typing import NamedTuple
 
 from . import autocorrelation, scene_spec, units
+from .data import tables
 from .stopping import MIN_WINDOW, shortest_window
 
 # strain before a run's window (the end of its transient, MSER-5 starts measured at N = 1000,
@@ -47,7 +48,7 @@ RULE_TAU = {"mu_star": 0.04, "Phi": 0.3}
 # The costs file: written by make bench-shear (this machine's), read by the planner; without
 # it the planner uses the costs shipped with the package (measured where it was developed).
 COSTS_FILE = os.path.join("results", "bench-law", "costs.json")
-SHIPPED_COSTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tables", "default_costs.json")
+SHIPPED_COSTS = tables("default_costs.json")
 
 
 def _table(us):

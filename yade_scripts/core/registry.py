@@ -6,17 +6,18 @@
 * ``capillary_law/src/StressParts.def``: the parts a shear run's stress is split into
   (``STRESS_PARTS``, the keys of ``ShearMeasurement.stressParts()``, in the order of the
   recorded columns).
+
+Both are read through ``core.data`` (package data, so an installed package has them too).
 """
-import os
 import re
 
-SOURCES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "capillary_law", "src")
+from .data import plugin_list
 
 
 def entries(name, macro):
     """The argument lists of the lines ``MACRO(...)`` of the .def file ``name``, as tuples of
     stripped strings (quoted descriptions keep their quotes off)."""
-    with open(os.path.join(SOURCES, name)) as fh:
+    with open(plugin_list(name)) as fh:
         text = fh.read()
     return [tuple(a.strip().strip('"') for a in args.split(",", 2))
             for args in re.findall(rf"^{macro}\((.*)\)\s*$", text, re.M)]

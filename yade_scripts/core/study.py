@@ -22,6 +22,8 @@ finishes in a known time.
 import math
 import os
 
+from .data import tables
+
 N = 4000
 KAPPA, KAPPA_STIFF = 8400.0, 39000.0
 # 1e-4 ... 0.316 by factors of sqrt(10), and the study's quarter decades 0.178, 0.562.
@@ -51,7 +53,7 @@ QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
 # make finite-size: the replicas' chains at N = 500 and 2000, down to I = 0.01 (the same
 # steps, so the same transients); N = 1000 is the replicas' own (MODEL.md, "Finite size").
 FINITE_SIZE = dict(N=(500, 2000), I=(0.1, 0.0316, 0.01))
-FOLDER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tables")
+FOLDER = tables()
 
 
 def _p_label(p_star):

@@ -1,13 +1,20 @@
-"""Build the capillary-law plugin against the installed yade-double and lay out a
-shadow YADE prefix that loads it (run by capillary_law/yade-env, inside the YADE
-environment).
+"""Build the capillary-law plugin against an installed YADE and lay out a shadow YADE
+prefix that loads it (run by capillary_law/yade-env, inside the YADE environment).
+
+``python3 capillary_law/build_plugin.py [--yade-prefix PREFIX] [--yade-source DIR]``: the
+YADE under PREFIX (default ``/usr``, Debian's ``yade``; or ``WETGRAN_YADE_PREFIX``), whose
+library folder (``lib/x86_64-linux-gnu/yade-double``, or a source build's ``lib/yade*``)
+holds ``py/yade/config.py``, built against the source tree DIR of the *same* version
+(``WETGRAN_YADE_SOURCE``; its ``RELEASE`` file is checked against ``yade.config.version``).
 
 The compile-time defines are derived from ``yade.config.features`` because class
 layouts (Scene, Body, ForceContainer, ...) depend on them. The prefix
 ``capillary_law/build/prefix`` mirrors YADE's libDir with symlinks plus the plugin,
 so that ``YADE_PREFIX`` pointing there loads it without touching the system.
 """
+import argparse
 import fcntl
+import glob
 import hashlib
 import importlib.util
 import os
@@ -15,6 +22,7 @@ import shlex
 import subprocess
 import sys
 import sysconfig
+from typing import NamedTuple
 
 import safe_launchers
 
@@ -24,7 +32,58 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCES = sorted(f for f in os.listdir(os.path.join(HERE, "src")) if f.endswith(".cpp"))
 HEADERS = sorted(f for f in os.listdir(os.path.join(HERE, "src")) if f.endswith((".hpp", ".def")))
 LIBNAME = "libPendularCapillary.so"
-SYSTEM_LIBDIR = "/usr/lib/x86_64-linux-gnu/yade-double"
+SYSTEM_PREFIX = "/usr"
+# where a YADE's library folder lies under its prefix: Debian's, then a source build's (CMake's
+# LIBRARY_OUTPUT_PATH lib/yade${SUFFIX}, the launcher bin/yade${SUFFIX})
+LIBDIR_PATTERNS = ("lib/x86_64-linux-gnu/yade-double", "lib/yade*", "lib64/yade*", "lib/x86_64-linux-gnu/yade*")
+
+
+class Yade(NamedTuple):
+    """An installed YADE: its prefix, library folder and launchers (main and batch)."""
+    prefix: str
+    libdir: str
+    launchers: dict  # safe_launchers role ("main", "batch") -> path of that launcher
+
+    @property
+    def python(self):
+        """The folder of its Python package (``yade/``)."""
+        return os.path.join(self.libdir, "py")
+
+
+def find_yade(prefix=SYSTEM_PREFIX):
+    """The ``Yade`` under ``prefix``: the first library folder of ``LIBDIR_PATTERNS`` that
+    holds ``py/yade/config.py``, and the launchers named by its suffix; SystemExit naming
+    what is missing."""
+    for pattern in LIBDIR_PATTERNS:
+        for libdir in sorted(glob.glob(os.path.join(prefix, pattern))):
+            if os.path.isfile(os.path.join(libdir, "py", "yade", "config.py")):
+                suffix = os.path.basename(libdir)[len("yade"):]
+                launchers = {role: os.path.join(prefix, "bin", name.format(suffix))
+                             for role, name in (("main", "yade{}"), ("batch", "yade{}-batch"))}
+                missing = [p for p in launchers.values() if not os.path.isfile(p)]
+                if missing:
+                    raise SystemExit(f"build_plugin: YADE's library folder {libdir} has no launcher {missing[0]}")
+                return Yade(prefix, libdir, launchers)
+    raise SystemExit(f"build_plugin: no YADE under {prefix!r}: none of {', '.join(LIBDIR_PATTERNS)} holds "
+                     "py/yade/config.py (give the prefix YADE was installed to, e.g. CMake's CMAKE_INSTALL_PREFIX)")
+
+
+def source_version(source_root):
+    """The version of a YADE source tree (its ``RELEASE`` file), or None."""
+    path = os.path.join(source_root, "RELEASE")
+    return open(path).read().strip() if os.path.isfile(path) else None
+
+
+def check_source(source_root, cfg):
+    """SystemExit unless ``source_root`` is a YADE source tree of ``cfg.version``: headers of
+    another version give another class layout, which compiles and then crashes."""
+    if not source_root or not os.path.isfile(os.path.join(source_root, "core", "Scene.hpp")):
+        raise SystemExit(f"build_plugin: YADE sources not found at {source_root!r} (no core/Scene.hpp): give "
+                         f"--yade-source, a source tree of YADE {cfg.version}, or run through capillary_law/yade-env")
+    found = source_version(source_root)
+    if found != cfg.version:
+        raise SystemExit(f"build_plugin: the source tree {source_root} is YADE {found or '(no RELEASE file)'}, "
+                         f"the installed YADE is {cfg.version}: give the sources of {cfg.version}")
 
 # YADE's CMakeLists.txt: feature name -> preprocessor defines it adds. MASK_ARBITRARY is
 # left out on purpose: its mask size (a Body layout) is a build option that
@@ -62,7 +121,7 @@ FEATURE_DEFINES = {
 }
 
 
-def load_config(libdir=SYSTEM_LIBDIR):
+def load_config(libdir):
     """YADE's config module, read without importing (and booting) the yade package."""
     spec = importlib.util.spec_from_file_location("yade_config", os.path.join(libdir, "py", "yade", "config.py"))
     cfg = importlib.util.module_from_spec(spec)
@@ -90,9 +149,15 @@ def mpi_includes():
         return []
 
 
-def compile_commands(cfg, source_root, build, out):
+def eigen_include(yade):
+    """Eigen's headers: the prefix's own, else the system's."""
+    own = os.path.join(yade.prefix, "include", "eigen3")
+    return own if os.path.isdir(own) else "/usr/include/eigen3"
+
+
+def compile_commands(cfg, source_root, build, out, eigen="/usr/include/eigen3"):
     """One compile command per source (run in parallel: YADE's headers are slow) and the link."""
-    incs = [source_root, "/usr/include/eigen3", sysconfig.get_paths()["include"], HERE + "/src"]
+    incs = [source_root, eigen, sysconfig.get_paths()["include"], HERE + "/src"]
     if "MPI" in cfg.features:
         incs += mpi_includes()
     flags = ["-std=c++17", "-O3", "-fno-semantic-interposition", "-fno-math-errno", "-fPIC", "-fopenmp", "-Wall", "-Wextra", "-Wno-unused-parameter"]
@@ -118,21 +183,23 @@ def stale(command, source, obj):
     return not (os.path.exists(obj) and os.path.exists(stamp) and open(stamp).read() == fingerprint([command], [source]))
 
 
-def shadow_prefix(build, libdir):
-    """build/prefix/lib/x86_64-linux-gnu/yade-double: YADE's libDir entries + the plugin;
+def shadow_prefix(build, yade):
+    """build/prefix/<libdir under the prefix>: YADE's libDir entries + the plugin;
     build/prefix/bin: YADE's launchers patched to open no network server
-    (``safe_launchers``; yade-batch starts ``$YADE_PREFIX/bin/yade-double``)."""
+    (``safe_launchers``; yade-batch starts ``$YADE_PREFIX/bin/<its launcher>``). Links
+    left by another YADE are replaced."""
     try:
-        safe_launchers.write_launchers(os.path.join(build, "prefix", "bin"))
+        safe_launchers.write_launchers(os.path.join(build, "prefix", "bin"), yade.launchers)
     except safe_launchers.LauncherMismatch as e:
         raise SystemExit(f"build_plugin: {e}")
-    rel = os.path.relpath(libdir, "/usr")
-    target = os.path.join(build, "prefix", rel)
+    target = os.path.join(build, "prefix", os.path.relpath(yade.libdir, yade.prefix))
     os.makedirs(target, exist_ok=True)
-    for name in os.listdir(libdir):
-        link = os.path.join(target, name)
+    for name in os.listdir(yade.libdir):
+        link, want = os.path.join(target, name), os.path.join(yade.libdir, name)
+        if os.path.islink(link) and os.readlink(link) != want:
+            os.remove(link)
         if not os.path.lexists(link):
-            os.symlink(os.path.join(libdir, name), link)
+            os.symlink(want, link)
     plugin = os.path.join(target, LIBNAME)
     if not os.path.lexists(plugin):
         os.symlink(os.path.join(build, LIBNAME), plugin)
@@ -156,18 +223,40 @@ def compile_jobs():
     return max(1, min(len(os.sched_getaffinity(0)), by_memory))
 
 
-def main():
-    source_root = os.environ.get("WETGRAN_YADE_SOURCE")
-    if not source_root or not os.path.isfile(os.path.join(source_root, "core", "Scene.hpp")):
-        raise SystemExit(f"build_plugin: YADE sources not found at WETGRAN_YADE_SOURCE={source_root!r}; run through capillary_law/yade-env")
-    cfg = load_config()
+def plan(prefix, source_root, build):
+    """(Yade, its config, compile commands, link command) for the YADE under ``prefix`` and
+    the source tree ``source_root``, checked to be of one version; nothing is written."""
+    yade = find_yade(prefix)
+    cfg = load_config(yade.libdir)
+    check_source(source_root, cfg)
+    compiles, link = compile_commands(cfg, source_root, build, os.path.join(build, LIBNAME) + ".tmp", eigen_include(yade))
+    return yade, cfg, compiles, link
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="build_plugin.py", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--yade-prefix", default=os.environ.get("WETGRAN_YADE_PREFIX", SYSTEM_PREFIX),
+                    help="where YADE is installed (default: WETGRAN_YADE_PREFIX, else /usr)")
+    ap.add_argument("--yade-source", default=os.environ.get("WETGRAN_YADE_SOURCE"),
+                    help="a source tree of the same YADE version (default: WETGRAN_YADE_SOURCE)")
+    ap.add_argument("--print-plan", action="store_true", help="print what would be built against what, and stop")
+    ap.add_argument("--print-python", action="store_true", help="print the folder of that YADE's Python package, and stop")
+    args = ap.parse_args(argv)
     build = os.path.join(HERE, "build")
+    yade, cfg, compiles, link = plan(args.yade_prefix, args.yade_source, build)
+    if args.print_python:
+        print(yade.python)
+        return
+    if args.print_plan:
+        print(f"YADE {cfg.version} at {yade.libdir}, launchers {yade.launchers}, sources {args.yade_source}")
+        print("\n".join(shlex.join(c) for c in compiles + [link]))
+        return
     os.makedirs(build, exist_ok=True)
     out = os.path.join(build, LIBNAME)
     # Concurrent jobs (batch runs, parallel tests) share the build folder: one compiles.
     lock = open(os.path.join(build, "lock"), "w")
     fcntl.flock(lock, fcntl.LOCK_EX)
-    compiles, link = compile_commands(cfg, source_root, build, out + ".tmp")
     stamp = os.path.join(build, "stamp")
     fp = fingerprint(compiles + [link])
     if not (os.path.exists(out) and os.path.exists(stamp) and open(stamp).read() == fp):
@@ -188,7 +277,7 @@ def main():
         os.replace(out + ".tmp", out)  # atomic: a running YADE never sees a half-written library
         with open(stamp, "w") as fh:
             fh.write(fp)
-    shadow_prefix(build, SYSTEM_LIBDIR)
+    shadow_prefix(build, yade)
 
 
 if __name__ == "__main__":

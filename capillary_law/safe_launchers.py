@@ -17,20 +17,23 @@ laid out and the set-up stops with a message, instead of running an unpatched la
 """
 import os
 
-# launcher -> [(text in YADE 2025.2.0, replacement)]
+# launcher role -> [(text in YADE 2025.2.0, replacement)]; the roles' files are Debian's
+# yade-double and yade-double-batch, or a source build's bin/yade${SUFFIX}(-batch)
 PATCHES = {
-    "yade-double": [(
+    "main": [(
         "\tyade.remote.runServers()\n",
         "\timport yade_scripts.remote_console  # wetgran: no server unless opted in, and loopback only\n"
         "\tyade_scripts.remote_console.run_servers()\n",
     )],
-    "yade-double-batch": [(
+    "batch": [(
         "server=HTTPServer(('',port),HttpStatsServer)",
         "server=HTTPServer(('127.0.0.1',port),HttpStatsServer)  # wetgran: loopback only",
     )],
 }
-# Names that are links to a patched launcher.
-ALIASES = {"yade": "yade-double", "yade-batch": "yade-double-batch"}
+# Names that are links to a patched launcher (by role): what scripts and yade-batch call.
+ALIASES = {"yade": "main", "yade-batch": "batch"}
+# Debian's launchers, the default YADE's
+DEBIAN = {"main": "/usr/bin/yade-double", "batch": "/usr/bin/yade-double-batch"}
 
 
 class LauncherMismatch(RuntimeError):
@@ -46,27 +49,29 @@ def patched(name, text):
             raise LauncherMismatch(
                 f"YADE's launcher {name} holds the text the security patch replaces {count} times, not once: "
                 f"{old.strip()!r}. This YADE differs from the one the patch was written for; refusing to run "
-                f"it unpatched (it would open network servers). Update capillary_law/safe_launchers.py.")
+                f"it unpatched (it would open network servers). What runs without a launcher (python3 -m "
+                f"yade_scripts ..., with YADE's py folder on PYTHONPATH) opens none; for the yade shell and "
+                f"yade-batch, add this YADE's texts to PATCHES in capillary_law/safe_launchers.py.")
         text = text.replace(old, new)
     return text
 
 
-def write_launchers(bindir, system_bindir="/usr/bin"):
-    """Patched copies of the launchers in ``bindir`` (rewritten when YADE's change), and the
-    aliases as links to them."""
+def write_launchers(bindir, launchers=DEBIAN):
+    """Patched copies of the ``launchers`` (role -> path) in ``bindir``, under their own
+    names (rewritten when YADE's change), and the aliases as links to them."""
     os.makedirs(bindir, exist_ok=True)
-    for name in PATCHES:
-        with open(os.path.join(system_bindir, name)) as fh:
-            text = patched(name, fh.read())
-        target = os.path.join(bindir, name)
+    for role in PATCHES:
+        with open(launchers[role]) as fh:
+            text = patched(role, fh.read())
+        target = os.path.join(bindir, os.path.basename(launchers[role]))
         if os.path.islink(target) or not os.path.exists(target) or open(target).read() != text:
             tmp = target + ".tmp"
             with open(tmp, "w") as fh:
                 fh.write(text)
             os.chmod(tmp, 0o755)
             os.replace(tmp, target)  # atomic: a job starting now sees the old or the new copy
-    for alias, name in ALIASES.items():
-        link = os.path.join(bindir, alias)
+    for alias, role in ALIASES.items():
+        link, name = os.path.join(bindir, alias), os.path.basename(launchers[role])
         if os.path.realpath(link) != os.path.join(os.path.realpath(bindir), name):
             if os.path.lexists(link):
                 os.remove(link)

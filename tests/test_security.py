@@ -154,7 +154,7 @@ def test_the_launchers_on_the_path_are_the_patched_ones():
 
 def test_launcher_patch_refuses_a_launcher_it_does_not_know():
     with pytest.raises(safe_launchers.LauncherMismatch, match="refusing to run it unpatched"):
-        safe_launchers.patched("yade-double", "#!/usr/bin/python3\nyade.remote.startEverything()\n")
-    for name in safe_launchers.PATCHES:
-        text = open(os.path.join(BIN, name)).read()
+        safe_launchers.patched("main", "#!/usr/bin/python3\nyade.remote.startEverything()\n")
+    for role in safe_launchers.PATCHES:
+        text = open(os.path.join(BIN, os.path.basename(safe_launchers.DEBIAN[role]))).read()
         assert "wetgran" in text and "runServers()" not in text and "HTTPServer((''," not in text

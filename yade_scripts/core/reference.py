@@ -9,7 +9,7 @@ checkpoints and logs stay behind (they are the bulk). Only runs in a final state
 taken (``states.FINAL``): a run still going, or stopped, is not a result yet.
 
 A campaign outlives the machine it ran on only through the repository (the next session
-may be on a new machine). ``export(..., states=True)`` therefore also keeps the checkpoint of
+may be on a new machine). ``export(..., states_too=True)`` therefore also keeps the checkpoint of
 each *chain head*: a finished run that a run of the sweep's table, not finished yet,
 continues from (``--continuation``); a chain's checkpoint leaves the reference folder when
 the run below it is exported. ``restore`` puts the kept runs back into a sweep folder, where

@@ -7,7 +7,7 @@ import time
 
 from .. import job_watch
 from ..core import chains as chains_of
-from ..core import collect, runfolder, states
+from ..core import collect, reference, runfolder, states
 from ..core import plan as costs
 from ..core.card import CARD_FILE
 from ..core.params import ShearParams
@@ -40,7 +40,7 @@ def sweep(args):
         raise SystemExit(f"sweep: nothing starts, {e}")
     out = args.out
     os.makedirs(out, exist_ok=True)
-    copy = os.path.join(out, "table.txt")
+    copy = os.path.join(out, reference.TABLE)  # the copy reference.chain_heads and restore read
     if not (os.path.exists(copy) and os.path.samefile(args.table, copy)):  # DIR/table.txt: the sweep goes on
         shutil.copyfile(args.table, copy)
     if os.path.exists(os.path.join(out, STOP)):

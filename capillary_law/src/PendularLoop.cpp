@@ -277,6 +277,12 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			const shared_ptr<Interaction>& I  = intrs[i];
 			const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
 			const shared_ptr<Body>&        b2 = Body::byId(id2, scene);
+			if (consumer) {
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularStateWrite)
+#endif
+				consumer->writeBackBody(id1), consumer->writeBackBody(id2); // the functors read State
+			}
 			if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) continue;
 			phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
 			I->iterMadeReal = scene->iter;
@@ -404,6 +410,9 @@ boost::python::object PendularLoop::tableState(Body::id_t id1, Body::id_t id2) c
 
 void PendularLoop::sync()
 {
+	if (scene)
+		for (const auto& e : scene->engines)
+			if (auto* newton = dynamic_cast<SphereNewtonIntegrator*>(e.get())) newton->writeBack(); // the bodies too
 	if (steppedIter < 0 || syncedIter == steppedIter) return; // nothing stepped since the objects were last written
 	handOverPending(); // O.forces, for Python
 	if (!scene || builtPairs != scene->interactions->size())

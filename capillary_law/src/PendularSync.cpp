@@ -1,6 +1,7 @@
 #include "PendularSync.hpp"
 #include "BridgeForceModels.hpp"
 #include "PendularLoop.hpp"
+#include "SphereNewtonIntegrator.hpp"
 
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
@@ -41,14 +42,17 @@ bool PendularSync::syncPoint(size_t self) const
 
 void PendularSync::action()
 {
-	PendularLoop* loop = nullptr;
-	size_t        self = 0;
+	PendularLoop*           loop   = nullptr;
+	SphereNewtonIntegrator* newton = nullptr;
+	size_t                  self   = 0;
 	for (size_t k = 0; k < scene->engines.size(); k++) {
 		Engine* e = scene->engines[k].get();
 		if (e == this) self = k;
 		if (!loop) loop = dynamic_cast<PendularLoop*>(e);
+		if (!newton) newton = dynamic_cast<SphereNewtonIntegrator*>(e);
 	}
 	if (!syncPoint(self)) return;
+	if (newton) newton->writeBack(); // the bodies' State, for what runs after this point
 	pendular::noteSyncPoint();
 	if (!loop) return;
 	loop->sync();

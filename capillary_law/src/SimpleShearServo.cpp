@@ -1,4 +1,5 @@
 #include "SimpleShearServo.hpp"
+#include "SphereNewtonIntegrator.hpp"
 #include "PairSums.hpp"
 #include "PendularCapillary.hpp"
 #include "PendularLoop.hpp"
@@ -55,7 +56,12 @@ Matrix3r SimpleShearServo::contactStress() const
 	return s.m / scene->cell->getVolume();
 }
 
-Matrix3r SimpleShearServo::kineticStress() const { return pairsums::kineticStress(scene); }
+Matrix3r SimpleShearServo::kineticStress() const
+{
+	for (const auto& e : scene->engines) // the bodies' State, which SphereNewtonIntegrator may hold back
+		if (auto* newton = dynamic_cast<SphereNewtonIntegrator*>(e.get())) newton->writeBack();
+	return pairsums::kineticStress(scene);
+}
 
 const ServoPairSums* SimpleShearServo::loopSums() const
 {

@@ -2,7 +2,15 @@
 #include "PendularLoop.hpp"
 #include "PendularSync.hpp"
 
+#include "FiniteStateGuard.hpp"
+#include "SimpleShearServo.hpp"
+
 #include <core/Scene.hpp>
+#include <pkg/common/Collider.hpp>
+#include <pkg/common/ForceResetter.hpp>
+#include <pkg/common/InsertionSortCollider.hpp>
+#include <core/InteractionLoop.hpp>
+#include <pkg/common/PeriodicEngines.hpp>
 
 #include <algorithm>
 
@@ -25,13 +33,101 @@ bool SphereNewtonIntegrator::takesLoopSums() const
 	return leanSettings() && checkedEpoch == pendular::syncEpoch() && checkedCount == long(scene->bodies->size());
 }
 
+bool SphereNewtonIntegrator::syncEngine() const
+{
+	for (const auto& e : scene->engines)
+		if (dynamic_cast<const PendularSync*>(e.get())) return true;
+	return false;
+}
+
+bool SphereNewtonIntegrator::trustsSlots() const
+{
+	// Between two sync points only this integrator writes State, when every engine is one
+	// of these and Python runs after the PendularSync (which makes its step a sync point).
+	bool sync = false;
+	for (const auto& p : scene->engines) {
+		const Engine* e = p.get();
+		if (dynamic_cast<const PendularSync*>(e)) sync = true;
+		else if (dynamic_cast<const PeriodicEngine*>(e)) {
+			if (!sync) return false;
+		} else if (!(e == this || dynamic_cast<const ForceResetter*>(e) || dynamic_cast<const Collider*>(e) || dynamic_cast<const PendularLoop*>(e)
+		             || dynamic_cast<const InteractionLoop*>(e) || dynamic_cast<const SimpleShearServo*>(e) || dynamic_cast<const FiniteStateGuard*>(e)))
+			return false; // an engine that may write State
+	}
+	return sync;
+}
+
+bool SphereNewtonIntegrator::colliderMayRun(Real maxV) const
+{
+	// InsertionSortCollider::isActivated, one step ahead: a body out of its sweep (maxV 2), no
+	// bounds (0), a container or sort flagged; any other collider runs every step.
+	for (const auto& e : scene->engines)
+		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get()))
+			return !(c->verletDist > 0 && c->numAction > 0) || maxV >= 1 || maxV == 0 || scene->interactions->dirty || scene->doSort;
+	return true;
+}
+
+void SphereNewtonIntegrator::writeBack()
+{
+	if (!stateBehind) return;
+	const long n = slots.size();
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long id = 0; id < n; id++) {
+		const Slot& s = slots[id];
+		if (!s.state) continue;
+		State& st          = *s.state; // se3 itself: pos and ori are references into it
+		st.se3.position    = s.pos;
+		st.se3.orientation = s.ori;
+		st.vel             = s.vel;
+		st.angVel          = s.angVel;
+	}
+	stateBehind = false;
+}
+
+long SphereNewtonIntegrator::colliderRuns() const
+{
+	for (const auto& e : scene->engines)
+		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get())) return c->numAction;
+	return scene->iter; // another collider: the bounds are read every step
+}
+
+void SphereNewtonIntegrator::loadSlots(bool trusted)
+{
+	const auto& bodies = *scene->bodies;
+	const long  n      = bodies.size();
+	const long  runs   = colliderRuns();
+	// The motion: only when something besides this integrator may have written State since its last lean step.
+	const bool motion = !(trusted && slotsEpoch == pendular::syncEpoch() && slotsIter == scene->iter - 1 && long(slots.size()) == n);
+	const bool bounds = motion || slotsColliderRuns != runs;
+	if (!bounds) return;
+	if (motion) slots.resize(n);
+#ifdef YADE_OPENMP
+#pragma omp parallel for schedule(static)
+#endif
+	for (long id = 0; id < n; id++) {
+		const Body* b = bodies[id].get();
+		Slot&       s = slots[id];
+		if (motion) {
+			s.state = b ? b->state.get() : nullptr;
+			if (s.state) {
+				const State& st = *s.state;
+				s.pos = st.pos, s.vel = st.vel, s.angVel = st.angVel, s.ori = st.ori, s.mass = st.mass, s.inertia = st.inertia;
+			}
+		}
+		s.bound = b && b->bound;
+		if (s.bound) s.refPos = b->bound->refPos, s.sweepLength = b->bound->sweepLength;
+	}
+	slotsEpoch        = pendular::syncEpoch();
+	slotsColliderRuns = runs;
+}
+
 bool SphereNewtonIntegrator::leanBodies()
 {
 	const auto& bodies = *scene->bodies;
 	const long  n      = bodies.size();
-	bool        synced = false; // a PendularSync counts the sync points: between two, the bodies did not change
-	for (const auto& e : scene->engines)
-		synced = synced || dynamic_cast<const PendularSync*>(e.get());
+	const bool  synced = syncEngine(); // a PendularSync counts the sync points: between two, the bodies did not change
 	if (synced && checkedEpoch == pendular::syncEpoch() && checkedCount == n) return true;
 	// Bodies the lean path takes: free standalone spheres (a null slot is skipped, as NewtonIntegrator skips it).
 	bool other = false;
@@ -50,6 +146,7 @@ bool SphereNewtonIntegrator::leanBodies()
 void SphereNewtonIntegrator::action()
 {
 	if (!leanSettings()) {
+		writeBack(); // NewtonIntegrator reads State
 		for (const auto& e : scene->engines)
 			if (auto* loop = dynamic_cast<PendularLoop*>(e.get())) loop->handOverPending();
 		NewtonIntegrator::action();
@@ -61,10 +158,13 @@ void SphereNewtonIntegrator::action()
 	for (const auto& e : scene->engines)
 		if ((loop = dynamic_cast<PendularLoop*>(e.get()))) break;
 	if (!leanBodies()) {
+		writeBack();
 		if (loop) loop->handOverPending(); // NewtonIntegrator reads the ForceContainer
 		NewtonIntegrator::action();
 		return;
 	}
+	const bool trusted = trustsSlots();
+	loadSlots(trusted);
 	// This step's pair forces straight from the loop's sums, when it left them there.
 	const bool          fromLoop = loop && loop->forcesNotHandedOver();
 	pendular::BodySlot* next     = loop ? loop->bodiesToFill(n) : nullptr;
@@ -92,9 +192,8 @@ void SphereNewtonIntegrator::action()
 #pragma omp parallel for schedule(static) reduction(max : maxV) reduction(min : firstBad)
 #endif
 	for (long id = 0; id < n; id++) {
-		const Body* b = bodies[id].get();
-		if (!b) continue;
-		State*   state = b->state.get();
+		Slot& s = slots[id];
+		if (!s.state) continue;
 		Vector3r f = forces.getForce(id), m = forces.getTorque(id);
 		if (fromLoop) { // the pair forces, then what other engines put into the ForceContainer
 			const Vector3r other = f, otherTorque = m;
@@ -103,39 +202,49 @@ void SphereNewtonIntegrator::action()
 			if (other != Vector3r::Zero()) f += other;
 			if (otherTorque != Vector3r::Zero()) m += otherTorque;
 		}
-		Vector3r linAccel = f / state->mass + gravity;
-		if (homoDeform > 1) linAccel += prevVelGrad * state->vel; // the convective term
-		state->vel += dt * linAccel;
-		const Vector3r angAccel = m.cwiseQuotient(state->inertia);
-		state->angVel += dt * angAccel;
+		Vector3r linAccel = f / s.mass + gravity;
+		if (homoDeform > 1) linAccel += prevVelGrad * s.vel; // the convective term
+		s.vel += dt * linAccel;
+		const Vector3r angAccel = m.cwiseQuotient(s.inertia);
+		s.angVel += dt * angAccel;
 		// leap-frog translation, with the change of the mean flow
 		if (homoDeform) {
-			const Vector3r dVel = dVelGrad * state->pos;
-			state->vel += dVel;
+			const Vector3r dVel = dVelGrad * s.pos;
+			s.vel += dVel;
 		}
-		state->pos += state->vel * dt;
+		s.pos += s.vel * dt;
 		// leap-frog rotation of a sphere, with the change of the mean spin
-		if (homoDeform) state->angVel += dSpin;
-		const Real angle2 = state->angVel.squaredNorm();
+		if (homoDeform) s.angVel += dSpin;
+		const Real angle2 = s.angVel.squaredNorm();
 		if (angle2 != 0) {
 			const Real        angle = sqrt(angle2);
-			const Quaternionr q(AngleAxisr(angle * dt, state->angVel / angle));
-			state->ori = q * state->ori;
+			const Quaternionr q(AngleAxisr(angle * dt, s.angVel / angle));
+			s.ori = q * s.ori;
 		}
-		state->ori.normalize();
+		s.ori.normalize();
 		// what the collider reads: 2 when the body left its bound's sweep, else 0.5
-		if (b->bound) {
-			const Vector3r disp    = state->pos - b->bound->refPos;
+		if (s.bound) {
+			const Vector3r disp    = s.pos - s.refPos;
 			const Real     maxDisp = math::max(math::abs(disp[0]), math::max(math::abs(disp[1]), math::abs(disp[2])));
-			maxV                   = math::max(maxV, (!maxDisp || maxDisp < b->bound->sweepLength) ? Real(0.5) : Real(2));
+			maxV                   = math::max(maxV, (!maxDisp || maxDisp < s.sweepLength) ? Real(0.5) : Real(2));
 		}
-		if (!(finite(state->pos) && finite(state->vel) && finite(state->angVel))) firstBad = std::min(firstBad, id);
+		if (!(finite(s.pos) && finite(s.vel) && finite(s.angVel))) firstBad = std::min(firstBad, id);
+		if (!trusted) { // State written through (se3 itself: pos and ori are references into it)
+			State& st          = *s.state;
+			st.se3.position    = s.pos;
+			st.se3.orientation = s.ori;
+			st.vel             = s.vel;
+			st.angVel          = s.angVel;
+		}
 		if (next) {
-			next[id].position        = state->pos;
-			next[id].velocity        = state->vel;
-			next[id].angularVelocity = state->angVel;
+			next[id].position        = s.pos;
+			next[id].velocity        = s.vel;
+			next[id].angularVelocity = s.angVel;
 		}
 	}
+	slotsIter   = scene->iter;
+	stateBehind = trusted;
+	if (trusted && (firstBad < n || colliderMayRun(maxV))) writeBack(); // the collider (or the guard's message) reads State
 	if (next) loop->bodiesFilled();
 	maxVelocitySq = maxV;
 	prevCellSize  = cell.getSize();

@@ -169,8 +169,10 @@ def compile_commands(cfg, source_root, build, out, eigen="/usr/include/eigen3"):
 
 
 def fingerprint(cmds, sources=None):
-    """Hash of the commands, the ``sources`` (default all) and every header."""
-    h = hashlib.sha256(repr(cmds).encode())
+    """Hash of the commands, the ``sources`` (default all) and every header. The commands
+    are hashed with this folder's path left out, so that a copy of the checkout with its
+    build (a container image, the rootless test) finds its plugin up to date."""
+    h = hashlib.sha256(repr(cmds).replace(HERE, "<capillary_law>").encode())
     for f in (SOURCES if sources is None else sources) + HEADERS:
         with open(os.path.join(HERE, "src", f), "rb") as fh:
             h.update(fh.read())
@@ -200,9 +202,11 @@ def shadow_prefix(build, yade):
             os.remove(link)
         if not os.path.lexists(link):
             os.symlink(want, link)
-    plugin = os.path.join(target, LIBNAME)
+    plugin, want = os.path.join(target, LIBNAME), os.path.relpath(os.path.join(build, LIBNAME), target)
+    if os.path.islink(plugin) and os.readlink(plugin) != want:
+        os.remove(plugin)  # an absolute link of before, or one a copy brought from elsewhere
     if not os.path.lexists(plugin):
-        os.symlink(os.path.join(build, LIBNAME), plugin)
+        os.symlink(want, plugin)  # relative: the build folder may be copied with its checkout
 
 
 COMPILE_MEMORY = 3.5e9  # bytes one compile of a source against YADE's headers takes at its peak (3.3 GB measured)

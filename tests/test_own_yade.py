@@ -76,3 +76,19 @@ def test_yade_env_runs_a_command_with_the_yade_it_is_given():
     done = subprocess.run([os.path.join(REPO, "capillary_law", "yade-env"), "--yade", "/usr", "--yade-source", SOURCE,
                            "python3", "-c", code], capture_output=True, text=True, cwd=REPO)
     assert f"OK True {BUILD}/prefix" in done.stdout, done.stdout[-1000:] + done.stderr[-2000:]
+
+
+def test_a_copy_of_the_checkout_finds_its_plugin_built(tmp_path):
+    # What a container image and the rootless test carry: the checkout's build, elsewhere.
+    # Its stamps leave the checkout's path out, and the plugin's link in the shadow prefix
+    # is relative, so nothing is compiled again and the copy loads its own library.
+    copy = tmp_path / "capillary_law"
+    copy.mkdir()
+    for part in ("build_plugin.py", "safe_launchers.py", "src", "build"):
+        src = os.path.join(REPO, "capillary_law", part)
+        (shutil.copytree(src, copy / part, symlinks=True) if os.path.isdir(src) else shutil.copy(src, copy / part))
+    done = subprocess.run([sys.executable, str(copy / "build_plugin.py"), "--yade-source", SOURCE],
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and "compiling" not in done.stderr, done.stderr[-2000:]
+    linked = copy / "build" / "prefix" / "lib" / "x86_64-linux-gnu" / "yade-double" / build_plugin.LIBNAME
+    assert os.path.realpath(linked) == str(copy / "build" / build_plugin.LIBNAME)

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -15,7 +15,7 @@ help:
 # packages, the rest (and all of them otherwise) inside the YADE environment.
 HOST_PYTHON_OK := $(shell python3 -c 'import numpy, pandas, scipy, matplotlib, h5py' 2>/dev/null && echo yes)
 test:  ## every test (what CI runs; about 16 min on two cores once set up)
-	$(YADE_ENV) --try-with $(SLURM_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
+	$(YADE_ENV) --try-with $(SLURM_PACKAGES),$(ROOTLESS_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 test-fast:  ## the tests not marked slow (about 1.5 min)
 ifeq ($(HOST_PYTHON_OK),yes)
@@ -241,6 +241,10 @@ stability-impact:  ## the energy balance at impact_fraction 0.015, 0.03, 0.06, I
 # The sweep on a real SLURM (tests/test_slurm.py, part of make test): a single-node cluster on
 # loopback inside the root, Debian's SLURM installed into it on first use. slurm-up leaves
 # one running for a demonstration sweep (it prints the command line); slurm-down ends it.
+# The rootless routes' tools: the root built and entered by a user (tests/test_rootless.py
+# runs it inside the root, as a user made for the test) and Charliecloud for the image
+# (tests/test_image.py).
+ROOTLESS_PACKAGES = debootstrap,fakeroot,charliecloud-runtime
 SLURM_PACKAGES = slurmctld,slurmd,slurm-client,slurm-wlm-basic-plugins,slurm-wlm-torque,munge,iproute2
 test-slurm:  ## the sweep on a single-node SLURM on loopback inside the root
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m pytest -q tests/test_slurm.py $(PYTEST_ARGS)
@@ -250,6 +254,11 @@ slurm-down:  ## the SLURM of slurm-up ended
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.testing.slurm down
 tls-check:  ## whether a dying Dask worker breaks the other connections, TCP and TLS
 	$(YADE_ENV) python3 -m yade_scripts.testing.tls_check
+
+IMAGE ?= results/image/wetgran.tar.gz
+image:  ## the YADE root with this package as a container image (IMAGE=...; docs/sweeps-and-clusters.md)
+	mkdir -p $(dir $(IMAGE))
+	$(YADE_ENV) capillary_law/make-image $(IMAGE)
 
 setup:  ## set the environment up only
 	$(YADE_ENV) --setup

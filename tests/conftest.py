@@ -29,6 +29,36 @@ def cache(tmp_path_factory):
     return str(tmp_path_factory.mktemp("packings"))
 
 
+@pytest.fixture(scope="session")
+def image():
+    """The container image (``capillary_law/make-image --dir``) in a folder every user can
+    read, made once for the session and removed after it (3.5 GB): tests/test_image.py runs
+    it with Charliecloud as a user, tests/test_slurm.py starts a sweep's workers in it. Where
+    it cannot be made or run the test skips with the reason; under ``CI=true`` it fails."""
+    import shutil
+    import subprocess
+    import tempfile
+    why = None
+    if not os.path.exists("/.wetgran-complete"):
+        why = "not inside the YADE root (the image is the root)"
+    elif shutil.which("ch-run") is None:
+        why = "no ch-run here (make test installs charliecloud-runtime into the root)"
+    if why:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"the image must be tested under CI: {why}")
+        pytest.skip(why)
+    where = tempfile.mkdtemp(prefix="wetgran-image-")
+    os.chmod(where, 0o755)
+    try:
+        img = os.path.join(where, "wetgran")
+        done = subprocess.run([os.path.join(REPO, "capillary_law", "make-image"), "--dir", img],
+                              capture_output=True, text=True, timeout=1800)
+        assert done.returncode == 0, done.stderr[-3000:]
+        yield img
+    finally:
+        shutil.rmtree(where, ignore_errors=True)
+
+
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: takes more than a few seconds (left out of make test-fast)")
     config.addinivalue_line("markers", "yade: needs YADE and the plugin (its module is skipped without them)")

@@ -37,8 +37,8 @@ def slurm():
     assert " /etc/hosts " not in open("/proc/self/mountinfo").read()
 
 
-def _sweep(slurm, table, out, cache, tmp, *extra, memory="1GB", timeout=600, wait=True, kind="slurm"):
-    cfg = slurm.write_jobqueue(str(tmp / "dask-config"), memory=memory)
+def _sweep(slurm, table, out, cache, tmp, *extra, memory="1GB", timeout=600, wait=True, kind="slurm", python=None):
+    cfg = slurm.write_jobqueue(str(tmp / "dask-config"), memory=memory, python=python)
     # started in tmp: the Torque wrappers' qsub writes each job's output files where it is called
     env = dict(slurm.env(), DASK_CONFIG=cfg, WETGRAN_PACKINGS=cache,
                PYTHONPATH=os.pathsep.join(filter(None, (REPO, os.environ.get("PYTHONPATH")))))
@@ -59,6 +59,20 @@ def test_two_jobs_run_three_runs_over_tls_and_leave_the_queue_empty(slurm, cache
     assert "scheduler at tls://127.0.0.1:" in done.stdout  # TLS, with the sweep's temporary credentials
     listeners = listening(slurm._pids().values())
     assert listeners and all(is_loopback(address) for _, _, address, _ in listeners), listeners
+
+
+def test_jobs_start_their_workers_in_the_container_image(slurm, image, cache, tmp_path):
+    # dask-jobqueue's python setting runs each job's worker through Charliecloud in the image
+    # (make image), with the image's own package; the sweep's folders are under /tmp, which
+    # ch-run shares with the node.
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.2 0.02 0.1\nb 64 0.1 1 0.2 0.02 0.1\n"))
+    python = f"env USER=wetgran ch-run --write-fake {image} -- wetgran-env python3"  # ch-run wants a $USER
+    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2", python=python)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    rows = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert sorted(rows["run"]) == ["a", "b"] and (rows["status"] == "complete").all()
+    assert slurm.jobs() == []
 
 
 def _wait_for(predicate, proc, seconds, what):

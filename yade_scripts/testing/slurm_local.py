@@ -34,9 +34,9 @@ STATE = "daemons.json"  # the daemons' pids, for ``stop`` from another process (
 DEMO_FOLDER = "/tmp/wetgran-slurm"  # make slurm-up's cluster, inside the root
 # dask-jobqueue's configuration for this cluster: one single-threaded worker per job, the
 # scheduler and the workers on loopback, each job's python the checkout's yade-env (which,
-# inside the root, runs it straight away). A worker's HTTP server (its dashboard, or with
-# --no-dashboard its /health and /metrics) binds every interface unless --dashboard-address
-# names one: its log says 127.0.0.1, ss said 0.0.0.0.
+# inside the root, runs it straight away) unless write_jobqueue is given another. A worker's
+# HTTP server (its dashboard, or with --no-dashboard its /health and /metrics) binds every
+# interface unless --dashboard-address names one: its log says 127.0.0.1, ss said 0.0.0.0.
 JOBQUEUE = """  {kind}:
     name: wetgran-local
     cores: 1
@@ -44,7 +44,7 @@ JOBQUEUE = """  {kind}:
     memory: {memory}
     walltime: "{walltime}"
     interface: lo
-    python: {repo}/capillary_law/yade-env python3
+    python: {python}
     worker-extra-args: ["--nthreads", "1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
     local-directory: {folder}/dask-local
     log-directory: {folder}/job-logs
@@ -140,14 +140,16 @@ class LocalSlurm:
         """What a client (sbatch, squeue, dask-jobqueue) needs in its environment."""
         return dict(os.environ, SLURM_CONF=self.conf)
 
-    def write_jobqueue(self, folder, memory="1GB", walltime="00:20:00"):
+    def write_jobqueue(self, folder, memory="1GB", walltime="00:20:00", python=None):
         """``folder/jobqueue.yaml`` for the sweep's ``--cluster slurm`` on this cluster, and for
         ``--cluster pbs`` through SLURM's Torque wrappers (``qsub``, ``qdel``; sbatch reads the
-        ``#PBS`` lines); point ``DASK_CONFIG`` at ``folder``. Returns ``folder``."""
+        ``#PBS`` lines); point ``DASK_CONFIG`` at ``folder``. ``python``: each job's Python
+        (default the checkout's yade-env; a container runtime's command for the image).
+        Returns ``folder``."""
         os.makedirs(folder, exist_ok=True)
-        repo = REPO
+        python = python or f"{REPO}/capillary_law/yade-env python3"
         with open(os.path.join(folder, "jobqueue.yaml"), "w") as fh:
-            fh.write("jobqueue:\n" + "".join(JOBQUEUE.format(kind=k, memory=memory, walltime=walltime, repo=repo,
+            fh.write("jobqueue:\n" + "".join(JOBQUEUE.format(kind=k, memory=memory, walltime=walltime, python=python,
                                                               folder=folder) for k in ("slurm", "pbs")))
         return folder
 

@@ -61,20 +61,6 @@ def test_two_jobs_run_three_runs_over_tls_and_leave_the_queue_empty(slurm, cache
     assert listeners and all(is_loopback(address) for _, _, address, _ in listeners), listeners
 
 
-def test_jobs_start_their_workers_in_the_container_image(slurm, image, cache, tmp_path):
-    # dask-jobqueue's python setting runs each job's worker through Charliecloud in the image
-    # (make image), with the image's own package; the sweep's folders are under /tmp, which
-    # ch-run shares with the node.
-    table = tmp_path / "t.table"
-    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.2 0.02 0.1\nb 64 0.1 1 0.2 0.02 0.1\n"))
-    python = f"env USER=wetgran ch-run --write-fake {image} -- wetgran-env python3"  # ch-run wants a $USER
-    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2", python=python)
-    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
-    rows = pd.read_csv(tmp_path / "out" / "summary.csv")
-    assert sorted(rows["run"]) == ["a", "b"] and (rows["status"] == "complete").all()
-    assert slurm.jobs() == []
-
-
 def _wait_for(predicate, proc, seconds, what):
     end = time.time() + seconds
     while not predicate():
@@ -212,4 +198,18 @@ def test_pbs_through_the_torque_wrappers_submits_cancels_and_refuses(slurm, cach
                      kind="pbs")
     assert refused.returncode == 1 and "Memory specification can not be satisfied" in refused.stdout, refused.stdout[-2000:]
     assert list(tmp_path.glob("tmp*.sh.o*")), "qsub's job output files, in the folder it was called in"
+    assert slurm.jobs() == []
+
+
+def test_jobs_start_their_workers_in_the_container_image(slurm, image, cache, tmp_path):
+    # dask-jobqueue's python setting runs each job's worker through Charliecloud in the image
+    # (make image), with the image's own package; the sweep's folders are under /tmp, which
+    # ch-run shares with the node.
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="a 64 0.1 inf 0.2 0.02 0.1\nb 64 0.1 1 0.2 0.02 0.1\n"))
+    python = f"env USER=wetgran ch-run --write-fake {image} -- wetgran-env python3"  # ch-run wants a $USER
+    done = _sweep(slurm, table, tmp_path / "out", cache, tmp_path, "--jobs", "2", python=python)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    rows = pd.read_csv(tmp_path / "out" / "summary.csv")
+    assert sorted(rows["run"]) == ["a", "b"] and (rows["status"] == "complete").all()
     assert slurm.jobs() == []

@@ -7,7 +7,9 @@ A ``LocalCluster`` on 127.0.0.1 (TLS: ``Security.temporary()``) gets one task pe
 each round SIGKILLs one worker mid-task, waits for the nanny to restart it, and counts the
 workers that left besides the one killed, the tasks lost, and the rounds that failed
 (workers not back, or the client's connection lost). On Debian 13's stack (Python 3.13.5,
-distributed 2024.12.1), 4 rounds: TCP loses nothing, and every TLS round fails.
+distributed 2024.12.1), 4 rounds: TCP lost nothing, and every TLS round failed. With dask
+and distributed 2026.11.0 nothing was lost over either, yet SLURM jobs' TLS connections
+still broke without a kill (docs/sweeps-and-clusters.md): this check does not see that.
 """
 import argparse
 import logging

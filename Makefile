@@ -14,7 +14,7 @@ help:
 # daily work; the YADE-free ones run under the host's python3 when it has the analysis
 # packages, the rest (and all of them otherwise) inside the YADE environment.
 HOST_PYTHON_OK := $(shell python3 -c 'import numpy, pandas, scipy, matplotlib, h5py' 2>/dev/null && echo yes)
-test:  ## every test (what CI runs; about 16 min on two cores once set up)
+test:  ## every test (what CI runs; about 45 min on two cores once set up)
 	$(YADE_ENV) --try-with $(SLURM_PACKAGES),$(ROOTLESS_PACKAGES) python3 -m pytest -q tests $(PYTEST_ARGS)
 
 test-fast:  ## the tests not marked slow (about 1.5 min)

@@ -25,30 +25,43 @@ def _pairs():
     return len(real), sum(1 for i in real if not i.phys.isContact), sum(i.phys.shearForce.norm() for i in real)
 
 
+def _mean_flow_slope():
+    """d<v_x>/dy fitted over every body, with velocities as YADE stores them (mean flow included)."""
+    y = np.array([b.state.pos[1] for b in O.bodies])
+    vx = np.array([b.state.vel[0] for b in O.bodies])
+    return np.polyfit(y, vx, 1)[0]
+
+
 def test_a_run_continues_from_the_state_above(cache, tmp_path):
     log = open(os.devnull, "w")
     above = tmp_path / "I0.1"
     first = shear.ShearRun.create(ShearParams(N=200, I=0.1, P_star=1.0, strain=0.6, record_every=0.01,
                                               checkpoint_every=0.3), str(above), cache=cache, log=log).run()
     end = _pairs()  # the run saved the state it ended in
+    slope_above = _mean_flow_slope()
     ts_above = runfolder.RunFolder(str(above)).timeseries()
     below = tmp_path / "I0.05"
     run = shear.ShearRun.continue_from(str(above), ShearParams(N=200, I=0.05, P_star=1.0, strain=0.3, record_every=0.01),
                                        str(below), log=log)
     assert _pairs() == end  # pairs, distant bridges and tangential forces as they were
+    assert _mean_flow_slope() == pytest.approx(slope_above, rel=1e-12)  # and the velocities
     assert run.servo.shearRate == pytest.approx(units.shear_rate(0.05)) and run.servo.strain == 0
     assert json.loads((below / "params.json").read_text())["continued_from"]["I"] == 0.1
     O.run(1, True)
     assert O.cell.velGrad[0, 1] == pytest.approx(units.shear_rate(0.05), rel=1e-12)
-    # the mean flow follows the new gradient at once (NewtonIntegrator's homoDeform)
-    y = np.array([b.state.pos[1] for b in O.bodies])
-    vx = np.array([b.state.vel[0] for b in O.bodies])
-    slope = np.polyfit(y, vx, 1)[0]
-    assert slope == pytest.approx(units.shear_rate(0.05), rel=0.3)  # fluctuations of N = 200 about it
+    # The mean flow follows the new gradient at once (NewtonIntegrator's homoDeform): the fitted
+    # slope drops by the change of gradient. The slope itself is no test: with N = 200 it departs
+    # from the imposed rate by 10-30 % of the rate above (seeds 1-26: 0.73-1.16 of it).
+    # The tolerance is one step of contact forces (seeds 1-26: 4e-4 of the drop).
+    drop = slope_above - _mean_flow_slope()
+    assert drop == pytest.approx(units.shear_rate(0.1) - units.shear_rate(0.05), rel=3e-3)
     s = run.run()
     ts = runfolder.RunFolder(str(below)).timeseries()
+    # It starts where the run above ended, not from a new transient: its first record lies within
+    # 4 sd of the above's records over strain 0.2-0.6 (seeds 1-26: |z| <= 2.6, where a start from
+    # rest, at its stress peak, is 4.5-12 sd away).
     mu_above, mu_first = ts_above["s12"] / ts_above["s22"], ts["s12"].iloc[0] / ts["s22"].iloc[0]
-    assert abs(mu_first - mu_above.iloc[-20:].mean()) < 3 * mu_above.iloc[-20:].std()
+    assert abs(mu_first - mu_above.iloc[-40:].mean()) < 4 * mu_above.iloc[-40:].std()
     assert s["status"] == "complete" and s["strain"] == pytest.approx(0.3, abs=0.01)
     assert s["steps"] == O.iter - first["steps"]  # its own steps, not the run above's
 

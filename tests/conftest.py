@@ -19,8 +19,43 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 
 HAVE_YADE = importlib.util.find_spec("yade") is not None
+TEST_UID = 4242  # no one's: the tests' unprivileged user exists only as this id (setpriv needs no account)
 
 _NEEDS_YADE = re.compile(r"^pytestmark = .*pytest\.mark\.yade", re.M)
+
+
+def as_test_user(cmd):
+    """``cmd`` run as TEST_UID with no supplementary groups (setpriv; the caller must be root)."""
+    return ["setpriv", f"--reuid={TEST_UID}", f"--regid={TEST_UID}", "--clear-groups"] + list(cmd)
+
+
+def user_folder(prefix):
+    """A new folder under /tmp that every user can reach (pytest's tmp_path is root's alone),
+    owned by TEST_UID; the caller removes it."""
+    import pathlib
+    import tempfile
+    where = pathlib.Path(tempfile.mkdtemp(prefix=prefix))
+    os.chmod(where, 0o755)
+    os.chown(where, TEST_UID, TEST_UID)
+    return where
+
+
+def copy_parts(dest, parts=None):
+    """Copy these parts of the checkout (paths relative to it; by default what the package
+    is, ``capillary_law/package-parts``) into ``dest`` as they are, without Python caches or
+    the build's lock."""
+    import shutil
+    if parts is None:
+        parts = open(os.path.join(REPO, "capillary_law", "package-parts")).read().split()
+    for part in parts:
+        src, to = os.path.join(REPO, part), os.path.join(dest, part)
+        if not os.path.exists(src):
+            continue
+        os.makedirs(os.path.dirname(to), exist_ok=True)
+        if os.path.isdir(src):
+            shutil.copytree(src, to, symlinks=True, ignore=shutil.ignore_patterns("__pycache__", "lock"))
+        else:
+            shutil.copy(src, to)
 
 
 @pytest.fixture(scope="session")

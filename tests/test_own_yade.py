@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, copy_parts
 
 sys.path.insert(0, os.path.join(REPO, "capillary_law"))
 import build_plugin  # noqa: E402
@@ -82,11 +82,8 @@ def test_a_copy_of_the_checkout_finds_its_plugin_built(tmp_path):
     # What a container image and the rootless test carry: the checkout's build, elsewhere.
     # Its stamps leave the checkout's path out, and the plugin's link in the shadow prefix
     # is relative, so nothing is compiled again and the copy loads its own library.
+    copy_parts(tmp_path, [os.path.join("capillary_law", part) for part in ("build_plugin.py", "safe_launchers.py", "src", "build")])
     copy = tmp_path / "capillary_law"
-    copy.mkdir()
-    for part in ("build_plugin.py", "safe_launchers.py", "src", "build"):
-        src = os.path.join(REPO, "capillary_law", part)
-        (shutil.copytree(src, copy / part, symlinks=True) if os.path.isdir(src) else shutil.copy(src, copy / part))
     done = subprocess.run([sys.executable, str(copy / "build_plugin.py"), "--yade-source", SOURCE],
                           capture_output=True, text=True)
     assert done.returncode == 0 and "compiling" not in done.stderr, done.stderr[-2000:]

@@ -10,17 +10,12 @@ root (make test), which lends the route its host tools (debootstrap, fakeroot: m
 optional packages); it drops to the user with setpriv."""
 import json
 import os
-import pathlib
 import shutil
 import subprocess
-import tempfile
 
 import pytest
 
-from tests.conftest import REPO
-
-UID = 4242  # no one's: the test's user exists only as this id (setpriv needs no account)
-COPIED = ("pyproject.toml", "capillary_law", "yade_scripts", "analysis")
+from tests.conftest import TEST_UID, as_test_user, copy_parts, user_folder
 
 
 def _missing():
@@ -30,8 +25,7 @@ def _missing():
     for tool in ("setpriv", "debootstrap", "fakeroot", "unshare"):
         if not shutil.which(tool, path=os.environ.get("PATH", "") + ":/usr/sbin:/sbin"):
             return f"no {tool} here (make test installs debootstrap and fakeroot into the root)"
-    probe = subprocess.run(["setpriv", f"--reuid={UID}", f"--regid={UID}", "--clear-groups", "unshare", "--user",
-                            "--map-root-user", "true"], capture_output=True, text=True)
+    probe = subprocess.run(as_test_user(["unshare", "--user", "--map-root-user", "true"]), capture_output=True, text=True)
     if probe.returncode:
         return f"the kernel refuses a user namespace to an unprivileged user: {probe.stderr.strip()}"
     return None
@@ -44,8 +38,7 @@ def rootless_run():
         if os.environ.get("CI") == "true":
             pytest.fail(f"the rootless route must be tested under CI: {why}")
         pytest.skip(why)
-    # its own folder, one the user can reach (pytest's is root's alone), removed after (3.5 GB)
-    home = pathlib.Path(tempfile.mkdtemp(prefix="wetgran-rootless-"))
+    home = user_folder("wetgran-rootless-")  # removed after (3.5 GB)
     try:
         yield from _run_as_user(home)
     finally:
@@ -53,21 +46,13 @@ def rootless_run():
 
 
 def _run_as_user(home):
-    (home / "wetgran").mkdir()
-    for part in COPIED:
-        src = os.path.join(REPO, part)
-        if os.path.isdir(src):
-            shutil.copytree(src, home / "wetgran" / part, symlinks=True, ignore=shutil.ignore_patterns("__pycache__", "lock"))
-        else:
-            shutil.copy(src, home / "wetgran" / part)
-    subprocess.run(["chown", "-R", f"{UID}:{UID}", str(home)], check=True)
-    os.chmod(home, 0o755)
+    copy_parts(home / "wetgran")
+    subprocess.run(["chown", "-R", f"{TEST_UID}:{TEST_UID}", str(home)], check=True)
     env = {"HOME": str(home), "PATH": "/usr/bin:/bin", "LANG": "C.UTF-8", "OMP_NUM_THREADS": "1",
            "WETGRAN_CACHE": str(home / "cache"), "WETGRAN_YADE": "chroot", "WETGRAN_BUILD_JOBS": "2"}
     run = ["python3", "-c", "import os, sys; from yade_scripts.cli import run; print('uid', os.getuid()); "
            "sys.exit(run.main(['results/r64', 'N=64', 'I=0.1', 'P_star=1', 'strain=0.3', 'record_every=0.05']))"]
-    done = subprocess.run(["setpriv", f"--reuid={UID}", f"--regid={UID}", "--clear-groups",
-                           "capillary_law/yade-env"] + run, cwd=home / "wetgran", env=env,
+    done = subprocess.run(as_test_user(["capillary_law/yade-env"] + run), cwd=home / "wetgran", env=env,
                           capture_output=True, text=True, timeout=3600)
     yield home, done
 
@@ -84,4 +69,4 @@ def test_a_user_who_is_not_root_builds_the_root_and_shears(rootless_run):
     root = home / "cache" / "debian13-yade-2025.2.0"
     for path in (root / ".wetgran-complete", root / "usr" / "bin" / "yade-double", out / "summary.json",
                  home / "wetgran" / "capillary_law" / "build"):
-        assert os.stat(path).st_uid == UID, path  # the user's files, outside as inside
+        assert os.stat(path).st_uid == TEST_UID, path  # the user's files, outside as inside

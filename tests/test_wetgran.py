@@ -5,13 +5,12 @@ the package installed from a copy of the checkout writes a stored run's report w
 package's data found through ``importlib.resources`` (not the checkout's paths)."""
 import importlib.util
 import os
-import shutil
 import subprocess
 import sys
 
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, copy_parts
 from yade_scripts.cli import run as run_cli
 from yade_scripts.cli import wetgran
 from yade_scripts.core import data, registry
@@ -71,11 +70,7 @@ def test_pip_installs_the_package_and_its_report_runs_outside_the_checkout(tmp_p
     # seeing the system's numpy/pandas/... (no registry here), the package installed without
     # YADE's path: `wetgran report` on a run the package ships, from another folder.
     src = tmp_path / "src"
-    for part in SOURCES:
-        copy = shutil.copytree if os.path.isdir(os.path.join(REPO, part)) else shutil.copy
-        kwargs = dict(symlinks=True, ignore=shutil.ignore_patterns("__pycache__")) if copy is shutil.copytree else {}
-        os.makedirs(os.path.dirname(src / part), exist_ok=True)
-        copy(os.path.join(REPO, part), src / part, **kwargs)
+    copy_parts(src, SOURCES)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", "--system-site-packages", str(venv)], check=True)

@@ -34,7 +34,7 @@ def _parameters(run, out, ctx):
     ts = run.ts
     md += [f"Recorded: {len(ts)} rows to strain {ts['strain'].iloc[-1]:.3g}, {int(ts['iter'].iloc[-1])} steps, "
            f"{ts['wall'].iloc[-1]:.0f} s wall-clock, {ts['cpu'].iloc[-1]:.0f} s CPU. Units: {p.get('units', '')}.", ""]
-    changes = (run.folder.summary() or {}).get("changes", [])
+    changes = (run.summary or {}).get("changes", [])
     if changes:
         md += ["**Parameters changed mid-run** (this report uses the values above throughout): "
                + "; ".join(f"{c['name']} = {c['value']} from strain {c['strain']:.3g}" for c in changes) + ".", ""]

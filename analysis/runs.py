@@ -18,6 +18,7 @@ class Run(NamedTuple):
     ts: pd.DataFrame
     endings: object    # DataFrame or None
     snapshots: object  # DataFrame (the snapshot index) or None
+    summary: object    # dict (summary.json, written when the run ended) or None
     folder: runfolder.RunFolder
 
 
@@ -27,7 +28,8 @@ def load_run(path):
     folder = runfolder.RunFolder(path)
     if not folder.exists(runfolder.PARAMS) or folder.timeseries_file() is None:
         raise FileNotFoundError(f"{path} is not a run folder: {runfolder.PARAMS} or {runfolder.TIMESERIES} is missing")
-    return Run(path, folder.params(), folder.timeseries(), folder.endings(), folder.snapshot_index(), folder)
+    return Run(path, folder.params(), folder.timeseries(), folder.endings(), folder.snapshot_index(), folder.summary(),
+               folder)
 
 
 def read_snapshot(run, row):
@@ -39,7 +41,7 @@ def averaging_start(run):
     """The strain the run's averages start from: its summary's window (an error-target run
     chooses its start as it goes, ``core.stopping``), else the one it was given
     (``params.json``, from ShearParams)."""
-    s = run.folder.summary()
+    s = run.summary
     return float(s["window"][0]) if s and s.get("window") else run.params["averaging_start"]
 
 

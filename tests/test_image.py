@@ -32,6 +32,9 @@ def test_charliecloud_runs_a_shear_run_in_the_image_as_a_user(image, work):
                                         "record_every=0.05"]),
                           env=env, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, (done.stdout[-3000:], done.stderr[-3000:])
+    # ch-run leaves HOME on the image's /root, which the user cannot write: the caches go elsewhere
+    for complaint in ("Permission denied", "Fontconfig error", "Matplotlib created a temporary"):
+        assert complaint not in done.stderr, done.stderr[-3000:]
     summary = json.loads((work / "r64" / "summary.json").read_text())
     assert summary["status"] == "complete" and summary["params"]["N"] == 64
     assert os.stat(work / "r64" / "summary.json").st_uid == TEST_UID

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -254,6 +254,12 @@ slurm-down:  ## the SLURM of slurm-up ended
 	$(YADE_ENV) --with $(SLURM_PACKAGES) python3 -m yade_scripts.testing.slurm down
 tls-check:  ## whether a dying Dask worker breaks the other connections, TCP and TLS
 	$(YADE_ENV) python3 -m yade_scripts.testing.tls_check
+
+# YADE built from source (README, "Your own YADE"): its build dependencies, installed into the
+# root on first use, for the fewest features (capillary_law/yade-from-source says which).
+YADE_BUILD_PACKAGES = g++,make,cmake,libeigen3-dev,python3-dev,zlib1g-dev,libbz2-dev,libsqlite3-dev,libboost-python-dev,libboost-thread-dev,libboost-filesystem-dev,libboost-iostreams-dev,libboost-regex-dev,libboost-serialization-dev,libboost-system-dev,libboost-date-time-dev,libboost-log-dev,python3-mpmath,python3-ipython,python3-numpy,python3-matplotlib,python3-pygraphviz,python3-xlib,python3-sphinx,python3-tk
+own-yade-source:  ## YADE built from the root's sources under a prefix (results/yade-source; 46 min on 2 cores here), then a copy of the package builds its plugin against it and shears N = 64
+	$(YADE_ENV) --with $(YADE_BUILD_PACKAGES) capillary_law/yade-from-source /opt/yade-src $(CURDIR)/results/yade-source
 
 IMAGE ?= results/image/wetgran.tar.gz
 image:  ## the YADE root with this package as a container image (IMAGE=...; docs/sweeps-and-clusters.md)

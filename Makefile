@@ -258,7 +258,7 @@ tls-check:  ## whether a dying Dask worker breaks the other connections, TCP and
 # YADE built from source (README, "Your own YADE"): its build dependencies, installed into the
 # root on first use, for the fewest features (capillary_law/yade-from-source says which).
 YADE_BUILD_PACKAGES = g++,make,cmake,libeigen3-dev,python3-dev,zlib1g-dev,libbz2-dev,libsqlite3-dev,libboost-python-dev,libboost-thread-dev,libboost-filesystem-dev,libboost-iostreams-dev,libboost-regex-dev,libboost-serialization-dev,libboost-system-dev,libboost-date-time-dev,libboost-log-dev,python3-mpmath,python3-ipython,python3-numpy,python3-matplotlib,python3-pygraphviz,python3-xlib,python3-sphinx,python3-tk
-own-yade-source:  ## YADE built from the root's sources under a prefix (results/yade-source; 46 min on 2 cores here), then a copy of the package builds its plugin against it and shears N = 64
+own-yade-source:  ## YADE built from the root's sources under a prefix (results/yade-source; about 48 min on 2 cores here), then a copy of the package builds its plugin against it and shears N = 64
 	$(YADE_ENV) --with $(YADE_BUILD_PACKAGES) capillary_law/yade-from-source /opt/yade-src $(CURDIR)/results/yade-source
 
 IMAGE ?= results/image/wetgran.tar.gz

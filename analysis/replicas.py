@@ -19,9 +19,13 @@ own error bar; where the replicated points of the same table show the errors too
 (their pooled scale factor ``S = sqrt(sum chi2 / sum (K - 1))`` above 1, the Particle Data
 Group's rule for inconsistent measurements), ``scale_lone`` widens a lone run's by ``S``.
 Replicas without error bars of their own (a stop that gives none where a run's window is too short for its correlation
-time, ``core.stopping``) are combined by their scatter alone (``scatter``): the plain mean
-and ``std(m_i) / sqrt(K)``; ``combine_table`` does so for a state point where any replica
-has none.
+time, ``core.stopping``) are combined by their scatter (``scatter``): the plain mean and
+``std(m_i) / sqrt(K)``; ``combine_table`` does so for a state point where any replica has
+none. Where some of them do have one, the root mean square of theirs stands in for each
+bare replica's, and the error is the larger of the scatter and that ``rms / sqrt(K)``: a
+bare replica is at least as uncertain as its partners, and the scatter of a few replicas
+alone can be far too small (two replicas: one degree of freedom, below a tenth of the true
+error in 8 % of draws, and ``+-1.96`` of it covers the truth in 70 %).
 """
 from typing import NamedTuple
 
@@ -62,15 +66,21 @@ def combine(means, errors):
     return Combined(mean, max(within, between), within, between, chi2, float(stats.chi2.sf(chi2, k - 1)), k)
 
 
-def scatter(means):
-    """``Combined`` estimate of replicas with ``means`` and no error bars of their own: the
-    plain mean, its error ``std(ddof=1) / sqrt(K)`` (``between``; NaN for one replica)."""
-    m = np.asarray(means, dtype=float)
+def scatter(means, partner_errors=()):
+    """``Combined`` estimate of replicas with ``means``, some or all without error bars of
+    their own: the plain mean, its error ``std(ddof=1) / sqrt(K)`` (``between``; NaN for one
+    replica), or, where ``partner_errors`` (the error bars of those that have one) are
+    given, the larger of it and ``within = rms(partner_errors) / sqrt(K)``."""
+    m, e = np.asarray(means, dtype=float), np.asarray(partner_errors, dtype=float)
     if m.ndim != 1 or len(m) == 0 or not np.all(np.isfinite(m)):
         raise ValueError("scatter needs a non-empty 1-d sequence of finite means")
+    if len(e) >= len(m) or not np.all(e > 0):
+        raise ValueError(f"partner errors are the positive error bars of some of the replicas, got {e.tolist()}")
     k = len(m)
     between = float(np.std(m, ddof=1) / np.sqrt(k)) if k > 1 else np.nan
-    return Combined(float(m.mean()), between, np.nan, between, np.nan, np.nan, k)
+    within = float(np.sqrt(np.mean(e**2)) / np.sqrt(k)) if len(e) else np.nan
+    error = float(np.nanmax([within, between])) if k > 1 else np.nan  # k = 1: no partners either
+    return Combined(float(m.mean()), error, within, between, np.nan, np.nan, k)
 
 
 CONSISTENT_P = 0.05  # a chi-square p-value below this: the error bars do not cover the scatter
@@ -82,6 +92,9 @@ def which_error(within, between, p_value):
     (chi-square p below ``CONSISTENT_P``)."""
     if not np.isfinite(within):
         return "the scatter (a replica has no error bar of its own)"
+    if np.isfinite(between) and not np.isfinite(p_value):  # scatter() with partners' error bars
+        larger = "the scatter" if between >= within else "the others' error bars"
+        return f"{larger}, the larger (a replica has no error bar of its own: the others' stand in for it)"
     if not np.isfinite(between):
         return "the error bar (one replica)"
     if p_value < CONSISTENT_P:
@@ -105,8 +118,8 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
             means = g[n].dropna()
             errors = g.loc[means.index, f"{n}_error"]
             if len(means):
-                bare = not (errors > 0).all()  # a replica without its own error bar: the scatter only
-                c = scatter(means) if bare else combine(means, errors)
+                bare = not (errors > 0).all()  # a replica without its own error bar
+                c = scatter(means, errors[errors > 0]) if bare else combine(means, errors)
                 row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
                             f"{n}_chi2": c.chi2, f"{n}_p": c.p_value})
         rows.append(row)

@@ -63,6 +63,35 @@ def test_replicas_without_error_bars_are_combined_by_their_scatter():
     assert row["Phi"] == pytest.approx(0.60) and row["Phi_error"] == pytest.approx(0.01 / np.sqrt(3))
 
 
+def test_a_bare_replica_borrows_its_partners_error_bars():
+    """Two replicas, one without an error bar (N = 2000, P* = 1, I = 0.01: means 0.6177 and
+    0.6185, the second +- 0.0041): their scatter, 0.0004, is a tenth of what either run
+    knows of itself; the error is the partner's over sqrt(2)."""
+    c = replicas.scatter([0.6177, 0.6185], [0.0041])
+    assert c.between == pytest.approx(0.0004) and c.within == pytest.approx(0.0041 / np.sqrt(2))
+    assert c.error == c.within and c.mean == pytest.approx(0.6181)
+    assert replicas.which_error(c.within, c.between, c.p_value).startswith("the others' error bars, the larger")
+    t = pd.DataFrame(dict(run=list("ab"), seed=[1, 2], I=[0.01] * 2, P_star=[1.0] * 2, family=["main"] * 2,
+                          mu_star=[0.6177, 0.6185], mu_star_error=[np.nan, 0.0041], cpu=[1.0] * 2))
+    assert replicas.combine_table(t, names=("mu_star",)).iloc[0]["mu_star_error"] == pytest.approx(0.0041 / np.sqrt(2))
+    with pytest.raises(ValueError, match="partner"):
+        replicas.scatter([0.6, 0.61], [0.001, 0.001])  # every replica has one: combine()
+
+
+def test_two_replicas_one_bare_cover_the_truth():
+    """4000 state points of two replicas drawn about 0.6 with sd s, the second stating s, the
+    first none. The scatter alone (one degree of freedom) covers the truth with +-1.96 of
+    it in 2 arctan(1.96) / pi = 70 % of them; with the partner's error bar standing in,
+    P(|Z| < 1.96 max(1, |W|)) for independent normals Z, W: 96.2 % (binomial sd 0.3 %)."""
+    rng = np.random.default_rng(3)
+    s = 0.004
+    means = 0.6 + rng.normal(0, s, (4000, 2))
+    alone = np.mean([abs(replicas.scatter(m).mean - 0.6) < 1.96 * replicas.scatter(m).error for m in means])
+    assert alone == pytest.approx(2 * np.arctan(1.96) / np.pi, abs=0.025)
+    cover = np.mean([abs(c.mean - 0.6) < 1.96 * c.error for c in (replicas.scatter(m, [s]) for m in means)])
+    assert cover == pytest.approx(0.962, abs=0.01)
+
+
 def test_bad_input():
     with pytest.raises(ValueError, match="positive"):
         replicas.combine([1, 2], [1, 0])

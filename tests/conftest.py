@@ -11,6 +11,7 @@ tests run there too.
 import importlib.util
 import os
 import re
+import subprocess
 import sys
 
 import pytest
@@ -40,22 +41,10 @@ def user_folder(prefix):
     return where
 
 
-def copy_parts(dest, parts=None):
+def copy_parts(dest, parts=()):
     """Copy these parts of the checkout (paths relative to it; by default what the package
-    is, ``capillary_law/package-parts``) into ``dest`` as they are, without Python caches or
-    the build's lock."""
-    import shutil
-    if parts is None:
-        parts = open(os.path.join(REPO, "capillary_law", "package-parts")).read().split()
-    for part in parts:
-        src, to = os.path.join(REPO, part), os.path.join(dest, part)
-        if not os.path.exists(src):
-            continue
-        os.makedirs(os.path.dirname(to), exist_ok=True)
-        if os.path.isdir(src):
-            shutil.copytree(src, to, symlinks=True, ignore=shutil.ignore_patterns("__pycache__", "lock"))
-        else:
-            shutil.copy(src, to)
+    is) into ``dest`` as they are, by ``capillary_law/copy-parts``."""
+    subprocess.run([os.path.join(REPO, "capillary_law", "copy-parts"), str(dest), *parts], check=True)
 
 
 @pytest.fixture(scope="session")

@@ -44,8 +44,9 @@ class Combined(NamedTuple):
     within: float
     between: float    # NaN for one replica
     chi2: float
-    p_value: float    # NaN for one replica
+    p_value: float    # NaN for one replica, or when some replicas have no error bar (``scatter``)
     replicas: int
+    bare: int = 0     # replicas without an error bar of their own (``scatter``; 0: ``combine``)
 
 
 def combine(means, errors):
@@ -80,21 +81,22 @@ def scatter(means, partner_errors=()):
     between = float(np.std(m, ddof=1) / np.sqrt(k)) if k > 1 else np.nan
     within = float(np.sqrt(np.mean(e**2)) / np.sqrt(k)) if len(e) else np.nan
     error = float(np.nanmax([within, between])) if k > 1 else np.nan  # k = 1: no partners either
-    return Combined(float(m.mean()), error, within, between, np.nan, np.nan, k)
+    return Combined(float(m.mean()), error, within, between, np.nan, np.nan, k, k - len(e))
 
 
 CONSISTENT_P = 0.05  # a chi-square p-value below this: the error bars do not cover the scatter
 
 
-def which_error(within, between, p_value):
+def which_error(within, between, p_value, bare=0):
     """Which error a combination reports, and why, in words: the replicas' own error bars
-    (``within``) or their scatter (``between``), the larger; and whether they disagree
-    (chi-square p below ``CONSISTENT_P``)."""
-    if not np.isfinite(within):
-        return "the scatter (a replica has no error bar of its own)"
-    if np.isfinite(between) and not np.isfinite(p_value):  # scatter() with partners' error bars
+    (``within``) or their scatter (``between``), the larger; whether they disagree
+    (chi-square p below ``CONSISTENT_P``); and, where ``bare`` replicas had no error bar of
+    their own (``scatter``), whose stood in for theirs."""
+    if bare:
+        if not np.isfinite(within):
+            return "the scatter (no replica has an error bar of its own)"
         larger = "the scatter" if between >= within else "the others' error bars"
-        return f"{larger}, the larger (a replica has no error bar of its own: the others' stand in for it)"
+        return f"{larger}, the larger ({bare} replica(s) without an error bar of their own: the others' stand in)"
     if not np.isfinite(between):
         return "the error bar (one replica)"
     if p_value < CONSISTENT_P:
@@ -108,7 +110,8 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
     """One row per state point of a run table (``collect.batch_table``): the runs that differ
     in ``seed`` only, combined (``scatter`` where a replica has no error bar); columns
     ``<name>``, ``<name>_error``, ``<name>_within``,
-    ``<name>_between``, ``<name>_p``, ``replicas``, ``cpu`` (summed), and the parameters."""
+    ``<name>_between``, ``<name>_p``, ``<name>_bare`` (replicas without an error bar),
+    ``replicas``, ``cpu`` (summed), and the parameters."""
     keys = [c for c in STATE_POINT if c in table.columns]
     rows = []
     for key, g in table.groupby(keys, dropna=False):
@@ -121,7 +124,7 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
                 bare = not (errors > 0).all()  # a replica without its own error bar
                 c = scatter(means, errors[errors > 0]) if bare else combine(means, errors)
                 row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
-                            f"{n}_chi2": c.chi2, f"{n}_p": c.p_value})
+                            f"{n}_chi2": c.chi2, f"{n}_p": c.p_value, f"{n}_bare": c.bare})
         rows.append(row)
     return pd.DataFrame(rows)
 

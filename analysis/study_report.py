@@ -220,7 +220,7 @@ def _replicas(table):
     rows = [(f"{r['P_star']:g}", f"{r['I']:g}", int(r["replicas"]),
              *(f"{_pm(r[n], r[f'{n}_error'])} ({r[f'{n}_within']:.2g} / {r[f'{n}_between']:.2g}; p {r[f'{n}_p']:.2g})"
                for n in names),
-             "; ".join(f"{label}: {replicas.which_error(r[f'{n}_within'], r[f'{n}_between'], r[f'{n}_p'])}"
+             "; ".join(f"{label}: {replicas.which_error(r[f'{n}_within'], r[f'{n}_between'], r[f'{n}_p'], r[f'{n}_bare'])}"
                        for n, label in zip(names, ("mu*", "Phi"))),
              _hours(r["cpu"])) for _, r in combined.iterrows()]
     return md + _table(["P*", "I", "replicas", "mu* (within / between; p)", "Phi (within / between; p)", "error reported",

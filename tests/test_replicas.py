@@ -70,7 +70,7 @@ def test_a_bare_replica_borrows_its_partners_error_bars():
     c = replicas.scatter([0.6177, 0.6185], [0.0041])
     assert c.between == pytest.approx(0.0004) and c.within == pytest.approx(0.0041 / np.sqrt(2))
     assert c.error == c.within and c.mean == pytest.approx(0.6181)
-    assert replicas.which_error(c.within, c.between, c.p_value).startswith("the others' error bars, the larger")
+    assert c.bare == 1 and replicas.which_error(c.within, c.between, c.p_value, c.bare).startswith("the others' error bars, the larger")
     t = pd.DataFrame(dict(run=list("ab"), seed=[1, 2], I=[0.01] * 2, P_star=[1.0] * 2, family=["main"] * 2,
                           mu_star=[0.6177, 0.6185], mu_star_error=[np.nan, 0.0041], cpu=[1.0] * 2))
     assert replicas.combine_table(t, names=("mu_star",)).iloc[0]["mu_star_error"] == pytest.approx(0.0041 / np.sqrt(2))
@@ -100,7 +100,10 @@ def test_bad_input():
 
 
 def test_the_error_reported_is_named_with_why():
-    assert replicas.which_error(np.nan, 0.01, np.nan) == "the scatter (a replica has no error bar of its own)"
+    assert replicas.which_error(np.nan, 0.01, np.nan, 3) == "the scatter (no replica has an error bar of its own)"
+    # how the replicas were combined is said, not read from which numbers are NaN
+    assert replicas.which_error(0.002, 0.003, np.nan, 1).startswith("the scatter, the larger (1 replica(s) without")
+    assert replicas.scatter([0.6, 0.61, 0.62]).bare == 3 and replicas.combine([0.6, 0.61], [0.01, 0.01]).bare == 0
     assert replicas.which_error(0.01, np.nan, np.nan) == "the error bar (one replica)"
     assert replicas.which_error(0.0002, 0.0005, 5e-5) == "the scatter: the error bars are too small for it (p 5e-05)"
     assert replicas.which_error(0.002, 0.003, 0.3).startswith("the scatter, consistent")

@@ -19,6 +19,7 @@ import os
 import sys
 
 from yade_scripts.core import card as cards
+from yade_scripts.core import program
 
 from .accuracy import accuracy_report
 from .card_report import find_card
@@ -34,7 +35,7 @@ from .vtk_export import export
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__)
+    parser = argparse.ArgumentParser(prog=program.name("analysis"), description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("report", help="report on a run folder or a batch folder")
     rep.add_argument("path", help="a run folder (timeseries.csv, params.json) or a folder of runs")

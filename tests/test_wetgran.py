@@ -50,6 +50,18 @@ def test_an_error_inside_a_command_is_one_line(monkeypatch, capsys):
     assert capsys.readouterr().err == "wetgran check: ValueError: the table has no line 7\n"
 
 
+@pytest.mark.filterwarnings("ignore:'yade_scripts.cli.run' found in sys.modules")  # this file imports it; runpy runs it again
+def test_a_commands_usage_names_it_as_it_was_called(capsys):
+    """Through wetgran, ``wetgran COMMAND``; as a module, its module form."""
+    for command in ("run", "card", "plan", "reference", "sweep", "report", "finite-size"):
+        assert wetgran.main([command, "--help"]) == 0
+        assert capsys.readouterr().out.startswith(f"usage: wetgran {command} ["), command
+    from yade_scripts.cli import card
+    with pytest.raises(SystemExit):
+        card.main(["--help"])
+    assert capsys.readouterr().out.startswith("usage: python3 -m yade_scripts.cli.card [")
+
+
 def test_a_run_takes_its_parameters_as_a_tables_cells():
     p = run_cli.parse(["N=64", "I=0.1", "P_star=inf", "force_model='maugis'", "strain=0.5"])
     assert (p.N, p.I, p.P_star, p.strain) == (64, 0.1, float("inf"), 0.5)

@@ -22,7 +22,7 @@ import subprocess
 import sys
 
 from yade_scripts.core import card as cards
-from yade_scripts.core import study, table
+from yade_scripts.core import program, study, table
 
 COLUMNS = ("description", "N", "kappa", "mu", "poisson", "I", "P_star", "V", "D0", "hysteresis", "liquid_every",
            "liquid_total", "strain", "target_mu", "target_phi", "seed")
@@ -98,7 +98,7 @@ def write(card_path, out, plan_cores=None):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.card", description=__doc__,
+    ap = argparse.ArgumentParser(prog=program.name("yade_scripts.cli.card"), description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("card", help="a material card (TOML), e.g. yade_scripts/tables/glass_beads_water.card.toml")
     ap.add_argument("--out", required=True, help="the study's folder (table, card, report; the sweep's --out)")

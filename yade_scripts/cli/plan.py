@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from yade_scripts.core import chains as chains_of
-from yade_scripts.core import collect, plan, runfolder
+from yade_scripts.core import collect, plan, program, runfolder
 from yade_scripts.core.params import ShearParams, chain_key
 
 def read_costs(args, N):
@@ -91,7 +91,7 @@ def check(path, costs, threads, out=sys.stdout):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.plan", description=__doc__,
+    ap = argparse.ArgumentParser(prog=program.name("yade_scripts.cli.plan"), description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("table")
     ap.add_argument("--cores", type=int, required=True)

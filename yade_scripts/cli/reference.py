@@ -9,13 +9,13 @@ import argparse
 import os
 import sys
 
-from yade_scripts.core import reference
+from yade_scripts.core import program, reference
 
 LIMIT_MB = 10.0  # what the repository takes for reference data in all
 
 
 def main(argv):
-    parser = argparse.ArgumentParser(prog="python3 -m yade_scripts.cli.reference", description=__doc__)
+    parser = argparse.ArgumentParser(prog=program.name("yade_scripts.cli.reference"), description=__doc__)
     parser.add_argument("sweep", help="a sweep folder (one run folder per line of its table)")
     parser.add_argument("dest", help="the reference folder, e.g. analysis/reference/quasistatic-replicas")
     parser.add_argument("--commit", help="the package's commit the sweep ran at (recorded in source.json)")

@@ -6,7 +6,7 @@ given must then be the run's own, or none); a finished one is left alone."""
 import argparse
 import sys
 
-from yade_scripts.core import runfolder, states, table
+from yade_scripts.core import program, runfolder, states, table
 from yade_scripts.core.params import ShearParams
 
 
@@ -28,7 +28,7 @@ def parse(assignments):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="wetgran run", description=__doc__,
+    ap = argparse.ArgumentParser(prog=program.name("yade_scripts.cli.run"), description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out", help="the run folder")
     ap.add_argument("params", nargs="*", metavar="NAME=VALUE", help="ShearParams fields (the rest keep their defaults)")

@@ -5,6 +5,8 @@ import importlib.util
 import json
 import sys
 
+from yade_scripts.core import program
+
 from . import __doc__ as package_doc
 from . import loop, task
 
@@ -12,7 +14,7 @@ from . import loop, task
 def main(argv):
     if argv[:1] == ["--child"]:
         return task.child_main(argv[1], json.loads(argv[2]), *argv[3:4])
-    parser = argparse.ArgumentParser(prog="python3 -m yade_scripts.sweep", description=package_doc,
+    parser = argparse.ArgumentParser(prog=program.name("yade_scripts.sweep"), description=package_doc,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("table")
     parser.add_argument("--out", required=True, help="the sweep folder (one run folder per line)")

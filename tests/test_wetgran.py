@@ -50,7 +50,7 @@ def test_an_error_inside_a_command_is_one_line(monkeypatch, capsys):
     assert capsys.readouterr().err == "wetgran check: ValueError: the table has no line 7\n"
 
 
-@pytest.mark.filterwarnings("ignore:'yade_scripts.cli.run' found in sys.modules")  # this file imports it; runpy runs it again
+@pytest.mark.filterwarnings("ignore:.* found in sys.modules")  # modules imported before (this file, earlier tests): runpy runs them again
 def test_a_commands_usage_names_it_as_it_was_called(capsys):
     """Through wetgran, ``wetgran COMMAND``; as a module, its module form."""
     for command in ("run", "card", "plan", "reference", "sweep", "report", "finite-size"):

@@ -97,8 +97,8 @@ def dispatch(command, rest):
         raise SystemExit(f"wetgran {command} runs YADE, which this Python ({sys.executable}) cannot import: from a "
                          f"checkout, run it as capillary_law/yade-env python3 -m yade_scripts {command} ... "
                          "(it sets up YADE 2025.2.0 and the plugin; README, 'The two commands')")
-    sys.argv = [f"{program.WETGRAN} {command}", *c.prefix, *rest]
-    program.called_as(program.WETGRAN if c.prefix else sys.argv[0])  # an analysis command's parser adds its name
+    sys.argv = [module, *c.prefix, *rest]  # runpy puts the module's file in the first slot
+    program.called_as(program.WETGRAN if c.prefix else f"{program.WETGRAN} {command}")  # an analysis command's parser adds its name
     try:
         # __builtins__ the module, as in a script's __main__ (YADE's minieigenHP reads its attributes)
         runpy.run_module(module, init_globals={"__builtins__": builtins}, run_name="__main__", alter_sys=True)

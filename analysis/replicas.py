@@ -84,6 +84,14 @@ def scatter(means, partner_errors=()):
     return Combined(float(m.mean()), error, within, between, np.nan, np.nan, k, k - len(e))
 
 
+def estimate(means, errors):
+    """``Combined`` estimate of replicas whatever their error bars: ``combine`` where every
+    replica has one of its own (an error > 0), else ``scatter``, the others' standing in."""
+    m, e = np.asarray(means, dtype=float), np.asarray(errors, dtype=float)
+    has = e > 0  # NaN or 0: no error bar of its own
+    return combine(m, e) if has.all() else scatter(m, e[has])
+
+
 CONSISTENT_P = 0.05  # a chi-square p-value below this: the error bars do not cover the scatter
 
 
@@ -108,7 +116,7 @@ def which_error(within, between, p_value, bare=0):
 
 def combine_table(table, names=("mu_star", "Phi", "z_c")):
     """One row per state point of a run table (``collect.batch_table``): the runs that differ
-    in ``seed`` only, combined (``scatter`` where a replica has no error bar); columns
+    in ``seed`` only, combined (``estimate``); columns
     ``<name>``, ``<name>_error``, ``<name>_within``,
     ``<name>_between``, ``<name>_p``, ``<name>_bare`` (replicas without an error bar),
     ``replicas``, ``cpu`` (summed), and the parameters."""
@@ -119,10 +127,8 @@ def combine_table(table, names=("mu_star", "Phi", "z_c")):
                    cpu=float(g["cpu"].sum()) if "cpu" in g else np.nan)
         for n in names:
             means = g[n].dropna()
-            errors = g.loc[means.index, f"{n}_error"]
             if len(means):
-                bare = not (errors > 0).all()  # a replica without its own error bar
-                c = scatter(means, errors[errors > 0]) if bare else combine(means, errors)
+                c = estimate(means, g.loc[means.index, f"{n}_error"])
                 row.update({n: c.mean, f"{n}_error": c.error, f"{n}_within": c.within, f"{n}_between": c.between,
                             f"{n}_chi2": c.chi2, f"{n}_p": c.p_value, f"{n}_bare": c.bare})
         rows.append(row)

@@ -83,7 +83,7 @@ def test_the_shipped_reference_data_read_as_finished_runs():
         assert table["mu_star"].notna().all()
         ts = load_run(os.path.join(folder, table["run"].iloc[0])).ts
         assert list(ts.columns) == list(reference.COLUMNS) and len(ts) > 100
-    assert reference.size(SHIPPED) < 10e6  # the repository's budget for reference data
+    assert reference.size(SHIPPED) < reference.LIMIT_BYTES
 
 
 TABLE = """description N    I      P_star strain steady_from seed

@@ -104,6 +104,10 @@ def test_the_error_reported_is_named_with_why():
     # how the replicas were combined is said, not read from which numbers are NaN
     assert replicas.which_error(0.002, 0.003, np.nan, 1).startswith("the scatter, the larger (1 replica(s) without")
     assert replicas.scatter([0.6, 0.61, 0.62]).bare == 3 and replicas.combine([0.6, 0.61], [0.01, 0.01]).bare == 0
+    mixed = replicas.estimate([0.6, 0.61, 0.62], [0.01, np.nan, 0.0])  # two without: the third's stands in
+    alone = replicas.scatter([0.6, 0.61, 0.62], [0.01])
+    assert mixed.bare == 2 and (mixed.mean, mixed.error, mixed.within) == (alone.mean, alone.error, alone.within)
+    assert replicas.estimate([0.6, 0.61], [0.01, 0.02]) == replicas.combine([0.6, 0.61], [0.01, 0.02])
     assert replicas.which_error(0.01, np.nan, np.nan) == "the error bar (one replica)"
     assert replicas.which_error(0.0002, 0.0005, 5e-5) == "the scatter: the error bars are too small for it (p 5e-05)"
     assert replicas.which_error(0.002, 0.003, 0.3).startswith("the scatter, consistent")

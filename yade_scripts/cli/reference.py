@@ -11,8 +11,6 @@ import sys
 
 from yade_scripts.core import program, reference
 
-LIMIT_MB = 10.0  # what the repository takes for reference data in all
-
 
 def main(argv):
     parser = argparse.ArgumentParser(prog=program.name("yade_scripts.cli.reference"), description=__doc__)
@@ -36,9 +34,9 @@ def main(argv):
     if not names:
         parser.exit(2, f"reference: no finished runs under {args.sweep}\n")
     mb, root = reference.size(args.dest) / 1e6, os.path.dirname(os.path.abspath(args.dest))
-    total = reference.size(root) / 1e6
+    total, limit = reference.size(root) / 1e6, reference.LIMIT_BYTES / 1e6
     print(f"reference: {len(names)} runs in {args.dest}: {mb:.2f} MB; {total:.2f} MB of reference data under {root}"
-          + (f", over the {LIMIT_MB:g} MB the repository takes" if total > LIMIT_MB else ""))
+          + (f", over the {limit:g} MB the repository takes" if total > limit else ""))
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ COLUMNS = ("iter", "time", "strain", "wall", "cpu", "Phi", "s11", "s22", "s33", 
 TABLE = "table.txt"  # the sweep's copy of its table, kept beside the runs
 SOURCE = "source.json"  # where the runs came from: the sweep, the commit it ran at, when they were copied
 FLOAT_FORMAT = "%.8g"  # the series' precision: 8 digits, well inside any quantity's scatter
+LIMIT_BYTES = 10e6  # what the repository takes for reference data in all (analysis/reference)
 
 
 STATE_FILES = (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE)

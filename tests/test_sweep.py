@@ -67,6 +67,7 @@ def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
         assert len(tries) == 1 and "ended" not in tries[0]  # running
         sockets = listening(process_tree(proc.pid))
         assert sockets and all(is_loopback(a) for _, _, a, _ in sockets), sockets  # scheduler and workers: loopback
+        assert 8787 not in {port for _, _, _, port in sockets}, sockets  # the dashboard's port: only with --dashboard
         os.kill(tries[0]["worker_pid"], signal.SIGKILL)
         output = proc.communicate(timeout=600)[0]
     finally:

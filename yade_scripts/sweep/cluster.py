@@ -26,8 +26,13 @@ def client(args):
         cluster.adapt(minimum_jobs=args.jobs, maximum_jobs=args.jobs)  # a job that ends is replaced
         print(f"sweep: scheduler at {cluster.scheduler_address}, keeping {args.jobs} {args.cluster} job(s)", flush=True)
         return Client(cluster), cluster
+    # Dask's scheduler serves HTTP (health, metrics) whatever it is told, at 8787 by default:
+    # without --dashboard, on a free loopback port and with no dashboard pages, so that a
+    # second sweep beside the first neither warns of a taken port nor takes the dashboard's.
+    web = dict(dashboard_address="127.0.0.1:8787") if args.dashboard else \
+        dict(dashboard_address="127.0.0.1:0", scheduler_kwargs=dict(dashboard=False))
     cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address="127.0.0.1:8787" if args.dashboard else None)
+                           host="127.0.0.1", **web)
     if args.dashboard:
         print(f"sweep: dashboard at {cluster.dashboard_link}", flush=True)
     return Client(cluster), cluster

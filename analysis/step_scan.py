@@ -9,8 +9,10 @@ z_c). "Within the error bars" is not enough: a short run passes that test by bei
 
 The difference is paired: the runs continue from the same state and are compared record by
 record (the test run interpolated onto the reference's strains), and its error bar is that of
-the mean of the difference series (``stopping.error_bar``: blocking at its plateau, else the
-tau_int prediction, else none). Pairing removes what the runs share (their start and its
+the mean of the difference series (``stopping.error_bar``, the stop's own). Where that gives
+none (a series too short for its correlation time: Phi at N = 2000 over 20 strains), the
+spread of ``ROUGH_BLOCKS`` batch means stands in, with Student's quantile for their few degrees
+of freedom in the interval, and the table says "rough": a wide interval rather than none. Pairing removes what the runs share (their start and its
 slow relaxation); once the grains' trajectories part the records are independent and the
 paired error is the two error bars combined (measured at I = 0.01, N = 1000: mu* decorrelates
 within a fraction of a strain, so pairing gains nothing on it after the first strain).
@@ -20,6 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from yade_scripts.core.params import ShearParams
 from yade_scripts.core.steady import derived_series
@@ -28,6 +31,10 @@ from yade_scripts.core.timestep import flow_impact_time
 
 TARGETS = {"mu_star": 0.01, "Phi": 0.001, "z_c": 0.01}
 Z95 = 1.959964  # two-sided 95 % quantile of the normal distribution
+# Batch means where the stop's error bar gives none: 4 blocks of a 20-strain scan are 5
+# strains each, many correlation times even of Phi at N = 2000 (a good fraction of a strain).
+ROUGH_BLOCKS = 4
+ROUGH = f"rough: {ROUGH_BLOCKS} batch means"
 
 
 class Difference(NamedTuple):
@@ -36,12 +43,15 @@ class Difference(NamedTuple):
     value: float         # mean over the window of the tested run
     difference: float    # value - reference (paired: mean of the record-by-record difference)
     error: float         # standard error of ``difference``
-    method: str          # how ``error`` was found (``stopping.ErrorBar.method``)
+    method: str          # how ``error`` was found (``stopping.ErrorBar.method``, or ``ROUGH``)
+    dof: float = np.inf  # its degrees of freedom (``ROUGH``: the blocks' less one)
 
     @property
     def interval(self):
-        """The 95 % interval of the difference, relative to the reference mean."""
-        return ((self.difference - Z95 * self.error) / self.reference, (self.difference + Z95 * self.error) / self.reference)
+        """The 95 % interval of the difference, relative to the reference mean (Student's
+        quantile for a rough error's few degrees of freedom)."""
+        q = Z95 if np.isinf(self.dof) else float(stats.t.ppf(0.975, self.dof))
+        return ((self.difference - q * self.error) / self.reference, (self.difference + q * self.error) / self.reference)
 
     def passes(self, target):
         """The 95 % interval lies inside +- ``target`` (relative); never with no error bar."""
@@ -63,8 +73,25 @@ def difference(reference, test, quantity, start):
     end = min(ref["strain"].max(), whole["strain"].max())
     ref, tst = ref[ref["strain"] <= end], whole[(whole["strain"] >= start) & (whole["strain"] <= end)]
     on_ref = np.interp(ref["strain"], whole["strain"], whole[quantity])
-    d = error_bar(on_ref - ref[quantity].to_numpy())
-    return Difference(quantity, float(np.nanmean(ref[quantity])), float(np.nanmean(tst[quantity])), d.mean, d.error, d.method)
+    series = on_ref - ref[quantity].to_numpy()
+    d = error_bar(series)
+    means = float(np.nanmean(ref[quantity])), float(np.nanmean(tst[quantity]))
+    if np.isfinite(d.error):
+        return Difference(quantity, *means, d.mean, d.error, d.method)
+    return Difference(quantity, *means, d.mean, batch_means_error(series), ROUGH, ROUGH_BLOCKS - 1)
+
+
+def batch_means_error(x, blocks=ROUGH_BLOCKS):
+    """Standard error of the mean of ``x`` from the spread of the means of ``blocks`` equal
+    consecutive blocks (the last records left over): honest for blocks much longer than the
+    correlation time, with ``blocks - 1`` degrees of freedom; NaN under two records a block."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    size = len(x) // blocks
+    if size < 2:
+        return np.nan
+    m = x[:size * blocks].reshape(blocks, size).mean(axis=1)
+    return float(np.std(m, ddof=1) / np.sqrt(blocks))
 
 
 def scan_table(runs, reference, start, targets=TARGETS):

@@ -2,8 +2,10 @@
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from analysis import step_scan
+from analysis.stop_coverage import ar1
 
 
 def _ts(strain, mu, phi, z):
@@ -76,3 +78,26 @@ def test_the_largest_passing_step_needs_every_smaller_one_to_pass():
 def test_a_missing_reference_is_refused():
     with pytest.raises(ValueError, match="reference"):
         step_scan.scan_table(_pair(0.0, 0.01), "dt0.05", start=0.0)
+
+
+def test_a_series_too_short_for_the_stops_error_gets_a_rough_one_with_students_interval():
+    """A slow difference series (tau_int 100 records in 800: too few degrees of freedom for
+    the stop's error bar) gets the spread of 4 batch means, 3 degrees of freedom."""
+    rng = np.random.default_rng(3)
+    strain = np.arange(800) * 0.01
+    mu, phi, z = np.full(800, 0.6), np.full(800, 0.56), np.full(800, 5.0)
+    ref, test = _ts(strain, mu, phi, z), _ts(strain, mu, phi + 0.001 * ar1(800, 100, rng), z)
+    d = step_scan.difference(ref, test, "Phi", start=0.0)
+    assert d.method == step_scan.ROUGH and d.dof == 3 and np.isfinite(d.error)
+    low, high = d.interval
+    assert (high - low) * d.reference / 2 == pytest.approx(3.182446 * d.error, rel=1e-6)  # t(0.975, 3)
+
+
+def test_the_rough_interval_covers_the_true_mean_95_percent_of_the_time():
+    """Blocks of 20 correlation times (AR(1), tau 10 records, 800 records): +-t(3) of the
+    4-block error covers the true mean 0 in 92-97 % of 3000 series (blocks that long are all
+    but independent; what correlation is left costs about 1 %)."""
+    rng = np.random.default_rng(7)
+    q = stats.t.ppf(0.975, step_scan.ROUGH_BLOCKS - 1)
+    hits = [abs(x.mean()) < q * step_scan.batch_means_error(x) for x in (ar1(800, 10, rng) for _ in range(3000))]
+    assert 0.92 <= np.mean(hits) <= 0.97

@@ -33,9 +33,13 @@ def chains(runs):
 
 
 def depths(above):
-    """{name: how many runs its chain has above it} for ``chains``' map: the sweep runs the
-    deeper first, so that a chain ends before the next begins and an interrupted campaign
-    leaves few chains half-way (each with a state to carry, ``core.reference``)."""
+    """{name: how many runs its chain has above it} for ``chains``' map: the sweep's Dask
+    priority, the deeper first among the runs the scheduler still holds. Dask hands a
+    worker its runs early, so a worker that ends a run starts the one it already holds
+    before the chain's next, submitted a moment later: on fewer workers than chains the
+    chains go down level by level (measured, one worker: every chain's I = 0.1 first, then
+    0.0316, ...), which gives each state point its K replicas together, at the price of a
+    state to carry per chain half-way (``core.reference``)."""
     def depth(name):
         return 0 if above.get(name) is None else 1 + depth(above[name])
     return {name: depth(name) for name in above}

@@ -88,7 +88,7 @@ def sweep(args):
         depth = chains_of.depths(above)
 
         def submit(name):
-            # a chain's next run goes before the chains not begun (Dask runs higher priorities first)
+            # the deeper first among the runs the scheduler holds (chains.depths: in practice level by level)
             future = client.submit(task.run_task, out, name, records[name], args.tries, above.get(name),
                                    key=f"run-{name}", pure=False, priority=depth.get(name, 0))
             futures[future] = name

@@ -51,6 +51,16 @@ def verdict(departure, error, tolerance):
     return "undecided"
 
 
+def replicas_to_decide(departure, error, tolerance):
+    """How many times today's replicas, at every size, would decide an ``undecided``
+    verdict if the departure stayed as measured (the errors shrink as one over the root of
+    the replicas): 1 when already decided, inf when ``|departure|`` equals ``tolerance``."""
+    if verdict(departure, error, tolerance) != "undecided":
+        return 1.0
+    room = abs(abs(departure) - tolerance) / Z  # the error that would decide it
+    return float((error / room) ** 2) if room > 0 else np.inf
+
+
 def trend(n, y, error, reference, tolerance):
     """(y_inf, its error, the relative departure at ``reference`` grains, its error,
     p-value, verdict) of ``y(N) = y_inf + b / N`` through ``MIN_SIZES`` or more sizes."""

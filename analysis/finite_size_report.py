@@ -26,6 +26,11 @@ def pooled_points(paths):
     return study.state_points(runs)
 
 
+def _decide(t):
+    f = finite_size.replicas_to_decide(t.departure, t.departure_error, finite_size.TOLERANCE[t.name])
+    return "" if f == 1 else "never (at the tolerance)" if not f < float("inf") else f"x{f:.2g}"
+
+
 def finite_size_report(paths, out):
     """The report of ``pooled_points(paths)`` into ``out``; returns report.md's path."""
     points = pooled_points(paths)
@@ -44,9 +49,13 @@ def finite_size_report(paths, out):
             for _, r in points.sort_values(["P_star", "I", "N"]).iterrows()]
     md += _table(["P*", "I", "N", "replicas", *NAMES], rows)
     if trends:
-        md += _table(["P*", "I", "quantity", "sizes", "large N", "departure at N = %d (%%)" % ref, "fit p", "verdict"],
+        md += _table(["P*", "I", "quantity", "sizes", "large N", "departure at N = %d (%%)" % ref, "fit p", "verdict",
+                      "replicas to decide"],
                      [(f"{t.P_star:g}", f"{t.I:g}", t.name, ", ".join(map(str, t.sizes)), _pm(t.large_n, t.large_n_error, 4),
-                       _pm(100 * t.departure, 100 * t.departure_error, 2), f"{t.p_value:.2g}", t.verdict) for t in trends])
+                       _pm(100 * t.departure, 100 * t.departure_error, 2), f"{t.p_value:.2g}", t.verdict,
+                       _decide(t)) for t in trends])
+        md += ["Replicas to decide: how many times today's replicas, at every size, an undecided verdict would "
+               "need if the departure stayed as measured (`finite_size.replicas_to_decide`).", ""]
     else:
         md += [f"*No trend: no state point has {finite_size.MIN_SIZES} sizes yet.*", ""]
     fitted = {(t.P_star, t.I, t.name): t for t in trends}

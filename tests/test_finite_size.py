@@ -44,6 +44,15 @@ def test_the_verdict(departure, error, expected):
     assert fs.verdict(departure, error, 0.01) == expected
 
 
+def test_the_replicas_that_would_decide_an_undecided_verdict():
+    # 0.002 +- 0.005: within once 1.96 e <= 0.008, e = 0.00408, (0.005 / 0.00408)^2 = 1.50 times the replicas
+    assert fs.replicas_to_decide(0.002, 0.005, 0.01) == pytest.approx((0.005 * 1.96 / 0.008) ** 2)
+    f = fs.replicas_to_decide(0.012, 0.002, 0.01)  # beyond once 1.96 e < 0.002
+    assert f == pytest.approx((0.002 * 1.96 / 0.002) ** 2)
+    assert fs.verdict(0.012, 0.002 / np.sqrt(f) * 0.999, 0.01) == "beyond"
+    assert fs.replicas_to_decide(0.002, 0.003, 0.01) == 1 and fs.replicas_to_decide(0.01, 0.001, 0.01) == np.inf
+
+
 def test_size_trends_need_three_sizes():
     points = pd.DataFrame(dict(P_star=[1.0] * 3 + [np.inf] * 2, I=[0.1] * 5, N=[500, 1000, 2000, 500, 1000],
                                mu_star=[0.7, 0.66, 0.64, 0.43, 0.42], mu_star_error=[0.004] * 5,

@@ -11,10 +11,11 @@ The difference is paired: the runs continue from the same state and are compared
 record (the test run interpolated onto the reference's strains), and its error bar is that of
 the mean of the difference series (``stopping.error_bar``, the stop's own). Where that gives
 none (a series too short for its correlation time: Phi at N = 2000 over 20 strains), the
-spread of ``ROUGH_BLOCKS`` batch means stands in, with Student's quantile for their few degrees
-of freedom in the interval, and the table says "rough": a wide interval rather than none. Pairing removes what the runs share (their start and its
-slow relaxation); once the grains' trajectories part the records are independent and the
-paired error is the two error bars combined (measured at I = 0.01, N = 1000: mu* decorrelates
+spread of ``ROUGH_BLOCKS`` batch means stands in, with Student's quantile for their few
+degrees of freedom in the interval, and the table says "rough": a wide interval rather than
+none. Pairing removes what the runs share (their start and its slow relaxation); once the
+grains' trajectories part the records are independent and the paired error is the two
+error bars combined (measured at I = 0.01, N = 1000: mu* decorrelates
 within a fraction of a strain, so pairing gains nothing on it after the first strain).
 """
 import os

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions core-latency bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -88,7 +88,7 @@ bench-law:  ## the contact law's cost against YADE's stock laws
 	$(YADE_ENV) python3 -m yade_scripts.bench.law $(if $(QUICK),--quick)
 
 # Driver speed (servo, recording, collider) on the same N = 4000 state, dry and wet, I = 0.1 and 1e-3.
-bench-shear: omp-regions  ## the driver's speed: fast and generic loop, 1 and 2 threads, N = 4000
+bench-shear: omp-regions core-latency  ## the driver's speed: fast and generic loop, 1 and 2 threads, N = 4000
 	$(YADE_ENV) python3 -m yade_scripts.bench.shear $(if $(QUICK),--quick)
 
 # The fast route against the generic one on a run's numbers: mu*, Phi, z_c with error bars,
@@ -99,6 +99,12 @@ bench-agreement:  ## the fast loop against the generic route, step for step
 # The preloaded counter of OpenMP parallel regions bench-shear reads (regions per step).
 omp-regions:  ## the parallel regions a fast step opens
 	$(YADE_ENV) gcc -O2 -shared -fPIC -o capillary_law/tools/omp_regions.so capillary_law/tools/omp_regions.c -ldl
+
+# What a cache line written by one core costs the other to read (bench-shear prints it: it
+# bounds how well a step splits over two threads).
+core-latency:  ## the core-to-core latency, one way (CPUs 0 and 1)
+	$(YADE_ENV) gcc -O2 -pthread -o capillary_law/tools/core_latency capillary_law/tools/core_latency.c
+	$(YADE_ENV) capillary_law/tools/core_latency
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.

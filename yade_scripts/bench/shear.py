@@ -10,9 +10,9 @@ child processes (``bench.rounds``; ``--quick``: N = 1000, short). Printed per ca
 steps/s with its spread, microseconds per grain-step, real interactions, the fraction of
 steps on which the collider ran, syncs per 1000 steps and table bytes per pair (fast
 route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
-built: ``make omp-regions``), each engine's share of the time (``O.timingEnabled``), the
-driver's cost (servo + recorder + sync) relative to the rest, and the ratios against their
-goals. The I = 0.1 fast route's microseconds per grain-step, wet and dry, by thread count go to
+built: ``make omp-regions``), the core-to-core latency (``make core-latency``), each
+engine's share of the time (``O.timingEnabled``), the driver's cost (servo + recorder +
+sync) relative to the rest, and the ratios against their goals. The I = 0.1 fast route's microseconds per grain-step, wet and dry, by thread count go to
 ``results/bench-law/costs.json``, the costs the planner (``cli.plan``) reads.
 """
 import ctypes
@@ -28,7 +28,9 @@ from yade_scripts.core import plan, runfolder
 CASES = [(wet, I, loop, False) for wet in (False, True) for I in (0.1, 1e-3) for loop in ("fast", "generic")]
 CASES.append((True, 0.1, "fast", True))  # beside a busy core
 COSTS = plan.COSTS_FILE  # what the planner reads: us per grain-step by threads
-REGIONS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools", "omp_regions.so")
+TOOLS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools")
+REGIONS = os.path.join(TOOLS, "omp_regions.so")
+LATENCY = os.path.join(TOOLS, "core_latency")  # make core-latency
 
 
 def case_name(wet, I, loop, busy):
@@ -42,6 +44,18 @@ def _regions():
         return None
     count.restype = ctypes.c_long
     return count()
+
+
+def core_latency_line():
+    """The core-to-core latency of CPUs 0 and 1 (``make core-latency``), measured now, as a
+    line of the report; none on one CPU or without the tool."""
+    if (os.cpu_count() or 1) < 2 or not os.path.exists(LATENCY):
+        return []
+    done = subprocess.run([LATENCY], capture_output=True, text=True, timeout=120)
+    if done.returncode:
+        return [f"- core-to-core latency: not measured ({done.stderr.strip()})"]
+    return [f"- core-to-core latency, CPUs 0 and 1: {float(done.stdout):.0f} ns one way (`make core-latency`; "
+            "published figures for two cores of one Zen 3 CCX are 20-30 ns): what each cache line the two threads share costs a step"]
 
 
 def run_case(N, wet, I, loop, busy, warmup, steps):
@@ -108,6 +122,7 @@ def main():
                          f"{fmt(r['bytes_per_pair'], 'd')} | {fmt(r['regions_per_step'], '.2f')} | "
                          f"{100 * r['driver_cost']:.1f}% | {top} |")
     lines.append("")
+    lines += core_latency_line()
     lines += rounds.speedup_lines([r for r in rows if not r["busy"]], "case")
     for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast" and not r["busy"]):
         for n in (1, 2):

@@ -35,11 +35,11 @@ def chains(runs):
 def depths(above):
     """{name: how many runs its chain has above it} for ``chains``' map: the sweep's Dask
     priority, the deeper first among the runs the scheduler still holds. Dask hands a
-    worker its runs early, so a worker that ends a run starts the one it already holds
-    before the chain's next, submitted a moment later: on fewer workers than chains the
-    chains go down level by level (measured, one worker: every chain's I = 0.1 first, then
-    0.0316, ...), which gives each state point its K replicas together, at the price of a
-    state to carry per chain half-way (``core.reference``)."""
+    worker one run more than it runs, and a chain's next run is submitted only as the run
+    above ends, so it comes a run late: on one worker three chains go down side by side
+    (measured, 5 chains: 1, 2, 3 at I = 0.1, then 1, 2, 3 at 0.0316, then 1 at 0.01, ...)
+    and the others wait; more chains half-way than one, each with a state to carry
+    (``core.reference``), but their state points get their replicas sooner."""
     def depth(name):
         return 0 if above.get(name) is None else 1 + depth(above[name])
     return {name: depth(name) for name in above}

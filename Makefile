@@ -100,8 +100,8 @@ bench-agreement:  ## the fast loop against the generic route, step for step
 omp-regions:  ## the parallel regions a fast step opens
 	$(YADE_ENV) gcc -O2 -shared -fPIC -o capillary_law/tools/omp_regions.so capillary_law/tools/omp_regions.c -ldl
 
-# What a cache line written by one core costs the other to read (bench-shear prints it: it
-# bounds how well a step splits over two threads).
+# What a cache line written by one core costs the other to read (bench-shear prints it beside
+# the two-thread speed-ups, to compare machines).
 core-latency:  ## the core-to-core latency, one way (CPUs 0 and 1)
 	$(YADE_ENV) gcc -O2 -pthread -o capillary_law/tools/core_latency capillary_law/tools/core_latency.c
 	$(YADE_ENV) capillary_law/tools/core_latency

@@ -1,8 +1,9 @@
 /* Core-to-core latency, for bench-shear: two threads pinned to two CPUs hand a counter in one
  * cache line back and forth; half the round trip is what a line written by one core costs the
- * other to read. Two threads of a step share the bodies and the force sums, so this latency
- * weighs on how well a step splits over them (2026-12-22 on this project's machine:
- * about 280 ns one way; published figures for two cores of one Zen 3 CCX are 20-30 ns).
+ * other to read. bench-shear prints it beside the two-thread speed-ups, for comparing machines
+ * (2026-12-22 on this project's machine: about 280 ns one way, where published figures for
+ * two cores of one Zen 3 CCX are 20-30 ns; there, keeping the threads' data apart did not
+ * change the speed-up: docs/speed.md).
  * Usage: core_latency [CPU_A CPU_B [ROUNDS]]; prints the one-way latency in ns. */
 #define _GNU_SOURCE
 #include <pthread.h>

@@ -55,7 +55,7 @@ def core_latency_line():
     if done.returncode:
         return [f"- core-to-core latency: not measured ({done.stderr.strip()})"]
     return [f"- core-to-core latency, CPUs 0 and 1: {float(done.stdout):.0f} ns one way (`make core-latency`; "
-            "published figures for two cores of one Zen 3 CCX are 20-30 ns): what each cache line the two threads share costs a step"]
+            "published figures for two cores of one Zen 3 CCX are 20-30 ns): what a cache line the two threads share costs"]
 
 
 def run_case(N, wet, I, loop, busy, warmup, steps):

@@ -22,3 +22,18 @@ def test_verdicts_and_speedup_lines():
     lines = bench_rounds.speedup_lines(ROWS, "case")
     assert lines == ["- 2-thread speed-up, x: 1.80 (rounds 1.80-1.80; goal >= 1.7): met",
                      "- 2-thread speed-up, y: 1.50 (rounds 1.50-1.50; goal >= 1.7): NOT met"]
+
+
+def test_bench_shear_reports_the_core_to_core_latency_or_why_not(tmp_path, monkeypatch):
+    from yade_scripts.bench import shear
+    tool = tmp_path / "core_latency"
+    monkeypatch.setattr(shear, "LATENCY", str(tool))
+    monkeypatch.setattr(shear.os, "cpu_count", lambda: 2)
+    assert shear.core_latency_line() == []  # no tool built: no line
+    tool.write_text("#!/bin/sh\necho 281.6\n")
+    tool.chmod(0o755)
+    assert shear.core_latency_line()[0].startswith("- core-to-core latency, CPUs 0 and 1: 282 ns one way")
+    tool.write_text("#!/bin/sh\necho 'core_latency: cannot run on CPUs 0 and 1' >&2\nexit 2\n")
+    assert shear.core_latency_line() == ["- core-to-core latency: not measured (core_latency: cannot run on CPUs 0 and 1)"]
+    monkeypatch.setattr(shear.os, "cpu_count", lambda: 1)
+    assert shear.core_latency_line() == []  # one CPU: nothing to measure

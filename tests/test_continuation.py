@@ -3,6 +3,7 @@ whole scene (pairs, tangential forces, bridges), shears at the new rate, and sta
 where the run above ended; a sweep runs such chains in order."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -94,3 +95,13 @@ def test_a_sweep_runs_a_chain_in_order(cache, tmp_path):
     assert meta["continued_from"]["folder"] == str(out / "high")
     assert "continued_from" not in json.loads((out / "high" / "params.json").read_text())
     assert (pd.read_csv(out / "summary.csv")["status"] == "complete").all()
+    # A chain's run kept without its state (as analysis/reference keeps all but the heads):
+    # the run below it would start from a fresh packing, so nothing starts, and it says why.
+    shutil.rmtree(out / "low")
+    for f in (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE):
+        (out / "high" / f).unlink()
+    again = subprocess.run([sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--workers", "1",
+                            "--continuation"], cwd=REPO, env=dict(os.environ, WETGRAN_PACKINGS=cache), capture_output=True,
+                           text=True, timeout=600)
+    assert again.returncode != 0 and "ended without the state" in again.stderr and "high" in again.stderr, again.stderr
+    assert not (out / "low").exists()

@@ -24,6 +24,12 @@ def _reopen(folder):
     folder.reopen()
 
 
+def _without_state(out, name):
+    """The run ``name`` of ``out`` ended as a run below may continue from, but has no checkpoint."""
+    folder = runfolder.RunFolder(os.path.join(out, name))
+    return folder.state() in chains_of.CONTINUABLE and not folder.exists(runfolder.CHECKPOINT_META)
+
+
 def store_card(out, folder):
     """A material card in the sweep folder (``cli/card.py``) goes into each run folder, so
     that a report on the run alone finds the card's units."""
@@ -65,6 +71,16 @@ def sweep(args):
     if failed:
         print(f"sweep: {len(failed)} run(s) failed before and are left alone (--retry-failed tries them again): "
               + ", ".join(failed), flush=True)
+    above = chains_of.chains(runs) if args.continuation else {}
+    stateless = sorted({above[name] for name, _ in todo if above.get(name) and _without_state(out, above[name])
+                        and not runfolder.RunFolder(os.path.join(out, name)).exists(runfolder.CHECKPOINT_META)})
+    if stateless:
+        # Kept reference runs carry the state of their chain's head only: a run below one of
+        # the others would start from a fresh packing, not continue the chain.
+        raise SystemExit("sweep: nothing starts: these runs ended without the state the next run of their chain "
+                         "continues from (runs restored from analysis/reference keep only the chain heads' "
+                         "states): " + ", ".join(stateless) + f". Remove their folders from {out} to run them "
+                         "again (a run uninterrupted gives the same numbers), or run without --continuation.")
     print(f"sweep: {len(runs)} runs, {done} done already, {len(todo)} to run", flush=True)
     if not todo:
         collect.write_summary_csv(out)
@@ -82,7 +98,6 @@ def sweep(args):
     client, cluster = cluster_setup.client(args)
     t0, finished, spent = time.time(), {}, []
     try:
-        above = chains_of.chains(runs) if args.continuation else {}
         records, waiting, futures, queue, resubmitted = dict(todo), {}, {}, as_completed(), {}
         work = {name: costs.work(ShearParams.from_record(r), continued=above.get(name) is not None) for name, r in todo}
         depth = chains_of.depths(above)

@@ -98,8 +98,8 @@ def test_the_documented_slurm_configuration_renders_its_job_script():
     with open(os.path.join(REPO, "yade_scripts", "tables", "dask-jobqueue.yaml")) as fh:
         config = yaml.safe_load(fh)
     # A test listens on loopback only: the scheduler a real cluster reaches on its network is
-    # moved to 127.0.0.1 here.
-    config["jobqueue"]["slurm"]["scheduler-options"] = {"host": "127.0.0.1", "dashboard_address": None}
+    # moved to 127.0.0.1 here, its HTTP server to a free port (another sweep may hold 8787).
+    config["jobqueue"]["slurm"]["scheduler-options"] = {"host": "127.0.0.1", "dashboard_address": "127.0.0.1:0"}
     # As dask merges a file in ~/.config/dask into its defaults: key by key.
     flat = {f"jobqueue.{system}.{k}": v for system, keys in config["jobqueue"].items() for k, v in keys.items()}
     with dask.config.set(flat):

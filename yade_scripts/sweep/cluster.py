@@ -7,6 +7,14 @@ CONNECTION_LOST = "scheduler-connection-lost"  # distributed's reason for future
 TLS_FOLDER = ".tls"  # --tls: the sweep's temporary credentials, for the jobs to read (shared file system)
 
 
+def _web(args):
+    """The scheduler's HTTP settings. Dask serves HTTP (health, metrics) whatever it is told,
+    at 8787 by default: without ``--dashboard``, on a free loopback port and with no
+    dashboard pages, so that a second sweep beside the first neither warns of a taken port
+    nor takes the dashboard's; with it, on 127.0.0.1:8787."""
+    return dict(dashboard_address="127.0.0.1:8787") if args.dashboard else dict(dashboard_address="127.0.0.1:0", dashboard=False)
+
+
 def client(args):
     from dask.distributed import Client, LocalCluster
     if args.scheduler:
@@ -15,9 +23,10 @@ def client(args):
         import dask_jobqueue
         import dask
         kind = {"slurm": dask_jobqueue.SLURMCluster, "pbs": dask_jobqueue.PBSCluster}[args.cluster]
-        # The dashboard only when asked for, and on loopback (reach it through ssh -L).
-        options = dict(dask.config.get(f"jobqueue.{args.cluster}.scheduler-options", {}) or {},
-                       dashboard_address="127.0.0.1:8787" if args.dashboard else None)
+        # The dashboard only when asked for, and on loopback (reach it through ssh -L); without
+        # it, the HTTP server Dask starts anyway on loopback too: the nodes need only the
+        # scheduler's own port on the network.
+        options = dict(dask.config.get(f"jobqueue.{args.cluster}.scheduler-options", {}) or {}, **_web(args))
         tls = {}
         if args.tls:  # temporary credentials, handed to the jobs through a folder of the sweep's (shared FS)
             tls = dict(security=True, shared_temp_directory=os.path.join(os.path.abspath(args.out), TLS_FOLDER))
@@ -26,13 +35,9 @@ def client(args):
         cluster.adapt(minimum_jobs=args.jobs, maximum_jobs=args.jobs)  # a job that ends is replaced
         print(f"sweep: scheduler at {cluster.scheduler_address}, keeping {args.jobs} {args.cluster} job(s)", flush=True)
         return Client(cluster), cluster
-    # Dask's scheduler serves HTTP (health, metrics) whatever it is told, at 8787 by default:
-    # without --dashboard, on a free loopback port and with no dashboard pages, so that a
-    # second sweep beside the first neither warns of a taken port nor takes the dashboard's.
-    web = dict(dashboard_address="127.0.0.1:8787") if args.dashboard else \
-        dict(dashboard_address="127.0.0.1:0", scheduler_kwargs=dict(dashboard=False))
+    web = _web(args)
     cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                           host="127.0.0.1", **web)
+                           host="127.0.0.1", dashboard_address=web.pop("dashboard_address"), scheduler_kwargs=web)
     if args.dashboard:
         print(f"sweep: dashboard at {cluster.dashboard_link}", flush=True)
     return Client(cluster), cluster

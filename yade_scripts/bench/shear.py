@@ -12,7 +12,8 @@ steps on which the collider ran, syncs per 1000 steps and table bytes per pair (
 route), OpenMP parallel regions per step (when ``capillary_law/tools/omp_regions.so`` is
 built: ``make omp-regions``), the core-to-core latency (``make core-latency``), each
 engine's share of the time (``O.timingEnabled``), the driver's cost (servo + recorder +
-sync) relative to the rest, and the ratios against their goals. The I = 0.1 fast route's microseconds per grain-step, wet and dry, by thread count go to
+sync) relative to the rest, and the ratios against their goals. The I = 0.1 fast route's
+microseconds per grain-step, wet and dry, by thread count go to
 ``results/bench-law/costs.json``, the costs the planner (``cli.plan``) reads.
 """
 import ctypes

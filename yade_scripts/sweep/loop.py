@@ -24,10 +24,12 @@ def _reopen(folder):
     folder.reopen()
 
 
-def _without_state(out, name):
-    """The run ``name`` of ``out`` ended as a run below may continue from, but has no checkpoint."""
-    folder = runfolder.RunFolder(os.path.join(out, name))
-    return folder.state() in chains_of.CONTINUABLE and not folder.exists(runfolder.CHECKPOINT_META)
+def _without_state(out, name, up):
+    """The run ``up`` above ``name`` ended as one a run below continues from, but without its
+    checkpoint, and ``name`` has none of its own to resume from: it would start afresh."""
+    run, above = (runfolder.RunFolder(os.path.join(out, n)) for n in (name, up))
+    return (above.state() in chains_of.CONTINUABLE and not task.continuable(above)
+            and not run.exists(runfolder.CHECKPOINT_META))
 
 
 def store_card(out, folder):
@@ -72,8 +74,7 @@ def sweep(args):
         print(f"sweep: {len(failed)} run(s) failed before and are left alone (--retry-failed tries them again): "
               + ", ".join(failed), flush=True)
     above = chains_of.chains(runs) if args.continuation else {}
-    stateless = sorted({above[name] for name, _ in todo if above.get(name) and _without_state(out, above[name])
-                        and not runfolder.RunFolder(os.path.join(out, name)).exists(runfolder.CHECKPOINT_META)})
+    stateless = sorted({above[name] for name, _ in todo if above.get(name) and _without_state(out, name, above[name])})
     if stateless:
         # Kept reference runs carry the state of their chain's head only: a run below one of
         # the others would start from a fresh packing, not continue the chain.
@@ -103,7 +104,7 @@ def sweep(args):
         depth = chains_of.depths(above)
 
         def submit(name):
-            # the deeper first among the runs the scheduler holds (chains.depths: in practice level by level)
+            # the deeper first among the runs the scheduler still holds (chains.depths: what that gives)
             future = client.submit(task.run_task, out, name, records[name], args.tries, above.get(name),
                                    key=f"run-{name}", pure=False, priority=depth.get(name, 0))
             futures[future] = name

@@ -70,6 +70,12 @@ def run_task(out, name, record, max_tries, above=None):
             print(f"sweep: the run's process ended with status {code} and state {state}; trying again", file=log)
 
 
+def continuable(folder):
+    """A run below may start from ``folder``'s run (a ``runfolder.RunFolder``): it ended in a
+    ``core.chains.CONTINUABLE`` state and kept its checkpoint."""
+    return folder.state() in chains_of.CONTINUABLE and folder.exists(runfolder.CHECKPOINT_META)
+
+
 def child_main(folder, record, above=None):
     """The run itself, in its own process: resume when there is a checkpoint; else continue
     from the state of the run ``above`` (a folder) when it ended with one (``core.chains.CONTINUABLE``),
@@ -85,7 +91,7 @@ def child_main(folder, record, above=None):
             return
         if above is not None:
             up = runfolder.RunFolder(above)
-            if up.state() in chains_of.CONTINUABLE and up.exists(runfolder.CHECKPOINT_META):
+            if continuable(up):
                 ShearRun.continue_from(above, params, folder).run()
                 return
             print(f"sweep: the run above, {above}, is {up.state()} without a state to continue from: "

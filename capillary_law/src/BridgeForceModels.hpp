@@ -100,6 +100,35 @@ namespace pendular {
 
 	// Registry (BridgeModelRegistry.def); index 0 is "none" (dry).
 	const std::vector<BridgeModel>& bridgeModels();
+
+	// The registry's indices by name, in its order (model_none = 0, model_maugis, ...).
+	enum BridgeModelIndex {
+#define BRIDGE_MODEL(name, M, doc) model_##name,
+#define RENAMED_MODEL(old, now)
+#define DEFAULT_MODEL(name)
+#include "BridgeModelRegistry.def"
+#undef BRIDGE_MODEL
+#undef RENAMED_MODEL
+#undef DEFAULT_MODEL
+	};
+
+	// The force of the model at registry index ``index``, as bridgeModels()[index].force gives
+	// it, but chosen by a switch the compiler can inline: the pass asks it for every bridge
+	// every step (0 for an unknown index, as for "none").
+	inline Real bridgeForce(int index, Real h, const BridgeCoefs& c)
+	{
+		switch (index) {
+#define BRIDGE_MODEL(name, M, doc) \
+	case model_##name: return M::force(h, c);
+#define RENAMED_MODEL(old, now)
+#define DEFAULT_MODEL(name)
+#include "BridgeModelRegistry.def"
+#undef BRIDGE_MODEL
+#undef RENAMED_MODEL
+#undef DEFAULT_MODEL
+		}
+		return 0;
+	}
 	// Index of a model by name, -1 when unknown.
 	int bridgeModelIndex(const std::string& name);
 	// "none, maugis, ..." for error messages and docs.

@@ -90,17 +90,26 @@ namespace pairsums {
 	}
 
 	// Kinetic stress - sum m v' v' / Omega, v' the fluctuation about the mean field L x
-	// (L the cell's previous velocity gradient), tension positive.
-	inline Matrix3r kineticStress(const Scene* scene)
+	// (L the cell's previous velocity gradient), tension positive. ``each(add)`` calls
+	// add(mass, pos, vel) once per body in id order: from State (below) or from
+	// SphereNewtonIntegrator's own copy of the bodies, the same numbers either way.
+	template <class Each> Matrix3r kineticStressOf(const Scene* scene, Each&& each)
 	{
 		Matrix3r        s = Matrix3r::Zero();
 		const Matrix3r& L = scene->cell->prevVelGrad;
-		for (const auto& b : *scene->bodies) {
-			if (!b || b->isClumpMember()) continue;
-			const Vector3r v = scene->cell->bodyFluctuationVel(b->state->pos, b->state->vel, L);
-			s -= b->state->mass * v * v.transpose();
-		}
+		each([&](Real mass, const Vector3r& pos, const Vector3r& vel) {
+			const Vector3r v = scene->cell->bodyFluctuationVel(pos, vel, L);
+			s -= mass * v * v.transpose();
+		});
 		return s / scene->cell->getVolume();
+	}
+
+	inline Matrix3r kineticStress(const Scene* scene)
+	{
+		return kineticStressOf(scene, [scene](auto&& add) {
+			for (const auto& b : *scene->bodies)
+				if (b && !b->isClumpMember()) add(b->state->mass, b->state->pos, b->state->vel);
+		});
 	}
 
 } // namespace pairsums

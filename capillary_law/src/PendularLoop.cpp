@@ -268,7 +268,9 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			        + " (use the generic InteractionLoop)";
 			continue;
 		}
-		const Vector3r shift2 = cellHsize * e.cellDist.cast<Real>();
+		// Most pairs lie within the cell: their shifts are zero, without the two matrix products.
+		const bool     across = periodic && e.cellDist != Vector3i::Zero();
+		const Vector3r shift2 = across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero();
 		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
 		if (!e.real) {
 			// The geometry functor's own test for a potential pair, in its arithmetic.
@@ -308,12 +310,12 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			e.real       = true;
 		} else {
 			S&             s        = states[e.slot];
-			const Vector3r shiftVel = periodic ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
+			const Vector3r shiftVel = across ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
 			const auto     g        = pendular::pairGeometry(s.normal, s1, s2, shift2, shiftVel, dt, ratchet);
 			s.normal                = g.normal;
 			const auto     relative = [&]() {
                                 Vector3r v = s2.velocity - s1.velocity;
-                                if (periodic) v += shiftVel;
+                                if (across) v += shiftVel;
                                 return v;
 			};
 			if (!law.pairLaw(g, s, id1, id2, relative, out)) {

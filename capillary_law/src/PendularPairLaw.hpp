@@ -83,21 +83,21 @@ bool Law2_ScGeom_CapillaryHertzPhys_Pendular::pairLaw(const G& geom, P& p, Body:
 	if constexpr (pendular::HasBridge<P>::value) {
 		if (c.wet) {
 			const Real  h     = -pen;
-			const auto& model = pendular::bridgeModels()[c.forceModel];
+			const auto  model = [&c]() -> const pendular::BridgeModel& { return pendular::bridgeModels()[c.forceModel]; }; // energy only
 			if (!p.bridge) {
 				if (touching || (!c.hysteresis && h <= c.D0)) {
 					p.bridge          = true;
 					p.bridgeStart     = scene->time;
 					p.bridgeStartIter = scene->iter;
 					// The bridge appears with its (negative) potential: surface energy released.
-					if (energy) scene->energy->add(-pendular::bridgePotential(model, h, c), "capFormation", capFormationIx, false);
+					if (energy) scene->energy->add(-pendular::bridgePotential(model(), h, c), "capFormation", capFormationIx, false);
 				}
 			} else if (h > c.D0) {
 				recordEnding(id1, id2, 1, p.bridgeStart, p.bridgeStartIter);
 				p.bridge = false;
 			}
-			p.fCap = p.bridge ? model.force(math::max(h, Real(0)), c.coefs()) : 0;
-			if (energy && p.bridge) scene->energy->add(pendular::bridgePotential(model, h, c), "capPotential", capPotentialIx, true);
+			p.fCap = p.bridge ? pendular::bridgeForce(c.forceModel, math::max(h, Real(0)), c.coefs()) : 0;
+			if (energy && p.bridge) scene->energy->add(pendular::bridgePotential(model(), h, c), "capPotential", capPotentialIx, true);
 		}
 		bridged = p.bridge;
 		fCap    = p.fCap;

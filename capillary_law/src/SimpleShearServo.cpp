@@ -58,8 +58,12 @@ Matrix3r SimpleShearServo::contactStress() const
 
 Matrix3r SimpleShearServo::kineticStress() const
 {
-	for (const auto& e : scene->engines) // the bodies' State, which SphereNewtonIntegrator may hold back
-		if (auto* newton = dynamic_cast<SphereNewtonIntegrator*>(e.get())) newton->writeBack();
+	// From SphereNewtonIntegrator's copy of the bodies where it holds State back (State is
+	// not written every step for the servo), else from State.
+	Matrix3r s;
+	for (const auto& e : scene->engines)
+		if (auto* newton = dynamic_cast<SphereNewtonIntegrator*>(e.get()))
+			if (newton->kineticStress(s)) return s;
 	return pairsums::kineticStress(scene);
 }
 

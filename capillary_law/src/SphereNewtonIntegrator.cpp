@@ -3,6 +3,7 @@
 #include "PendularSync.hpp"
 
 #include "FiniteStateGuard.hpp"
+#include "PairSums.hpp"
 #include "SimpleShearServo.hpp"
 
 #include <core/Scene.hpp>
@@ -84,6 +85,17 @@ void SphereNewtonIntegrator::writeBack()
 		st.angVel          = s.angVel;
 	}
 	stateBehind = false;
+}
+
+bool SphereNewtonIntegrator::kineticStress(Matrix3r& out) const
+{
+	if (!stateBehind) return false;
+	// Only free standalone spheres take the lean path: no clump member to leave out.
+	out = pairsums::kineticStressOf(scene, [this](auto&& add) {
+		for (const Slot& s : slots)
+			if (s.state) add(s.mass, s.pos, s.vel);
+	});
+	return true;
 }
 
 long SphereNewtonIntegrator::colliderRuns() const

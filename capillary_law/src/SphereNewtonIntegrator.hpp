@@ -52,6 +52,9 @@ public:
 		st.vel             = s.vel;
 		st.angVel          = s.angVel;
 	}
+	// The kinetic stress (pairsums::kineticStress) from the slots where State lags them; false
+	// where State is current (then read it there).
+	bool kineticStress(Matrix3r& out) const;
 	// Whether this step it integrates with PendularLoop's pair sums itself (lean settings, and
 	// bodies already checked since the last sync point): the loop then leaves the ForceContainer be.
 	bool takesLoopSums() const;

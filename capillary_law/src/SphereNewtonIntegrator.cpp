@@ -22,6 +22,30 @@ CREATE_LOGGER(SphereNewtonIntegrator);
 
 namespace {
 	bool finite(const Vector3r& v) { return math::isfinite(v[0]) && math::isfinite(v[1]) && math::isfinite(v[2]); }
+
+	// Whether the next step's prologue may flip the cell (Cell::flipCell, with flipFlippable):
+	// a flip clears the collider's bounds, so that it runs whatever maxVelocitySq says. flipCell
+	// keeps the coordinates of each base vector, in the frame of the other two and their normal,
+	// within +-1/2; here they are taken now and one step of the velocity gradient on, and a
+	// flip counts as near within one more step's change of +-1/2 (a spare write-back or two
+	// around each flip, never a missed one).
+	bool cellMayFlip(const Cell& cell, Real dt)
+	{
+		if (!cell.flipFlippable) return false;
+		const Matrix3r now = cell.hSize, next = now + dt * cell.velGrad * now;
+		for (int i = 0; i < 3; i++) {
+			const int  j = (i + 1) % 3, k = (i + 2) % 3;
+			const auto coordinates = [i, j, k](const Matrix3r& h) {
+				Matrix3r base = h;
+				base.col(i)   = h.col(j).cross(h.col(k));
+				return Vector3r(base.inverse() * h.col(i));
+			};
+			const Vector3r a = coordinates(now), b = coordinates(next);
+			for (const int m : { j, k })
+				if (math::max(math::abs(a[m]), math::abs(b[m])) + math::abs(b[m] - a[m]) >= 0.5 - 1e-9) return true;
+		}
+		return false;
+	}
 }
 
 bool SphereNewtonIntegrator::leanSettings() const
@@ -61,10 +85,12 @@ bool SphereNewtonIntegrator::trustsSlots() const
 bool SphereNewtonIntegrator::colliderMayRun(Real maxV) const
 {
 	// InsertionSortCollider::isActivated, one step ahead: a body out of its sweep (maxV 2), no
-	// bounds (0), a container or sort flagged; any other collider runs every step.
+	// bounds (0), a container or sort flagged, bounds cleared by a flip of the cell; any other
+	// collider runs every step.
 	for (const auto& e : scene->engines)
 		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get()))
-			return !(c->verletDist > 0 && c->numAction > 0) || maxV >= 1 || maxV == 0 || scene->interactions->dirty || scene->doSort;
+			return !(c->verletDist > 0 && c->numAction > 0) || maxV >= 1 || maxV == 0 || scene->interactions->dirty || scene->doSort
+			        || (scene->isPeriodic && cellMayFlip(*scene->cell, scene->dt));
 	return true;
 }
 
@@ -176,6 +202,7 @@ void SphereNewtonIntegrator::action()
 		return;
 	}
 	const bool trusted = trustsSlots();
+	if (stateBehind && colliderRuns() != slotsColliderRuns) ++staleColliderRuns; // it ran on State this integrator held back
 	loadSlots(trusted);
 	// This step's pair forces straight from the loop's sums, when it left them there.
 	const bool          fromLoop = loop && loop->forcesNotHandedOver();

@@ -5,7 +5,6 @@
 #include "SphereNewtonIntegrator.hpp"
 
 #include <core/Scene.hpp>
-#include <pkg/common/InsertionSortCollider.hpp>
 #include <pkg/common/Sphere.hpp>
 
 #include <algorithm>
@@ -95,16 +94,9 @@ void PendularLoop::handOverPending()
 	if (forcesPending) handOverSums();
 }
 
-long PendularLoop::colliderRuns() const
-{
-	for (const auto& e : scene->engines)
-		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get())) return c->numAction;
-	return scene->iter; // another collider: the table is rebuilt every step
-}
-
 bool PendularLoop::tableCurrent() const
 {
-	return builtScene == scene && !reloadRequested && builtEdits == pendular::pairEdits() && builtColliderRuns == colliderRuns()
+	return builtScene == scene && !reloadRequested && builtEdits == pendular::pairEdits() && builtColliderRuns == pendular::colliderRuns(*scene)
 	        && builtPairs == scene->interactions->size() && builtBodies == scene->bodies->size() && wetTable == physFunctor->isWet();
 }
 
@@ -139,7 +131,7 @@ void PendularLoop::rebuild()
 	}
 	builtScene        = scene;
 	builtEdits        = pendular::pairEdits();
-	builtColliderRuns = colliderRuns();
+	builtColliderRuns = pendular::colliderRuns(*scene);
 	builtPairs        = scene->interactions->size();
 	builtBodies       = scene->bodies->size();
 	reloadRequested   = false;

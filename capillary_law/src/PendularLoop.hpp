@@ -61,7 +61,6 @@ class PendularLoop : public GlobalEngine {
 	void prepareSums(size_t bodies);
 	static void zeroSums(ThreadSums& mine);
 	void handOverSums();
-	long colliderRuns() const;
 	bool tableCurrent() const;
 	void rebuild();
 	template <class S, class C> void rebuildWith(std::vector<S>& states, pendular::PairClasses<C>& classes, bool carry);

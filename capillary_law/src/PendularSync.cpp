@@ -5,11 +5,25 @@
 
 #include <core/Omega.hpp>
 #include <core/Scene.hpp>
+#include <pkg/common/InsertionSortCollider.hpp>
 #include <pkg/common/PeriodicEngines.hpp>
 
 namespace yade {
 
 YADE_PLUGIN((PendularSync));
+
+const InsertionSortCollider* pendular::sortCollider(const Scene& scene)
+{
+	for (const auto& e : scene.engines)
+		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get())) return c;
+	return nullptr;
+}
+
+long pendular::colliderRuns(const Scene& scene)
+{
+	const auto* c = sortCollider(scene);
+	return c ? c->numAction : scene.iter;
+}
 
 bool PendularSync::willRun(const PeriodicEngine& e) const
 {

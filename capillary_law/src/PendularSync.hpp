@@ -6,6 +6,16 @@
 namespace yade {
 
 class PeriodicEngine;
+class InsertionSortCollider;
+class Scene;
+
+namespace pendular {
+	// The scene's InsertionSortCollider (nullptr: none, or another collider).
+	const InsertionSortCollider* sortCollider(const Scene& scene);
+	// How often the collider has run (its numAction): what the pair table and the
+	// integrator's bounds were read at. Another collider counts as running every step.
+	long colliderRuns(const Scene& scene);
+}
 
 class PendularSync : public GlobalEngine {
 	bool willRun(const PeriodicEngine& e) const;

@@ -87,11 +87,9 @@ bool SphereNewtonIntegrator::colliderMayRun(Real maxV) const
 	// InsertionSortCollider::isActivated, one step ahead: a body out of its sweep (maxV 2), no
 	// bounds (0), a container or sort flagged, bounds cleared by a flip of the cell; any other
 	// collider runs every step.
-	for (const auto& e : scene->engines)
-		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get()))
-			return !(c->verletDist > 0 && c->numAction > 0) || maxV >= 1 || maxV == 0 || scene->interactions->dirty || scene->doSort
-			        || (scene->isPeriodic && cellMayFlip(*scene->cell, scene->dt));
-	return true;
+	const auto* c = pendular::sortCollider(*scene);
+	return !c || !(c->verletDist > 0 && c->numAction > 0) || maxV >= 1 || maxV == 0 || scene->interactions->dirty || scene->doSort
+	        || (scene->isPeriodic && cellMayFlip(*scene->cell, scene->dt));
 }
 
 void SphereNewtonIntegrator::writeBack()
@@ -124,18 +122,10 @@ bool SphereNewtonIntegrator::kineticStress(Matrix3r& out) const
 	return true;
 }
 
-long SphereNewtonIntegrator::colliderRuns() const
-{
-	for (const auto& e : scene->engines)
-		if (const auto* c = dynamic_cast<const InsertionSortCollider*>(e.get())) return c->numAction;
-	return scene->iter; // another collider: the bounds are read every step
-}
-
-void SphereNewtonIntegrator::loadSlots(bool trusted)
+void SphereNewtonIntegrator::loadSlots(bool trusted, long runs)
 {
 	const auto& bodies = *scene->bodies;
 	const long  n      = bodies.size();
-	const long  runs   = colliderRuns();
 	// The motion: only when something besides this integrator may have written State since its last lean step.
 	const bool motion = !(trusted && slotsEpoch == pendular::syncEpoch() && slotsIter == scene->iter - 1 && long(slots.size()) == n);
 	const bool bounds = motion || slotsColliderRuns != runs;
@@ -202,8 +192,9 @@ void SphereNewtonIntegrator::action()
 		return;
 	}
 	const bool trusted = trustsSlots();
-	if (stateBehind && colliderRuns() != slotsColliderRuns) ++staleColliderRuns; // it ran on State this integrator held back
-	loadSlots(trusted);
+	const long runs    = pendular::colliderRuns(*scene);
+	if (stateBehind && runs != slotsColliderRuns) ++staleColliderRuns; // it ran on State this integrator held back
+	loadSlots(trusted, runs);
 	// This step's pair forces straight from the loop's sums, when it left them there.
 	const bool          fromLoop = loop && loop->forcesNotHandedOver();
 	pendular::BodySlot* next     = loop ? loop->bodiesToFill(n) : nullptr;

@@ -33,9 +33,8 @@ class SphereNewtonIntegrator : public NewtonIntegrator {
 	bool              stateBehind = false; // State lags the slots
 	bool              syncEngine() const;
 	bool              trustsSlots() const;
-	long              colliderRuns() const;
 	bool              colliderMayRun(Real maxV) const;
-	void              loadSlots(bool trusted);
+	void              loadSlots(bool trusted, long colliderRuns);
 
 public:
 	void action() override;

@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions core-latency bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions core-latency bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-lanes bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -105,6 +105,10 @@ omp-regions:  ## the parallel regions a fast step opens
 core-latency:  ## the core-to-core latency, one way (CPUs 0 and 1)
 	$(YADE_ENV) gcc -O2 -pthread -o capillary_law/tools/core_latency capillary_law/tools/core_latency.c
 	$(YADE_ENV) capillary_law/tools/core_latency
+
+# The contact kernel one pair at a time and four per lane, SSE2 and AVX2 (one thread).
+bench-lanes:  ## would 4 pairs per lane pay? the touching pairs' geometry and law, scalar and in lanes
+	$(YADE_ENV) python3 -m yade_scripts.bench.lanes
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.

@@ -1,4 +1,5 @@
 #include "PendularLoop.hpp"
+#include "PairLanes.hpp"
 #include "PairSums.hpp"
 #include "PendularSync.hpp"
 #include "SimpleShearServo.hpp"
@@ -106,6 +107,8 @@ SimpleShearServo* PendularLoop::servoToFeed() const
 		if (auto* s = dynamic_cast<SimpleShearServo*>(e.get())) return s;
 	return nullptr;
 }
+
+bool PendularLoop::lanesAvailable() const { return pendular::lanes::available(); }
 
 long PendularLoop::bytesPerPair() const
 {
@@ -221,6 +224,9 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 	const long  known = bodies.size();
 	const long  n     = entries.size();
 	int         team  = 1;
+	// Four persisting contacts at a time where the CPU has AVX2 (PairLanes.hpp); the rest one at a time.
+	const bool useLanes = lanes && pendular::lanes::available() && ratchet && !scene->trackEnergy;
+	long       inLanes  = 0;
 #ifdef YADE_OPENMP
 #pragma omp parallel
 #endif
@@ -238,19 +244,23 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 #endif
 		// Each thread's servo sums on its own stack, stored once (the threads' sums lie side by side).
 		ServoPairSums servo;
-#ifdef YADE_OPENMP
-#pragma omp for schedule(dynamic, 256) nowait
-#endif
-	for (long i = 0; i < n; i++) {
+		// The pairs in chunks of 256 (a thread's share, as schedule(dynamic, 256) gave them):
+		// first a chunk's persisting contacts four at a time, then every pair in table order,
+		// so that the force sums keep the one-pair route's order.
+		constexpr long                                     chunk = 256;
+		pendular::lanes::Forces                            laneForces[chunk];
+		bool                                               fromLanes[chunk];
+		long                                               mineInLanes = 0;
+		const auto onePair = [&](long i, Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces& out) -> bool {
 		pendular::TableEntry& e   = entries[i];
 		const Body::id_t      id1 = e.id1, id2 = e.id2;
 		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known || bodies[id1].kind == BodySlot::missing || bodies[id2].kind == BodySlot::missing) {
 			scene->interactions->requestErase(e.I);
 			e.real = false;
-			continue;
+			return false;
 		}
 		const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
-		if (s1.kind == BodySlot::shapeless || s2.kind == BodySlot::shapeless) continue;
+		if (s1.kind == BodySlot::shapeless || s2.kind == BodySlot::shapeless) return false;
 		if (s1.kind == BodySlot::other || s2.kind == BodySlot::other) {
 			const auto& b = Body::byId(s1.kind == BodySlot::other ? id1 : id2, scene);
 #ifdef YADE_OPENMP
@@ -258,15 +268,14 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 #endif
 			badBody = "PendularLoop handles spheres only: body " + std::to_string(b->id) + " is a " + b->shape->getClassName()
 			        + " (use the generic InteractionLoop)";
-			continue;
+			return false;
 		}
 		// Most pairs lie within the cell: their shifts are zero, without the two matrix products.
 		const bool     across = periodic && e.cellDist != Vector3i::Zero();
 		const Vector3r shift2 = across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero();
-		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
 		if (!e.real) {
 			// The geometry functor's own test for a potential pair, in its arithmetic.
-			if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) continue;
+			if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) return false;
 			// A new real pair: made by the functors on YADE's objects, as the generic loop makes it.
 			const shared_ptr<Interaction>& I  = intrs[i];
 			const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
@@ -277,14 +286,14 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 #endif
 				consumer->writeBackBody(id1), consumer->writeBackBody(id2); // the functors read State
 			}
-			if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) continue;
+			if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) return false;
 			phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
 			I->iterMadeReal = scene->iter;
 			auto* g = static_cast<ScGeom*>(I->geom.get());
 			auto* p = static_cast<CapillaryHertzPhys*>(I->phys.get());
 			if (!law.pairForces(g, p, I.get(), out)) {
 				scene->interactions->requestErase(I);
-				continue;
+				return false;
 			}
 #ifdef YADE_OPENMP
 #pragma omp critical(pendularTableSlot)
@@ -313,9 +322,51 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			if (!law.pairLaw(g, s, id1, id2, relative, out)) {
 				scene->interactions->requestErase(e.I);
 				e.real = false;
-				continue;
+				return false;
 			}
 		}
+		return true;
+		};
+#ifdef YADE_OPENMP
+#pragma omp for schedule(dynamic, 1) nowait
+#endif
+	for (long i0 = 0; i0 < n; i0 += chunk) {
+		const long i1 = std::min(n, i0 + chunk);
+		std::fill(fromLanes, fromLanes + (i1 - i0), false);
+		if (useLanes) {
+			pendular::lanes::Contact<S> group[4];
+			long                        at[4];
+			int                         filled = 0;
+			for (long i = i0; i < i1; i++) {
+				const pendular::TableEntry& e = entries[i];
+				if (!e.real || e.id1 < 0 || e.id2 < 0 || e.id1 >= known || e.id2 >= known) continue;
+				const BodySlot &s1 = bodies[e.id1], &s2 = bodies[e.id2];
+				if (s1.kind != BodySlot::sphere || s2.kind != BodySlot::sphere) continue;
+				S& st = states[e.slot];
+				if (!st.isContact) continue;
+				if constexpr (pendular::HasBridge<S>::value)
+					if (pendular::constantsOf(st).wet && !st.bridge) continue; // a bridge to make: one at a time
+				const bool across = periodic && e.cellDist != Vector3i::Zero();
+				group[filled] = { &st, &s1, &s2, across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero(),
+					          across ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero(), across };
+				at[filled++] = i - i0;
+				if (filled < 4) continue;
+				pendular::lanes::Forces four[4];
+				const int               missed = pendular::lanes::run(group, dt, four);
+				for (int j = 0; j < 4; j++)
+					if (!(missed >> j & 1)) fromLanes[at[j]] = true, laneForces[at[j]] = four[j], ++mineInLanes;
+				filled = 0;
+			}
+		}
+	for (long i = i0; i < i1; i++) {
+		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
+		if (fromLanes[i - i0]) {
+			const auto& f = laneForces[i - i0];
+			out.force = f.force, out.torque1 = f.torque1, out.torque2 = f.torque2, out.torques = true;
+		} else if (!onePair(i, out))
+			continue;
+		const pendular::TableEntry& e   = entries[i];
+		const Body::id_t            id1 = e.id1, id2 = e.id2;
 		mine.force[id1] += out.force;
 		mine.force[id2] -= out.force;
 		if (out.torques) {
@@ -324,6 +375,9 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 		}
 		if (wantServo) {
 			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
+			const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
+			const bool      across = periodic && e.cellDist != Vector3i::Zero();
+			const Vector3r  shift2 = across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero();
 			const S&       s      = states[e.slot];
 			const auto&    c      = pendular::constantsOf(s);
 			const Vector3r branch = (s2.position - s1.position) + shift2;
@@ -331,8 +385,14 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			                       pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn));
 		}
 	}
-		mine.servo = servo;
 	}
+		mine.servo = servo;
+#ifdef YADE_OPENMP
+#pragma omp atomic
+#endif
+		inLanes += mineInLanes;
+	}
+	laneContacts = inLanes;
 	for (size_t k = team; k < sums.size(); k++) // a smaller team than OpenMP's maximum: the rest of the sums too
 		zeroSums(sums[k]);
 	if (!badBody.empty()) throw std::invalid_argument(badBody);

@@ -100,6 +100,7 @@ public:
 	// Read the table from YADE's objects at the next step (after Python edited pairs).
 	void reload() { reloadRequested = true; }
 	long                 bytesPerPair() const;
+	bool                 lanesAvailable() const;
 	boost::python::object tableState(Body::id_t id1, Body::id_t id2) const;
 	// clang-format off
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(PendularLoop, GlobalEngine,
@@ -113,11 +114,14 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 		((shared_ptr<Ig2_Sphere_Sphere_ScGeom>,geomFunctor,new Ig2_Sphere_Sphere_ScGeom,,"Geometry functor (its ``interactionDetectionFactor`` and ``avoidGranularRatcheting`` apply)."))
 		((shared_ptr<Ip2_FrictMat_FrictMat_CapillaryHertzPhys>,physFunctor,new Ip2_FrictMat_FrictMat_CapillaryHertzPhys,,"Physics functor (the liquid)."))
 		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
+		((bool,lanes,true,Attr::noSave,"Four persisting contacts at a time (their geometry and law in AVX2 lanes, ``PairLanes.hpp``) where the CPU has AVX2 (``lanesAvailable``), the geometry functor avoids granular ratcheting and energy is not tracked; every other pair one at a time. The numbers are the same bit for bit; ``make bench-lanes`` measured the kernel at about 1.8x one pair at a time. False: every pair one at a time. Not saved: a checkpoint loads with the plugins before it, and a run takes the lanes the machine it goes on has."))
+		((long,laneContacts,0,(Attr::readonly|Attr::noSave),"Contacts the last step computed in lanes (0 with ``lanes`` off or not available here)."))
 		((int,threads,0,Attr::noSave,"OpenMP threads of every parallel region of the step from this engine on (and, set through the simulation's own thread at each step, of the next steps'); 0: OpenMP's default (``OMP_NUM_THREADS``). ``yade_scripts.threads.fit_to_idle_cores`` lowers it when fewer cores are idle: a parallel region ends in a barrier, which waits for a thread the busy core does not run. Not saved: a run fits it to the machine it goes on.")),
 		/*ctor*/,
 		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")
 		.def("reload", &PendularLoop::reload, "Read the pairs from YADE's objects again at the next step: after editing pair objects by hand between steps.")
 		.def("tableState", &PendularLoop::tableState, (boost::python::arg("id1"), boost::python::arg("id2")), "What the table holds of the real pair (id1, id2), as a dict (normal, shearForce, normalForce, fElastic, fViscous, fCap, isContact, bridge, contactStart, bridgeStart); None when the table holds no such real pair. For checking that YADE's objects read the same after a sync.")
+		.add_property("lanesAvailable", &PendularLoop::lanesAvailable, "Whether this machine runs ``lanes`` (x86-64 with AVX2, YADE built with double precision).")
 		.add_property("syncs", &PendularLoop::syncCount, "Number of syncs so far.")
 		.add_property("rebuilds", &PendularLoop::rebuildCount, "Number of table rebuilds so far.")
 		.add_property("bytesPerPair", &PendularLoop::bytesPerPair, "Table bytes per pair (entries and real pairs' states, over the pairs).")

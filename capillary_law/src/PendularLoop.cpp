@@ -251,7 +251,8 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 		pendular::lanes::Forces                            laneForces[chunk];
 		bool                                               fromLanes[chunk];
 		long                                               mineInLanes = 0;
-		const auto onePair = [&](long i, Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces& out) -> bool {
+		// Inline: out of line, a lambda of a template is called through the PLT, once per pair.
+		const auto onePair = [&](long i, Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces& out) __attribute__((always_inline)) -> bool {
 		pendular::TableEntry& e   = entries[i];
 		const Body::id_t      id1 = e.id1, id2 = e.id2;
 		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known || bodies[id1].kind == BodySlot::missing || bodies[id2].kind == BodySlot::missing) {

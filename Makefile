@@ -106,9 +106,9 @@ core-latency:  ## the core-to-core latency, one way (CPUs 0 and 1)
 	$(YADE_ENV) gcc -O2 -pthread -o capillary_law/tools/core_latency capillary_law/tools/core_latency.c
 	$(YADE_ENV) capillary_law/tools/core_latency
 
-# The contact kernel one pair at a time and four per lane, SSE2 and AVX2 (one thread).
-bench-lanes:  ## would 4 pairs per lane pay? the touching pairs' geometry and law, scalar and in lanes
-	$(YADE_ENV) python3 -m yade_scripts.bench.lanes
+# PendularLoop's lanes on and off, dry and wet, N = 4000, I = 0.1, one thread (QUICK=1: N = 1000).
+bench-lanes:  ## the step with persisting contacts four at a time (AVX2 lanes) and one at a time
+	$(YADE_ENV) python3 -m yade_scripts.bench.lanes $(if $(QUICK),--quick)
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.

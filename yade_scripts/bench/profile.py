@@ -21,6 +21,7 @@ OUT = os.path.join("results", "profile")
 
 # Part of a step -> pattern on "library symbol" of a sample; the first match wins.
 PARTS = [
+    ("lanes (persisting contacts' geometry and law, four at a time)", r"pendular::lanes::"),
     ("geometry (the table's, or Ig2_Sphere_Sphere_ScGeom and ScGeom.precompute)",
      r"pendular::(currentGeometry|pairGeometry)|Ig2_Sphere_Sphere_ScGeom|ScGeom::"),
     ("law (Law2 forces, bridge models)", r"Law2_ScGeom_CapillaryHertzPhys|pendular::"),
@@ -67,6 +68,21 @@ def symbol_name(library, symbol, libraries, cache):
     return f"code after {before[-1]}" if before else symbol
 
 
+def function_name(symbol):
+    """``symbol`` without its template arguments and parameter lists, what ``PARTS`` reads: an
+    argument such as ``pendular::WetPairState`` in ``PendularLoop::step<...>`` must not make
+    the pass a part of the law (it did until 2026-12-24: the pass's 30-50 % went to 'law')."""
+    out, depth = [], 0
+    for ch in symbol:
+        if ch in "<(":
+            depth += 1
+        elif ch in ">)" and depth:
+            depth -= 1
+        elif not depth:
+            out.append(ch)
+    return "".join(out)
+
+
 def parts(report, libraries=None):
     """{part: percent} of ``perf report --sort dso,sym`` lines; unmatched ones go to 'other'.
     ``libraries`` ({file name: path}) lets unnamed addresses be placed by the symbol before them."""
@@ -77,7 +93,7 @@ def parts(report, libraries=None):
         m = SAMPLE.match(line)
         if not m:
             continue
-        key = f"{m.group(2)} {symbol_name(m.group(2), m.group(3), libraries or {}, cache)}"
+        key = f"{m.group(2)} {function_name(symbol_name(m.group(2), m.group(3), libraries or {}, cache))}"
         name = next((n for n, pattern in PARTS if re.search(pattern, key)), "other")
         shares[name] += float(m.group(1))
     return shares

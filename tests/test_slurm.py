@@ -107,6 +107,14 @@ def _finished(proc, out):
     return stdout
 
 
+def _tried_again(folder):
+    """Whether the run in ``folder`` has a second try (its attempts.json)."""
+    try:
+        return len(json.loads((folder / "attempts.json").read_text())) >= 2
+    except (OSError, ValueError):
+        return False
+
+
 def _job_running(out, run):
     """The job of the worker that runs ``run`` (its last try's worker)."""
     return _job_of(json.loads((out / run / "attempts.json").read_text())[-1]["worker_pid"])
@@ -140,16 +148,21 @@ def _job_of(pid):
 
 
 def test_one_cancelled_job_is_replaced_and_only_its_run_tried_again(slurm, cache, tmp_path):
-    """scancel of the job running p, the other job left alone: p is tried again from its
-    checkpoint on a replacement job, and its records have no gap and no double."""
+    """scancel of the job running one run, the other job left alone: that run is tried again
+    from its checkpoint on a replacement job, and its records have no gap and no double."""
     with _two_runs_checkpointed(slurm, cache, tmp_path, 1.2) as (proc, out):
-        job = _job_running(out, "p")
+        # The run with more left to go: when both have a checkpoint, the one that started first
+        # may be near its end (with p fixed, a faster step let p finish before its scancel).
+        victim = min("pq", key=lambda n: _strain_of_checkpoint(out / n))
+        job = _job_running(out, victim)
         others = set(slurm.jobs()) - {job}
         slurm.command("scancel", job)
-        _wait_for(lambda: set(slurm.jobs()) - others - {job}, proc, 120, "a replacement job")
+        # A new job, or the other one: when the local SLURM started only one of the two jobs
+        # (the node's CPUs still held by the previous test's), the pending one takes the run over.
+        _wait_for(lambda: set(slurm.jobs()) - others - {job} or _tried_again(out / victim), proc, 120, "a replacement job")
         assert others <= set(slurm.jobs()), "the other job was cancelled too"
         _finished(proc, out)
-    tries = json.loads((out / "p" / "attempts.json").read_text())
+    tries = json.loads((out / victim / "attempts.json").read_text())
     assert len(tries) == 2 and tries[0]["worker_pid"] != tries[1]["worker_pid"], tries
     for n in "pq":
         _assert_records_whole(out / n)

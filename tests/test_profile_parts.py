@@ -10,7 +10,7 @@ REPORT = """
      5.00%  libpkg_dem.so            [.] 0x000000000000a010
      2.50%  libfoo.so                [.] mystery
      4.00%  libPendularCapillary.so  [.] void yade::PendularLoop::step<yade::pendular::WetPairState, yade::pendular::WetPairClass>(std::vector<yade::pendular::WetPairState>&, yade::pendular::PairClasses<yade::pendular::WetPairClass>&)
-     3.00%  libPendularCapillary.so  [.] int yade::pendular::lanes::four<yade::pendular::WetPairState>(yade::pendular::lanes::Contact<yade::pendular::WetPairState> const (&) [4], double, yade::pendular::lanes::Forces (&) [4])
+     3.00%  libPendularCapillary.so  [.] int yade::pendular::lanes::four<yade::pendular::WetPairState>(yade::pendular::lanes::Contact<yade::pendular::WetPairState> const (&) [4], double)
      1.00%  libPendularCapillary.so  [.] yade::pendular::currentGeometry(yade::pendular::BodySlot const&, yade::pendular::BodySlot const&)
 # a comment line
 """

@@ -9,6 +9,7 @@
 
 #include "BridgeForceModels.hpp"
 #include "PairTable.hpp"
+#include "PendularCapillary.hpp"
 
 #include <type_traits>
 
@@ -33,16 +34,16 @@ namespace pendular {
 #endif
 		}
 
-		// A contact as the lanes take it: its state and bodies, its periodic shift.
+		using PairForces = Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces;
+
+		// A contact as the lanes take it: its state and bodies, its periodic shift, where its forces go.
 		template <class S> struct Contact {
 			S*              state;
 			const BodySlot* b1;
 			const BodySlot* b2;
 			Vector3r        shift2, shiftVel;
 			bool            across;
-		};
-		struct Forces {
-			Vector3r force, torque1, torque2;
+			PairForces*     out;
 		};
 
 #ifdef PENDULAR_LANES
@@ -66,13 +67,14 @@ namespace pendular {
 
 		// The four contacts' geometry and law (Ig2_Sphere_Sphere_ScGeom with
 		// avoidGranularRatcheting): for each lane that touches now, its state is updated and
-		// its forces written to out, as pairGeometry + pairLaw would; the bits of the lanes
+		// its forces written to its out, as pairGeometry + pairLaw would; the bits of the lanes
 		// that do not touch (their pairs go one at a time) are returned, their state untouched.
-		template <class S> __attribute__((target("avx2"))) int four(const Contact<S> (&c)[4], Real dtReal, Forces (&out)[4])
+		template <class S> __attribute__((target("avx2"))) int four(const Contact<S> (&c)[4], Real dtReal)
 		{
 			const v4d dt  = v4d {} + dtReal;
 			const V   p1  = lanes3([&](int j) -> const Vector3r& { return c[j].b1->position; });
-			const V   p2  = lanes3([&](int j) { return Vector3r(c[j].b2->position + c[j].shift2); });
+			const V   p2  = lanes3([&](int j) -> const Vector3r& { return c[j].b2->position; })
+			              + lanes3([&](int j) -> const Vector3r& { return c[j].shift2; });
 			const V   v1  = lanes3([&](int j) -> const Vector3r& { return c[j].b1->velocity; });
 			const V   v2  = lanes3([&](int j) -> const Vector3r& { return c[j].b2->velocity; });
 			const V   w1  = lanes3([&](int j) -> const Vector3r& { return c[j].b1->angularVelocity; });
@@ -146,9 +148,11 @@ namespace pendular {
 				s.fViscous   = fv[j];
 				s.isSliding  = !within[j];
 				const Vector3r normalForce = (s.fElastic + s.fViscous + cap) * nj;
-				out[j].force               = -normalForce - fj;
-				out[j].torque1             = (c[j].b1->radius - 0.5 * pen[j]) * nj.cross(out[j].force);
-				out[j].torque2             = (c[j].b2->radius - 0.5 * pen[j]) * nj.cross(out[j].force);
+				PairForces&    out         = *c[j].out;
+				out.force                  = -normalForce - fj;
+				out.torque1                = (c[j].b1->radius - 0.5 * pen[j]) * nj.cross(out.force);
+				out.torque2                = (c[j].b2->radius - 0.5 * pen[j]) * nj.cross(out.force);
+				out.torques                = true;
 			}
 			return missed;
 		}
@@ -156,10 +160,10 @@ namespace pendular {
 #endif
 
 		// four() where it is built (x86-64, Real a double); elsewhere every lane is missed.
-		template <class S> int run(const Contact<S> (&c)[4], Real dt, Forces (&out)[4])
+		template <class S> int run(const Contact<S> (&c)[4], Real dt)
 		{
 #ifdef PENDULAR_LANES
-			if constexpr (std::is_same<Real, double>::value) return four(c, dt, out);
+			if constexpr (std::is_same<Real, double>::value) return four(c, dt);
 #endif
 			return 0xf;
 		}

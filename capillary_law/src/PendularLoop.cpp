@@ -21,6 +21,24 @@ YADE_PLUGIN((PendularLoop));
 
 using pendular::BodySlot;
 
+namespace {
+	// Where a pair's second body is seen from the first across the periodic boundary: the
+	// shift of its image's position and velocity. Most pairs lie within the cell: zero, without
+	// the matrix products.
+	struct CellImage {
+		const Cell* cell; // null: not periodic
+		Matrix3r    hSize;
+		explicit CellImage(const Scene& scene)
+		        : cell(scene.isPeriodic ? scene.cell.get() : nullptr)
+		        , hSize(cell ? cell->hSize : Matrix3r::Zero())
+		{
+		}
+		bool     across(const pendular::TableEntry& e) const { return cell && e.cellDist != Vector3i::Zero(); }
+		Vector3r shift(const pendular::TableEntry& e) const { return across(e) ? Vector3r(hSize * e.cellDist.cast<Real>()) : Vector3r::Zero(); }
+		Vector3r shiftVel(const pendular::TableEntry& e) const { return across(e) ? cell->intrShiftVel(e.cellDist) : Vector3r::Zero(); }
+	};
+}
+
 void PendularLoop::gatherBodies()
 {
 	const auto& all    = *scene->bodies;
@@ -204,8 +222,7 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 	Ig2_Sphere_Sphere_ScGeom&                 geom = *geomFunctor;
 	Ip2_FrictMat_FrictMat_CapillaryHertzPhys& phys = *physFunctor;
 	Law2_ScGeom_CapillaryHertzPhys_Pendular&  law  = *lawFunctor;
-	const bool      periodic  = scene->isPeriodic;
-	const Matrix3r  cellHsize = periodic ? scene->cell->hSize : Matrix3r::Zero();
+	const CellImage image(*scene);
 	auto&           intrs     = *scene->interactions;
 	const Real      detection = geom.interactionDetectionFactor, dt = scene->dt;
 	const bool      ratchet   = geom.avoidGranularRatcheting;
@@ -248,145 +265,134 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 		// first a chunk's persisting contacts four at a time, then every pair in table order,
 		// so that the force sums keep the one-pair route's order.
 		constexpr long                                     chunk = 256;
-		pendular::lanes::Forces                            laneForces[chunk];
+		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces forces[chunk]; // the chunk's, from the lanes or one pair
 		bool                                               fromLanes[chunk];
 		long                                               mineInLanes = 0;
 		// Inline: out of line, a lambda of a template is called through the PLT, once per pair.
 		const auto onePair = [&](long i, Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces& out) __attribute__((always_inline)) -> bool {
-		pendular::TableEntry& e   = entries[i];
-		const Body::id_t      id1 = e.id1, id2 = e.id2;
-		if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known || bodies[id1].kind == BodySlot::missing || bodies[id2].kind == BodySlot::missing) {
-			scene->interactions->requestErase(e.I);
-			e.real = false;
-			return false;
-		}
-		const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
-		if (s1.kind == BodySlot::shapeless || s2.kind == BodySlot::shapeless) return false;
-		if (s1.kind == BodySlot::other || s2.kind == BodySlot::other) {
-			const auto& b = Body::byId(s1.kind == BodySlot::other ? id1 : id2, scene);
-#ifdef YADE_OPENMP
-#pragma omp critical(pendularLoopBadBody)
-#endif
-			badBody = "PendularLoop handles spheres only: body " + std::to_string(b->id) + " is a " + b->shape->getClassName()
-			        + " (use the generic InteractionLoop)";
-			return false;
-		}
-		// Most pairs lie within the cell: their shifts are zero, without the two matrix products.
-		const bool     across = periodic && e.cellDist != Vector3i::Zero();
-		const Vector3r shift2 = across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero();
-		if (!e.real) {
-			// The geometry functor's own test for a potential pair, in its arithmetic.
-			if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) return false;
-			// A new real pair: made by the functors on YADE's objects, as the generic loop makes it.
-			const shared_ptr<Interaction>& I  = intrs[i];
-			const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
-			const shared_ptr<Body>&        b2 = Body::byId(id2, scene);
-			if (consumer) {
-#ifdef YADE_OPENMP
-#pragma omp critical(pendularStateWrite)
-#endif
-				consumer->writeBackBody(id1), consumer->writeBackBody(id2); // the functors read State
-			}
-			if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) return false;
-			phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
-			I->iterMadeReal = scene->iter;
-			auto* g = static_cast<ScGeom*>(I->geom.get());
-			auto* p = static_cast<CapillaryHertzPhys*>(I->phys.get());
-			if (!law.pairForces(g, p, I.get(), out)) {
-				scene->interactions->requestErase(I);
-				return false;
-			}
-#ifdef YADE_OPENMP
-#pragma omp critical(pendularTableSlot)
-#endif
-			{
-				if (e.slot < 0) {
-					e.slot = int(states.size());
-					states.emplace_back();
-					owners.push_back(nullptr);
-				}
-				pendular::adopt(states[e.slot], *p, *g, classes); // its class looked up (or added) under the lock
-				owners[e.slot] = I.get();
-			}
-			p->tableSlot = e.slot;
-			e.real       = true;
-		} else {
-			S&             s        = states[e.slot];
-			const Vector3r shiftVel = across ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
-			const auto     g        = pendular::pairGeometry(s.normal, s1, s2, shift2, shiftVel, dt, ratchet);
-			s.normal                = g.normal;
-			const auto     relative = [&]() {
-                                Vector3r v = s2.velocity - s1.velocity;
-                                if (across) v += shiftVel;
-                                return v;
-			};
-			if (!law.pairLaw(g, s, id1, id2, relative, out)) {
+			pendular::TableEntry& e   = entries[i];
+			const Body::id_t      id1 = e.id1, id2 = e.id2;
+			if (id1 < 0 || id2 < 0 || id1 >= known || id2 >= known || bodies[id1].kind == BodySlot::missing || bodies[id2].kind == BodySlot::missing) {
 				scene->interactions->requestErase(e.I);
 				e.real = false;
 				return false;
 			}
-		}
-		return true;
+			const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
+			if (s1.kind == BodySlot::shapeless || s2.kind == BodySlot::shapeless) return false;
+			if (s1.kind == BodySlot::other || s2.kind == BodySlot::other) {
+				const auto& b = Body::byId(s1.kind == BodySlot::other ? id1 : id2, scene);
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularLoopBadBody)
+#endif
+				badBody = "PendularLoop handles spheres only: body " + std::to_string(b->id) + " is a " + b->shape->getClassName()
+				        + " (use the generic InteractionLoop)";
+				return false;
+			}
+			const Vector3r shift2 = image.shift(e);
+			if (!e.real) {
+				// The geometry functor's own test for a potential pair, in its arithmetic.
+				if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) return false;
+				// A new real pair: made by the functors on YADE's objects, as the generic loop makes it.
+				const shared_ptr<Interaction>& I  = intrs[i];
+				const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
+				const shared_ptr<Body>&        b2 = Body::byId(id2, scene);
+				if (consumer) {
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularStateWrite)
+#endif
+					consumer->writeBackBody(id1), consumer->writeBackBody(id2); // the functors read State
+				}
+				if (!geom.Ig2_Sphere_Sphere_ScGeom::go(b1->shape, b2->shape, *b1->state, *b2->state, shift2, /*force*/ false, I)) return false;
+				phys.Ip2_FrictMat_FrictMat_CapillaryHertzPhys::go(b1->material, b2->material, I);
+				I->iterMadeReal = scene->iter;
+				auto* g = static_cast<ScGeom*>(I->geom.get());
+				auto* p = static_cast<CapillaryHertzPhys*>(I->phys.get());
+				if (!law.pairForces(g, p, I.get(), out)) {
+					scene->interactions->requestErase(I);
+					return false;
+				}
+#ifdef YADE_OPENMP
+#pragma omp critical(pendularTableSlot)
+#endif
+				{
+					if (e.slot < 0) {
+						e.slot = int(states.size());
+						states.emplace_back();
+						owners.push_back(nullptr);
+					}
+					pendular::adopt(states[e.slot], *p, *g, classes); // its class looked up (or added) under the lock
+					owners[e.slot] = I.get();
+				}
+				p->tableSlot = e.slot;
+				e.real       = true;
+			} else {
+				S&             s        = states[e.slot];
+				const bool     across   = image.across(e);
+				const Vector3r shiftVel = image.shiftVel(e);
+				const auto     g        = pendular::pairGeometry(s.normal, s1, s2, shift2, shiftVel, dt, ratchet);
+				s.normal                = g.normal;
+				const auto     relative = [&]() {
+					Vector3r v = s2.velocity - s1.velocity;
+					if (across) v += shiftVel;
+					return v;
+				};
+				if (!law.pairLaw(g, s, id1, id2, relative, out)) {
+					scene->interactions->requestErase(e.I);
+					e.real = false;
+					return false;
+				}
+			}
+			return true;
 		};
 #ifdef YADE_OPENMP
 #pragma omp for schedule(dynamic, 1) nowait
 #endif
-	for (long i0 = 0; i0 < n; i0 += chunk) {
-		const long i1 = std::min(n, i0 + chunk);
-		std::fill(fromLanes, fromLanes + (i1 - i0), false);
-		if (useLanes) {
-			pendular::lanes::Contact<S> group[4];
-			long                        at[4];
-			int                         filled = 0;
+		for (long i0 = 0; i0 < n; i0 += chunk) {
+			const long i1 = std::min(n, i0 + chunk);
+			std::fill(fromLanes, fromLanes + (i1 - i0), false);
+			if (useLanes) {
+				pendular::lanes::Contact<S> group[4];
+				long                        at[4];
+				int                         filled = 0;
+				for (long i = i0; i < i1; i++) {
+					const pendular::TableEntry& e = entries[i];
+					if (!e.real || e.id1 < 0 || e.id2 < 0 || e.id1 >= known || e.id2 >= known) continue;
+					const BodySlot &s1 = bodies[e.id1], &s2 = bodies[e.id2];
+					if (s1.kind != BodySlot::sphere || s2.kind != BodySlot::sphere) continue;
+					S& st = states[e.slot];
+					if (!st.isContact) continue;
+					if constexpr (pendular::HasBridge<S>::value)
+						if (pendular::constantsOf(st).wet && !st.bridge) continue; // a bridge to make: one at a time
+					group[filled] = { &st, &s1, &s2, image.shift(e), image.shiftVel(e), image.across(e), &forces[i - i0] };
+					at[filled++]  = i - i0;
+					if (filled < 4) continue;
+					const int missed = pendular::lanes::run(group, dt);
+					for (int j = 0; j < 4; j++)
+						if (!(missed >> j & 1)) fromLanes[at[j]] = true, ++mineInLanes;
+					filled = 0;
+				}
+			}
 			for (long i = i0; i < i1; i++) {
-				const pendular::TableEntry& e = entries[i];
-				if (!e.real || e.id1 < 0 || e.id2 < 0 || e.id1 >= known || e.id2 >= known) continue;
-				const BodySlot &s1 = bodies[e.id1], &s2 = bodies[e.id2];
-				if (s1.kind != BodySlot::sphere || s2.kind != BodySlot::sphere) continue;
-				S& st = states[e.slot];
-				if (!st.isContact) continue;
-				if constexpr (pendular::HasBridge<S>::value)
-					if (pendular::constantsOf(st).wet && !st.bridge) continue; // a bridge to make: one at a time
-				const bool across = periodic && e.cellDist != Vector3i::Zero();
-				group[filled] = { &st, &s1, &s2, across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero(),
-					          across ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero(), across };
-				at[filled++] = i - i0;
-				if (filled < 4) continue;
-				pendular::lanes::Forces four[4];
-				const int               missed = pendular::lanes::run(group, dt, four);
-				for (int j = 0; j < 4; j++)
-					if (!(missed >> j & 1)) fromLanes[at[j]] = true, laneForces[at[j]] = four[j], ++mineInLanes;
-				filled = 0;
+				auto& out = forces[i - i0];
+				if (!fromLanes[i - i0] && !onePair(i, out)) continue;
+				const pendular::TableEntry& e   = entries[i];
+				const Body::id_t            id1 = e.id1, id2 = e.id2;
+				mine.force[id1] += out.force;
+				mine.force[id2] -= out.force;
+				if (out.torques) {
+					mine.torque[id1] += out.torque1;
+					mine.torque[id2] += out.torque2;
+				}
+				if (wantServo) {
+					// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
+					const S&       s      = states[e.slot];
+					const auto&    c      = pendular::constantsOf(s);
+					const Vector3r branch = (bodies[id2].position - bodies[id1].position) + image.shift(e);
+					pairsums::addServoTerm(servo, pendular::normalForce(s) + s.shearForce, branch, s.kn,
+					                       pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn));
+				}
 			}
 		}
-	for (long i = i0; i < i1; i++) {
-		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces out;
-		if (fromLanes[i - i0]) {
-			const auto& f = laneForces[i - i0];
-			out.force = f.force, out.torque1 = f.torque1, out.torque2 = f.torque2, out.torques = true;
-		} else if (!onePair(i, out))
-			continue;
-		const pendular::TableEntry& e   = entries[i];
-		const Body::id_t            id1 = e.id1, id2 = e.id2;
-		mine.force[id1] += out.force;
-		mine.force[id2] -= out.force;
-		if (out.torques) {
-			mine.torque[id1] += out.torque1;
-			mine.torque[id2] += out.torque2;
-		}
-		if (wantServo) {
-			// As SimpleShearServo's own sums (pairsums::reduceRealPairs): branch x2 - x1 across the boundary.
-			const BodySlot &s1 = bodies[id1], &s2 = bodies[id2];
-			const bool      across = periodic && e.cellDist != Vector3i::Zero();
-			const Vector3r  shift2 = across ? Vector3r(cellHsize * e.cellDist.cast<Real>()) : Vector3r::Zero();
-			const S&       s      = states[e.slot];
-			const auto&    c      = pendular::constantsOf(s);
-			const Vector3r branch = (s2.position - s1.position) + shift2;
-			pairsums::addServoTerm(servo, pendular::normalForce(s) + s.shearForce, branch, s.kn,
-			                       pendular::dampingCoefficient(c.dampingRatio, c.reducedMass, s.kn));
-		}
-	}
-	}
 		mine.servo = servo;
 #ifdef YADE_OPENMP
 #pragma omp atomic
@@ -418,20 +424,17 @@ template <class S> void PendularLoop::writeBackAll(const std::vector<S>& states)
 {
 	// The step's geometry again, from the bodies as the step gathered them: the objects get
 	// what the generic loop would have left in them.
-	const bool     periodic  = scene->isPeriodic;
-	const Matrix3r cellHsize = periodic ? scene->cell->hSize : Matrix3r::Zero();
-	const Real     dt        = scene->dt;
-	const bool     ratchet   = geomFunctor->avoidGranularRatcheting;
-	const long     n         = entries.size();
+	const CellImage image(*scene);
+	const Real      dt      = scene->dt;
+	const bool      ratchet = geomFunctor->avoidGranularRatcheting;
+	const long      n       = entries.size();
 #ifdef YADE_OPENMP
 #pragma omp parallel for schedule(static)
 #endif
 	for (long i = 0; i < n; i++) {
 		const pendular::TableEntry& e = entries[i];
 		if (!e.real) continue;
-		const Vector3r shift2   = cellHsize * e.cellDist.cast<Real>();
-		const Vector3r shiftVel = periodic ? scene->cell->intrShiftVel(e.cellDist) : Vector3r::Zero();
-		const auto     g        = pendular::currentGeometry(bodies[e.id1], bodies[e.id2], shift2, shiftVel, dt, ratchet);
+		const auto g = pendular::currentGeometry(bodies[e.id1], bodies[e.id2], image.shift(e), image.shiftVel(e), dt, ratchet);
 		pendular::writeBack(states[e.slot], g, *static_cast<ScGeom*>(e.I->geom.get()), *static_cast<CapillaryHertzPhys*>(e.I->phys.get()));
 	}
 }

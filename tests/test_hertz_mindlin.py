@@ -1,6 +1,4 @@
 """Dry contact mechanics of the law: Hertz, Mindlin tangential force, Coulomb, damping."""
-import math
-
 import numpy as np
 import pytest
 from yade import Vector3

@@ -3,7 +3,6 @@ contact against the derivative of its force and against the plugin's, and a buil
 against its spec."""
 import math
 
-import numpy as np
 import pytest
 
 from yade_scripts.core import model, plan, registry, scene_spec, units

@@ -216,9 +216,7 @@ def same_mechanics(ours, theirs, tolerance=MECHANICS_TOLERANCE):
 
 
 def main():
-    rounds.quick_environment(sys.argv)
-    N = common.env_int("BENCH_N", 4000)
-    warmup, steps = common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", 1000)
+    N, warmup, steps = rounds.sizes(sys.argv, 1000)
     state = common.sheared_state(N, 2.0)
     if "--child" in sys.argv:
         json.dump(ours_case(state, warmup, steps), sys.stdout)

@@ -35,9 +35,7 @@ def run_case(N, wet, lanes, warmup, steps):
 
 
 def main():
-    rounds.quick_environment(sys.argv)
-    N = common.env_int("BENCH_N", 4000)
-    warmup, steps = common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", 1500)
+    N, warmup, steps = rounds.sizes(sys.argv, 1500)
     os.makedirs(common.OUT, exist_ok=True)
     if "--child" in sys.argv:
         odd = int(os.environ.get("BENCH_LANES_ODD", "0"))

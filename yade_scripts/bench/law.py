@@ -103,9 +103,8 @@ def time_cases(state, warmup, steps):
 
 
 def main():
-    rounds.quick_environment(sys.argv)
-    N, strain = env_int("BENCH_N", 4000), float(os.environ.get("BENCH_STRAIN", 2.0))
-    warmup, steps, rounds = env_int("BENCH_WARMUP", 200), env_int("BENCH_STEPS", 800), env_int("BENCH_ROUNDS", 3)
+    N, warmup, steps = rounds.sizes(sys.argv, 800)
+    strain, n_rounds = float(os.environ.get("BENCH_STRAIN", 2.0)), env_int("BENCH_ROUNDS", 3)
     os.makedirs(OUT, exist_ok=True)
     if "--child" in sys.argv:
         json.dump(time_cases(sheared_state(N, strain), warmup, steps), sys.stdout)
@@ -113,7 +112,7 @@ def main():
     t0 = time.time()
     sheared_state(N, strain)
     print(f"bench-law: sheared state of N = {N} ready ({time.time() - t0:.0f} s)", file=sys.stderr)
-    report(rounds.alternate("yade_scripts.bench.law", rounds), N)
+    report(rounds.alternate("yade_scripts.bench.law", n_rounds), N)
 
 
 def report(rows, N):

@@ -13,6 +13,8 @@ import sys
 
 import numpy as np
 
+from yade_scripts.bench import common
+
 # At least a second per timing: O.run(n, True) returns with a coarse granularity.
 QUICK = dict(BENCH_N="1000", BENCH_WARMUP="100", BENCH_STEPS="1500", BENCH_ROUNDS="2")
 
@@ -22,6 +24,13 @@ def quick_environment(argv):
     if "--quick" in argv:
         for k, v in QUICK.items():
             os.environ.setdefault(k, v)
+
+
+def sizes(argv, steps):
+    """A benchmark's (N, warmup, steps), with ``--quick`` applied first: BENCH_N (default
+    4000), BENCH_WARMUP (200) and BENCH_STEPS (``steps``)."""
+    quick_environment(argv)
+    return common.env_int("BENCH_N", 4000), common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", steps)
 
 
 def alternate(module, rounds, threads=(1, 2), env=None):

@@ -95,9 +95,7 @@ def run_case(N, wet, I, loop, busy, warmup, steps):
 
 
 def main():
-    rounds.quick_environment(sys.argv)
-    N = common.env_int("BENCH_N", 4000)
-    warmup, steps = common.env_int("BENCH_WARMUP", 200), common.env_int("BENCH_STEPS", 1000)
+    N, warmup, steps = rounds.sizes(sys.argv, 1000)
     os.makedirs(common.OUT, exist_ok=True)
     if "--child" in sys.argv:
         json.dump([run_case(N, *case, warmup, steps) for case in CASES], sys.stdout)

@@ -4,8 +4,8 @@ NewtonIntegrator) from one sheared wet packing (N = 1000), dry and wet, in this 
 OpenMP thread count (YADE reads OMP_NUM_THREADS at start-up only, so each count needs its
 own process). Prints one JSON line: per P*, for one step, 1000 steps, and 1000 steps with a
 checkpoint and resume after 500, the largest force, torque and pair-force differences over
-the largest force, and whether pairs, contact and bridge states, ages and endings are
-identical; writes the generic route's 1000-step forces to ``OUT/generic-P*.npy`` (the test
+the largest force, whether pairs, contact and bridge states, ages and endings are
+identical, and how many of the potential pairs' checks the fast route's last step skipped; writes the generic route's 1000-step forces to ``OUT/generic-P*.npy`` (the test
 compares them across thread counts, from the same start: the sheared state is made once,
 and kept in ``START``)."""
 import json
@@ -63,7 +63,9 @@ def state_after(start, loop, p_star, out, steps, resume_at=None):
                               (i.phys.isContact, i.phys.bridge, _nan_none(i.phys.contactStart), _nan_none(i.phys.bridgeStart)))
              for i in O.interactions if i.isReal}
     forces = np.array([tuple(O.forces.f(b.id)) + tuple(O.forces.t(b.id)) for b in O.bodies])
-    return forces, pairs, sorted(endings)
+    engine = pendular.interaction_loop(O.engines)
+    checks = dict(skipped=engine.skippedChecks if loop == "fast" else 0, potential=sum(1 for i in O.interactions if not i.isReal))
+    return forces, pairs, sorted(endings), checks
 
 
 def differences(fast, generic):
@@ -74,7 +76,8 @@ def differences(fast, generic):
     return dict(force=float(np.abs(fast[0] - generic[0]).max()) / scale, pair_force=pair_diff / scale, same_pairs=same_pairs,
                 same_states=same_pairs and all(fast[1][k][1] == generic[1][k][1] for k in generic[1]),
                 same_endings=fast[2] == generic[2], endings=len(generic[2]),
-                distant_bridges=sum(1 for v in generic[1].values() if v[1][1] and not v[1][0]))
+                distant_bridges=sum(1 for v in generic[1].values() if v[1][1] and not v[1][0]),
+                skipped_checks=fast[3]["skipped"], potential_pairs=fast[3]["potential"])
 
 
 def compare(cache, start_path, out):

@@ -16,7 +16,7 @@ YOUNG, POISSON = 1e5, 0.3
 
 
 def pair_scene(ip2, gap, periodic=False, friction=0.3, dt=1e-4, centre=(5.0, 5.0, 5.0), direction=(1, 0, 0),
-               offset=(0, 0, 0), hsize=None, vel_grad=None, free=False, density=1.0, radii=(RADIUS, RADIUS)):
+               offset=(0, 0, 0), hsize=None, vel_grad=None, free=False, density=1.0, radii=(RADIUS, RADIUS), loop="fast"):
     """Two spheres of ``radii`` at surface gap ``gap`` along ``direction``; sphere 2 is shifted
     by ``offset`` (e.g. a cell period). Returns the two bodies and the Law2 functor."""
     O.reset()
@@ -35,7 +35,7 @@ def pair_scene(ip2, gap, periodic=False, friction=0.3, dt=1e-4, centre=(5.0, 5.0
         if not free:
             b.state.blockedDOFs = "xyzXYZ"
     O.bodies.append([b1, b2])
-    engines, law = contact_engines(ip2, min(radii), O.materials)
+    engines, law = contact_engines(ip2, min(radii), O.materials, loop=loop)
     O.engines = [wrapper.ForceResetter()] + engines + [wrapper.NewtonIntegrator(damping=0)]
     O.dt = dt
     return b1, b2, law

@@ -56,6 +56,9 @@ def test_one_thread_gives_the_generic_route_bit_for_bit(agreement):
         assert r["resumed"]["force"] <= 1e-6 and r["resumed"]["pair_force"] <= 1e-6, (p_star, r["resumed"])
         assert _same_pairs_and_states(r["resumed"]), (p_star, r["resumed"])
         assert r["steps"]["endings"] > 0
+        # ...with the distance checks of the potential pairs found apart by more than the bodies
+        # have moved since skipped (the last step skipped 53 % dry and 80 % wet at N = 4000).
+        assert r["steps"]["skipped_checks"] > 0.3 * r["steps"]["potential_pairs"], (p_star, r["steps"])
     assert results[1]["1"]["steps"]["distant_bridges"] > 0  # the wet case had bridges across gaps
 
 

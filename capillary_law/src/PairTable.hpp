@@ -33,6 +33,7 @@ namespace pendular {
 		Body::id_t   id1, id2;
 		Vector3i     cellDist;
 		int          slot = -1;    // its state's index, kept when the pair ends (-1: never real in this table)
+		float        clear = -1;   // a potential pair apart by more than the bodies can move while PendularLoop's reach stays below this
 		bool         real = false; // a real pair (its state at ``slot``), else a potential one
 	};
 

@@ -9,6 +9,8 @@
 #include <pkg/common/Sphere.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #ifdef YADE_OPENMP
@@ -33,10 +35,19 @@ namespace {
 		        , hSize(cell ? cell->hSize : Matrix3r::Zero())
 		{
 		}
-		bool     across(const pendular::TableEntry& e) const { return cell && e.cellDist != Vector3i::Zero(); }
-		Vector3r shift(const pendular::TableEntry& e) const { return across(e) ? Vector3r(hSize * e.cellDist.cast<Real>()) : Vector3r::Zero(); }
-		Vector3r shiftVel(const pendular::TableEntry& e) const { return across(e) ? cell->intrShiftVel(e.cellDist) : Vector3r::Zero(); }
+		// Inline: called once or more per pair (out of line, 3 % of a dry step in calls).
+		__attribute__((always_inline)) bool across(const pendular::TableEntry& e) const { return cell && e.cellDist != Vector3i::Zero(); }
+		__attribute__((always_inline)) Vector3r shift(const pendular::TableEntry& e) const { return across(e) ? Vector3r(hSize * e.cellDist.cast<Real>()) : Vector3r::Zero(); }
+		__attribute__((always_inline)) Vector3r shiftVel(const pendular::TableEntry& e) const { return across(e) ? cell->intrShiftVel(e.cellDist) : Vector3r::Zero(); }
 	};
+
+	// How far the reach (the largest distance a body has moved since reachFrom) may grow before a
+	// potential pair found ``gap`` apart at reach ``then`` can close: its gap shrinks by at most
+	// the two bodies' displacements since, each no more than the reach now plus then. Less 1e-9 of
+	// the detection distance, far above the rounding of the distances.
+	inline Real clearance(Real gap, Real detectionDistance, Real then) { return 0.5 * (gap - 1e-9 * detectionDistance) - then; }
+	// A positive clearance as a float no larger (rounding to nearest moves it by 2^-24 of itself at most).
+	inline float downToFloat(Real c) { return float(c * (1 - 0x1p-23)); }
 }
 
 void PendularLoop::gatherBodies()
@@ -70,6 +81,27 @@ pendular::BodySlot* PendularLoop::bodiesToFill(size_t n)
 		refreshNext = false;
 	}
 	return nextBodies.data();
+}
+
+Real PendularLoop::reach()
+{
+	// Only where a PendularSync marks the sync points, after which Python may have changed radii,
+	// bodies or the detection factor: without one, every potential pair is checked every step.
+	if (!syncEngine) return std::numeric_limits<Real>::infinity();
+	const long n = bodies.size();
+	if (reachRebuilds != rebuilds || reachEpoch != pendular::syncEpoch() || long(reachFrom.size()) != n) {
+		reachFrom.resize(n);
+		for (long id = 0; id < n; id++)
+			reachFrom[id] = bodies[id].position;
+		for (auto& e : entries)
+			e.clear = -1;
+		reachRebuilds = rebuilds, reachEpoch = pendular::syncEpoch();
+		return 0;
+	}
+	Real farthest = 0;
+	for (long id = 0; id < n; id++)
+		if (bodies[id].kind == BodySlot::sphere) farthest = math::max(farthest, (bodies[id].position - reachFrom[id]).squaredNorm());
+	return math::sqrt(farthest);
 }
 
 void PendularLoop::prepareSums(size_t n)
@@ -243,7 +275,8 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 	int         team  = 1;
 	// Four persisting contacts at a time where the CPU has AVX2 (PairLanes.hpp); the rest one at a time.
 	const bool useLanes = lanes && pendular::lanes::available() && ratchet && !scene->trackEnergy;
-	long       inLanes  = 0;
+	const Real reachNow = reach();
+	long       inLanes  = 0, skipped = 0;
 #ifdef YADE_OPENMP
 #pragma omp parallel
 #endif
@@ -267,7 +300,7 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 		constexpr long                                     chunk = 256;
 		Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces forces[chunk]; // the chunk's, from the lanes or one pair
 		bool                                               fromLanes[chunk];
-		long                                               mineInLanes = 0;
+		long                                               mineInLanes = 0, mineSkipped = 0;
 		// Inline: out of line, a lambda of a template is called through the PLT, once per pair.
 		const auto onePair = [&](long i, Law2_ScGeom_CapillaryHertzPhys_Pendular::PairForces& out) __attribute__((always_inline)) -> bool {
 			pendular::TableEntry& e   = entries[i];
@@ -291,7 +324,16 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			const Vector3r shift2 = image.shift(e);
 			if (!e.real) {
 				// The geometry functor's own test for a potential pair, in its arithmetic.
-				if (math::pow(detection * (s1.radius + s2.radius), 2) - ((s2.position + shift2) - s1.position).squaredNorm() < 0) return false;
+				const Real detectionDistance = detection * (s1.radius + s2.radius), distanceSq = ((s2.position + shift2) - s1.position).squaredNorm();
+				if (math::pow(detectionDistance, 2) - distanceSq < 0) {
+					// Within the cell: skipped until the bodies can have closed the gap (an image's shift moves with the cell).
+					// A clearance found earlier stays valid: it is written only where the pair may be skipped next step.
+					if (!image.across(e)) {
+						const Real c = clearance(math::sqrt(distanceSq) - detectionDistance, detectionDistance, reachNow);
+						if (c > reachNow) e.clear = downToFloat(c);
+					}
+					return false;
+				}
 				// A new real pair: made by the functors on YADE's objects, as the generic loop makes it.
 				const shared_ptr<Interaction>& I  = intrs[i];
 				const shared_ptr<Body>&        b1 = Body::byId(id1, scene);
@@ -374,7 +416,13 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 			}
 			for (long i = i0; i < i1; i++) {
 				auto& out = forces[i - i0];
-				if (!fromLanes[i - i0] && !onePair(i, out)) continue;
+				if (!fromLanes[i - i0]) {
+					if (!entries[i].real && reachNow < entries[i].clear) { // apart by more than the bodies have moved
+						++mineSkipped;
+						continue;
+					}
+					if (!onePair(i, out)) continue;
+				}
 				const pendular::TableEntry& e   = entries[i];
 				const Body::id_t            id1 = e.id1, id2 = e.id2;
 				mine.force[id1] += out.force;
@@ -398,8 +446,13 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 #pragma omp atomic
 #endif
 		inLanes += mineInLanes;
+#ifdef YADE_OPENMP
+#pragma omp atomic
+#endif
+		skipped += mineSkipped;
 	}
-	laneContacts = inLanes;
+	laneContacts  = inLanes;
+	skippedChecks = skipped;
 	for (size_t k = team; k < sums.size(); k++) // a smaller team than OpenMP's maximum: the rest of the sums too
 		zeroSums(sums[k]);
 	if (!badBody.empty()) throw std::invalid_argument(badBody);

@@ -46,6 +46,12 @@ class PendularLoop : public GlobalEngine {
 	long                            nextBodiesIter = -1, nextBodiesEpoch = -1;
 	bool                            refreshNext    = true; // nextBodies' kinds and radii are older than the last gather
 	bool                            syncEngine     = false; // a PendularSync is in O.engines
+	// The potential pairs' distance checks, skipped while no two bodies can have closed a pair's
+	// gap: each step's reach is the largest distance a body has moved from reachFrom, the
+	// positions at the last table rebuild or sync point (Python may change radii there).
+	std::vector<Vector3r> reachFrom;
+	long                  reachRebuilds = -1, reachEpoch = -1;
+	Real                  reach();
 	// Each thread's sums of the pairs' forces and torques, by body id (the ForceContainer's
 	// addForce writes shared words that two threads calling it for every pair keep pulling from
 	// each other's cache). SphereNewtonIntegrator integrates with them directly; they reach the
@@ -106,7 +112,7 @@ public:
 	YADE_CLASS_BASE_DOC_ATTRS_CTOR_PY(PendularLoop, GlobalEngine,
 		R"""(What :yref:`InteractionLoop` does with the functors ``[Ig2_Sphere_Sphere_ScGeom], [Ip2_FrictMat_FrictMat_CapillaryHertzPhys], [Law2_ScGeom_CapillaryHertzPhys_Pendular]``, for scenes of spheres only, on a table of the pairs in flat arrays.
 
-The table holds every pair of the interaction container, in its order: ids, periodic image, and for each real pair its constants and state (contact and tangential force, stiffness, bridge, ages, last geometry; a dry scene's table has no bridge state). Body positions, velocities, spins and radii are gathered once per step. One pass per step does the distance check of the potential pairs, the geometry of the real ones (Ig2_Sphere_Sphere_ScGeom's arithmetic, from the gathered arrays), the law (the same template as :yref:`Law2_ScGeom_CapillaryHertzPhys_Pendular`'s), each thread's force sums per body and, on the steps the :yref:`SimpleShearServo` updates in, its stress sums. On one thread the numbers are those of the generic loop, bit for bit; on more, the same to the rounding of the sums' order.
+The table holds every pair of the interaction container, in its order: ids, periodic image, and for each real pair its constants and state (contact and tangential force, stiffness, bridge, ages, last geometry; a dry scene's table has no bridge state). Body positions, velocities, spins and radii are gathered once per step. One pass per step does the distance check of the potential pairs (not of those found apart by more than the bodies have moved since: ``skippedChecks``), the geometry of the real ones (Ig2_Sphere_Sphere_ScGeom's arithmetic, from the gathered arrays), the law (the same template as :yref:`Law2_ScGeom_CapillaryHertzPhys_Pendular`'s), each thread's force sums per body and, on the steps the :yref:`SimpleShearServo` updates in, its stress sums. On one thread the numbers are those of the generic loop, bit for bit; on more, the same to the rounding of the sums' order.
 
 Pairs are created and ended on YADE's objects as the generic loop does (the functors make a new pair's geometry and physics; an ended pair is erased), so the collider's view and ``isReal`` stay right. Between two sync points no step touches a real pair's ScGeom or CapillaryHertzPhys: :yref:`PendularSync` (last before the Python engines) writes the table into them before any Python engine runs, when ``O.run(n)`` ends, at a pause or an ``O.step()``, and when the run stops on a fault; ``sync()`` does it by hand. While a run goes on in the background (``O.run()`` without waiting), Python reads the pairs as they were at the last sync point. The table is rebuilt from the container when the collider has run (real pairs keep their state, by identity) and read again from the objects after ``O.load``, after the liquid is changed (``Ip2...updateLiquid``) and after ``reload()``.
 
@@ -116,6 +122,7 @@ Pairs are created and ended on YADE's objects as the generic loop does (the func
 		((shared_ptr<Law2_ScGeom_CapillaryHertzPhys_Pendular>,lawFunctor,new Law2_ScGeom_CapillaryHertzPhys_Pendular,,"Contact law."))
 		((bool,lanes,true,Attr::noSave,"Four persisting contacts at a time (their geometry and law in AVX2 lanes, ``PairLanes.hpp``) where the CPU has AVX2 (``lanesAvailable``), the geometry functor avoids granular ratcheting and energy is not tracked; every other pair one at a time. The numbers are the same bit for bit; ``make bench-lanes`` measured the kernel at about 1.8x one pair at a time. False: every pair one at a time. Not saved: a checkpoint loads with the plugins before it, and a run takes the lanes the machine it goes on has."))
 		((long,laneContacts,0,(Attr::readonly|Attr::noSave),"Contacts the last step computed in lanes (0 with ``lanes`` off or not available here)."))
+		((long,skippedChecks,0,(Attr::readonly|Attr::noSave),"Potential pairs whose distance check the last step skipped: found apart, within the cell, by more than twice the largest distance a body has moved since (counted from the last table rebuild or sync point), they cannot have come within reach. Skipping changes no number. Always 0 without a :yref:`PendularSync` (nothing then marks where Python may have changed radii or bodies)."))
 		((int,threads,0,Attr::noSave,"OpenMP threads of every parallel region of the step from this engine on (and, set through the simulation's own thread at each step, of the next steps'); 0: OpenMP's default (``OMP_NUM_THREADS``). ``yade_scripts.threads.fit_to_idle_cores`` lowers it when fewer cores are idle: a parallel region ends in a barrier, which waits for a thread the busy core does not run. Not saved: a run fits it to the machine it goes on.")),
 		/*ctor*/,
 		.def("sync", &PendularLoop::sync, "Write the table's pair states into YADE's interaction objects now (done by :yref:`PendularSync` at every sync point).")

@@ -17,8 +17,11 @@ from yade_scripts.core.params import ShearParams
 pytestmark = [pytest.mark.yade, pytest.mark.slow]
 O = shear.O
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# Dry, N = 1000, I = 3.16e-3, at strain 3: written at 849e0c2, before the lanes (bd0ae94).
-STORED = os.path.join(REPO, "analysis", "reference", "quasistatic-replicas", "qs-Pinf-I0.00316-seed4")
+# A wet run, N = 200, P* = 1, I = 0.1, to strain 1, written at 849e0c2 (before the lanes,
+# bd0ae94) by the campaign's worktree: ShearRun.create(ShearParams(N=200, I=0.1, P_star=1.0,
+# strain=1.0, record_every=0.01, checkpoint_every=0.5), ...).run(). Kept here, not taken from
+# analysis/reference, whose chain states come and go as the campaign saves.
+STORED = os.path.join(REPO, "tests", "data", "checkpoint-849e0c2")
 
 
 def _within(value, series, sd=4):
@@ -32,7 +35,7 @@ def test_an_older_checkpoint_loads_and_runs_on(tmp_path):
     shutil.copytree(STORED, above)  # the reference folder itself stays untouched
     meta = json.loads((above / "checkpoint.json").read_text())
     stored = runfolder.RunFolder(str(above)).timeseries().iloc[-40:]  # its last 0.4 strain
-    params = ShearParams.from_record(dict(meta["params"], strain=0.02, target_mu=0.0))
+    params = ShearParams.from_record(dict(meta["params"], strain=0.02))
     run = shear.ShearRun.continue_from(str(above), params, str(tmp_path / "on"), log=open(os.devnull, "w"))
     assert O.iter == meta["iter"] and len(O.bodies) == meta["params"]["N"]
     loop = next(e for e in O.engines if type(e).__name__ == "PendularLoop")

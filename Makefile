@@ -162,8 +162,11 @@ quasistatic-replicas:  ## 5 chains per P* = 1 and dry, I = 0.1 down to 1e-3 (N =
 REFERENCE_FROM ?= results/quasistatic-replicas
 REFERENCE_COMMIT ?= $(shell git rev-parse --short HEAD)
 REFERENCE = analysis/reference/quasistatic-replicas
+# The commit string reaches the recipes' shell through the environment, so that any text
+# (apostrophes and quotes included) passes as it is written.
+reference-data campaign-save: export REFERENCE_COMMIT := $(REFERENCE_COMMIT)
 reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=...)
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit '$(REFERENCE_COMMIT)'
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit "$$REFERENCE_COMMIT"
 stop-replay:  ## the stop of this checkout replayed on analysis/reference's replicas, with their chi-square
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-replay $(REFERENCE) --out results/stop-replay
 reference-report:  ## the study report of analysis/reference, into results/reference-report
@@ -175,7 +178,7 @@ reference-report:  ## the study report of analysis/reference, into results/refer
 # back into results/CAMPAIGN on a fresh clone, where the campaign's make target goes on.
 CAMPAIGN ?= finite-size
 campaign-save:  ## CAMPAIGN=finite-size|quasistatic-replicas: finished runs and chain states kept in analysis/reference
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit '$(REFERENCE_COMMIT)'
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit "$$REFERENCE_COMMIT"
 campaign-restore:  ## CAMPAIGN=...: analysis/reference/CAMPAIGN put back into results/CAMPAIGN to go on
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --restore
 

@@ -19,11 +19,12 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TABLE = "description N I P_star strain record_every checkpoint_every\n{rows}"
 
 
-def _sweep(table, out, cache, *extra, wait=True):
+def _sweep(table, out, cache, *extra, wait=True, start_new_session=False):
     cmd = [sys.executable, "-m", "yade_scripts.sweep", str(table), "--out", str(out), "--workers", "2", *extra]
     env = dict(os.environ, WETGRAN_PACKINGS=cache)
     if not wait:
-        return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=start_new_session)
     return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
 
 
@@ -80,6 +81,50 @@ def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
     ts = pd.read_csv(out / "long" / "timeseries.csv")
     steps = np.diff(ts["iter"])
     assert (steps == steps[0]).all() and ts["strain"].iloc[-1] == pytest.approx(3.0, abs=0.011)
+
+
+def _until_checkpointed(proc, folder, strain):
+    """Wait (at most 300 s) until the run in ``folder`` has checkpointed past ``strain``."""
+    deadline = time.time() + 300
+    while True:
+        assert proc.poll() is None and time.time() < deadline, proc.stdout.read()[-3000:]
+        try:
+            if json.loads((folder / "checkpoint.json").read_text())["strain"] >= strain:
+                return
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.2)
+
+
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
+def test_a_stopped_sweep_spends_no_try_and_resumes(cache, tmp_path, how):
+    # Ctrl-C in a terminal sends SIGINT to the whole process group (the sweep, the Dask
+    # workers, the runs); SIGTERM to the sweep alone is what a batch system sends. Either way
+    # the run checkpoints and its try does not count, or three stops would fail it (--tries 3).
+    table = tmp_path / "t.table"
+    table.write_text(TABLE.format(rows="long 200 0.1 1 2 0.01 0.3\n"))
+    out = tmp_path / "out"
+    for stop in range(3):
+        proc = _sweep(table, out, cache, wait=False, start_new_session=True)
+        try:
+            _until_checkpointed(proc, out / "long", 0.3 * (stop + 1))
+            if how == "ctrl-c":
+                os.killpg(proc.pid, signal.SIGINT)
+            else:
+                proc.send_signal(signal.SIGTERM)
+            output = proc.communicate(timeout=120)[0]
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+        assert proc.returncode == 1 and "start it again to finish the rest" in output, output[-3000:]
+        tries = json.loads((out / "long" / "attempts.json").read_text())
+        assert [t.get("outcome") for t in tries] == ["stopped"] * (stop + 1), (tries, output[-3000:])
+    last = _sweep(table, out, cache)
+    assert last.returncode == 0, last.stdout[-3000:] + last.stderr[-3000:]
+    tries = json.loads((out / "long" / "attempts.json").read_text())
+    assert [t.get("outcome") for t in tries] == ["stopped"] * 3 + ["complete"]
+    ts = pd.read_csv(out / "long" / "timeseries.csv")
+    assert ts["strain"].iloc[-1] == pytest.approx(2.0, abs=0.011)
 
 
 def test_a_bad_table_starts_nothing(cache, tmp_path):

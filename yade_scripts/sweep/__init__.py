@@ -34,7 +34,9 @@ again, resuming its checkpoint, and after the last one the sweep writes the run 
 ``failed`` summary naming its log (``DIR/<name>/run.log``). A run that diverged is failed
 at once. Failed runs are left alone by later starts unless ``--retry-failed``. Ctrl-C or
 SIGTERM writes ``DIR/STOP``: each running run checkpoints and stops, the queued ones do not
-start, and a second start finishes only what is missing. ``DIR`` holds the table
+start, and a second start finishes only what is missing. Send SIGTERM to the sweep alone:
+sent to its process group it also kills the local workers, whose tries then count (Ctrl-C
+reaches the group too, but the workers ignore SIGINT: ``worker_setup``). ``DIR`` holds the table
 (``table.txt``) and ``summary.csv`` (``core.collect``), rewritten as runs end; a material
 card there (``DIR/card.toml``, from ``cli/card.py``) is copied into each run folder.
 

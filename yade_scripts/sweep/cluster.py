@@ -3,6 +3,8 @@ dask-jobqueue's SLURM or PBS cluster; and waiting on its futures while watching 
 import os
 import time
 
+from . import worker_setup
+
 CONNECTION_LOST = "scheduler-connection-lost"  # distributed's reason for futures cancelled by a lost connection
 TLS_FOLDER = ".tls"  # --tls: the sweep's temporary credentials, for the jobs to read (shared file system)
 
@@ -37,7 +39,8 @@ def client(args):
         return Client(cluster), cluster
     web = _web(args)
     cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                           host="127.0.0.1", dashboard_address=web.pop("dashboard_address"), scheduler_kwargs=web)
+                           host="127.0.0.1", dashboard_address=web.pop("dashboard_address"), scheduler_kwargs=web,
+                           preload=[worker_setup.__name__])  # Ctrl-C stops the sweep, not its workers
     if args.dashboard:
         print(f"sweep: dashboard at {cluster.dashboard_link}", flush=True)
     return Client(cluster), cluster

@@ -28,6 +28,19 @@ def _sweep(table, out, cache, *extra, wait=True, start_new_session=False):
     return subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
 
 
+def _until_checkpointed(proc, folder, strain):
+    """Wait (at most 300 s) until the run in ``folder`` has checkpointed past ``strain``."""
+    deadline = time.time() + 300
+    while True:
+        assert proc.poll() is None and time.time() < deadline, proc.stdout.read()[-3000:]
+        try:
+            if json.loads((folder / "checkpoint.json").read_text())["strain"] >= strain:
+                return
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.2)
+
+
 def test_three_runs_then_a_second_start_skips_them(cache, tmp_path):
     table = tmp_path / "t.table"
     table.write_text(TABLE.format(rows="a 200 0.1 inf 1 0.01 0.5\nb 200 0.1 1 1 0.01 0.5\nc 200 0.2 inf 1 0.01 0.5\n"))
@@ -54,16 +67,7 @@ def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
     out = tmp_path / "out"
     proc = _sweep(table, out, cache, wait=False)
     try:
-        deadline = time.time() + 300
-        while True:  # until the run has checkpointed and gone on
-            assert proc.poll() is None and time.time() < deadline, proc.stdout.read()[-3000:]
-            try:
-                ckpt = json.loads((out / "long" / "checkpoint.json").read_text())
-                if ckpt["strain"] >= 0.6:
-                    break
-            except (OSError, ValueError, KeyError):
-                pass
-            time.sleep(0.2)
+        _until_checkpointed(proc, out / "long", 0.6)  # the run has checkpointed and gone on
         tries = json.loads((out / "long" / "attempts.json").read_text())
         assert len(tries) == 1 and "ended" not in tries[0]  # running
         sockets = listening(process_tree(proc.pid))
@@ -81,19 +85,6 @@ def test_a_killed_worker_is_retried_and_its_run_resumed(cache, tmp_path):
     ts = pd.read_csv(out / "long" / "timeseries.csv")
     steps = np.diff(ts["iter"])
     assert (steps == steps[0]).all() and ts["strain"].iloc[-1] == pytest.approx(3.0, abs=0.011)
-
-
-def _until_checkpointed(proc, folder, strain):
-    """Wait (at most 300 s) until the run in ``folder`` has checkpointed past ``strain``."""
-    deadline = time.time() + 300
-    while True:
-        assert proc.poll() is None and time.time() < deadline, proc.stdout.read()[-3000:]
-        try:
-            if json.loads((folder / "checkpoint.json").read_text())["strain"] >= strain:
-                return
-        except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.2)
 
 
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])

@@ -83,6 +83,10 @@ def test_the_shipped_reference_data_read_as_finished_runs():
         assert table["mu_star"].notna().all()
         ts = load_run(os.path.join(folder, table["run"].iloc[0])).ts
         assert list(ts.columns) == list(reference.COLUMNS) and len(ts) > 100
+        for run in table["run"]:  # a chain's run above is kept beside it, and named so from any clone
+            above = json.load(open(os.path.join(folder, run, runfolder.PARAMS))).get("continued_from")
+            assert above is None or (not os.path.isabs(above["folder"])
+                                     and os.path.isdir(os.path.join(folder, run, above["folder"]))), (run, above)
     assert reference.size(SHIPPED) < reference.LIMIT_BYTES
 
 
@@ -91,6 +95,22 @@ qs-I0.1     1000 0.1    1      4      1           1
 qs-I0.0316  1000 0.0316 1      4      1           1
 qs-I0.01    1000 0.01   1      4      1           1
 """
+
+
+def test_the_run_above_is_named_relative_to_the_run_and_others_are_kept_as_written(tmp_path):
+    sweep, dest = str(tmp_path / "sweep"), str(tmp_path / "ref")
+    _sweep(sweep, np.random.default_rng(6), going=False)
+    params = os.path.join(sweep, "qs-I0.0316", runfolder.PARAMS)
+    record = json.load(open(params))
+    above = dict(folder="/elsewhere/campaign/qs-I0.1", iter=7, I=0.1, strain=4.0)  # where it ran, not here
+    runfolder.write_json(params, dict(record, continued_from=above))
+    reference.export(sweep, dest)
+    got = json.load(open(os.path.join(dest, "qs-I0.0316", runfolder.PARAMS)))
+    assert got == dict(record, continued_from=dict(above, folder=os.path.join("..", "qs-I0.1")))
+    assert open(os.path.join(dest, "qs-I0.1", runfolder.PARAMS)).read() == \
+        open(os.path.join(sweep, "qs-I0.1", runfolder.PARAMS)).read()  # byte for byte
+    lone = dict(record, continued_from=dict(above, folder="/elsewhere/other/qs-I1"))
+    assert reference.portable_params(lone, {"qs-I0.1"}) == lone  # not kept here: no path to give
 
 
 def test_a_campaign_carries_the_state_its_chain_goes_on_from_and_is_put_back(tmp_path):

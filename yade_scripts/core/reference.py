@@ -2,7 +2,8 @@
 (``analysis/reference/<sweep>/``), from which ``python -m analysis study`` rebuilds the
 report and its figures as it does from the sweep itself.
 
-Per run folder: ``params.json`` and ``summary.json`` as the run wrote them, and its time
+Per run folder: ``params.json`` and ``summary.json`` as the run wrote them (but for the
+run above a chain's, named by a path relative to the run: ``portable_params``), and its time
 series cut to ``COLUMNS`` and gzip-compressed (``timeseries.csv.gz``, which
 ``runfolder.RunFolder`` reads where ``timeseries.csv`` is absent). Snapshots, endings,
 checkpoints and logs stay behind (they are the bulk). Only runs in a final state are
@@ -16,6 +17,7 @@ the run below it is exported. ``restore`` puts the kept runs back into a sweep f
 the sweep counts them as done and continues the chains from their checkpoints.
 """
 import gzip
+import json
 import os
 import shutil
 import time
@@ -34,6 +36,18 @@ LIMIT_BYTES = 10e6  # what the repository takes for reference data in all (analy
 STATE_FILES = (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE)
 
 
+def portable_params(params, siblings):
+    """``params`` (a run's ``params.json``) with ``continued_from.folder``, the run above it
+    in its chain by the absolute path of the machine it ran on, as ``../<name>`` where that
+    run is one of ``siblings`` (the runs kept beside it), so that the kept data points into
+    itself wherever it is cloned. Other params are returned as they are."""
+    above = params.get("continued_from")
+    if not above or os.path.basename(os.path.normpath(above["folder"])) not in siblings:
+        return params
+    name = os.path.basename(os.path.normpath(above["folder"]))
+    return dict(params, continued_from=dict(above, folder=os.path.join(os.pardir, name)))
+
+
 def chain_heads(sweep):
     """The finished runs of ``sweep`` that a run of its table (``TABLE``), not finished yet,
     continues from."""
@@ -49,6 +63,7 @@ def export(sweep, dest, commit=None, states_too=False):
     of the chain heads (``chain_heads``), and without those of runs no longer heads. Returns
     the names copied."""
     names, heads = [], chain_heads(sweep) if states_too else set()
+    siblings = {os.path.basename(p) for p in collect.run_folders(sweep)}
     for path in collect.run_folders(sweep):
         folder = runfolder.RunFolder(path)
         if folder.state() not in states.FINAL or folder.timeseries_file() is None:
@@ -56,9 +71,10 @@ def export(sweep, dest, commit=None, states_too=False):
         name = os.path.basename(path)
         out = runfolder.RunFolder(os.path.join(dest, name))
         os.makedirs(out.path, exist_ok=True)
-        for f in (runfolder.PARAMS, runfolder.SUMMARY):
-            with open(folder.file(f)) as fh:
-                runfolder.write_text(out.file(f), fh.read())
+        with open(folder.file(runfolder.PARAMS)) as fh:
+            runfolder.write_json(out.file(runfolder.PARAMS), portable_params(json.load(fh), siblings))
+        with open(folder.file(runfolder.SUMMARY)) as fh:
+            runfolder.write_text(out.file(runfolder.SUMMARY), fh.read())
         ts = folder.timeseries()
         kept = ts[[c for c in COLUMNS if c in ts.columns]]
         text = kept.to_csv(index=False, float_format=FLOAT_FORMAT)

@@ -42,9 +42,9 @@ def portable_params(params, siblings):
     run is one of ``siblings`` (the runs kept beside it), so that the kept data points into
     itself wherever it is cloned. Other params are returned as they are."""
     above = params.get("continued_from")
-    if not above or os.path.basename(os.path.normpath(above["folder"])) not in siblings:
+    name = os.path.basename(os.path.normpath(above["folder"])) if above else None
+    if name not in siblings:
         return params
-    name = os.path.basename(os.path.normpath(above["folder"]))
     return dict(params, continued_from=dict(above, folder=os.path.join(os.pardir, name)))
 
 

@@ -63,8 +63,9 @@ def export(sweep, dest, commit=None, states_too=False):
     of the chain heads (``chain_heads``), and without those of runs no longer heads. Returns
     the names copied."""
     names, heads = [], chain_heads(sweep) if states_too else set()
-    siblings = {os.path.basename(p) for p in collect.run_folders(sweep)}
-    for path in collect.run_folders(sweep):
+    paths = collect.run_folders(sweep)
+    siblings = {os.path.basename(p) for p in paths}
+    for path in paths:
         folder = runfolder.RunFolder(path)
         if folder.state() not in states.FINAL or folder.timeseries_file() is None:
             continue

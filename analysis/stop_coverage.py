@@ -158,8 +158,8 @@ def coverage_table(cases=CASES, n_series=1000, seed=0, judge=None):
 
 
 def _one(args):
-    case, n_series, seed = args
-    return coverage(case, run_case(case, n_series, seed))
+    index, n_series, seed = args  # a case by its index: its generators are closures, which do not pickle
+    return coverage(CASES[index], run_case(CASES[index], n_series, seed))
 
 
 def coverage_report(out, n_series=1000, seed=0, workers=1):
@@ -168,7 +168,7 @@ def coverage_report(out, n_series=1000, seed=0, workers=1):
     from concurrent.futures import ProcessPoolExecutor
 
     from . import markdown
-    jobs = [(c, n_series, seed + i) for i, c in enumerate(CASES)]
+    jobs = [(i, n_series, seed + i) for i in range(len(CASES))]
     if workers > 1:
         with ProcessPoolExecutor(workers) as pool:
             parts = list(pool.map(_one, jobs))

@@ -37,6 +37,15 @@ def test_ar1_series_have_the_stated_correlation_and_variance():
     assert x[:, 0].std() == pytest.approx(1.0, rel=0.05)
 
 
+def test_the_report_runs_its_cases_on_several_workers(tmp_path):
+    # make stop-coverage WORKERS=2 sends each case to a process; a case's generators are
+    # closures, so a worker must get it by index (a pickled case failed before any series ran)
+    import pandas as pd
+    sc.coverage_report(str(tmp_path), n_series=2, workers=2)
+    table = pd.read_csv(tmp_path / "coverage.csv")
+    assert list(table["case"].unique()) == [c.name for c in sc.CASES] and (table["series"] == 2).all()
+
+
 def _case(name):
     return next(c for c in sc.CASES if c.name == name)
 

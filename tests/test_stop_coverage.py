@@ -61,11 +61,11 @@ def test_the_reported_errors_cover_the_truth_fast(name):
     assert not _check(table), _check(table)
 
 
-# Cases that do not reach the goal yet (MODEL.md, "Coverage of the stop"): tau_int 10-30
-# (halves of 5-8 degrees of freedom in an 8-strain run, where Student's factor falls short
-# once the stop has chosen the moment), a slow mode the window cannot see, and transients
-# whose tail MSER leaves inside the window.
-SHORT = {"AR(1) tau 10", "AR(1) tau 20", "AR(1) tau 30", "two scales 5+60 (30 % slow)", "two scales 5+150 (50 % slow)",
+# Cases that do not reach the goal yet (MODEL.md, "Coverage of the stop"): tau_int 30
+# (halves of 5-6 degrees of freedom in an 8-strain run: 15 % of series give a bar, where
+# Student's factor falls short once the stop has chosen the moment), a slow mode the window
+# cannot see, and transients whose tail MSER leaves inside the window.
+SHORT = {"AR(1) tau 30", "two scales 5+60 (30 % slow)", "two scales 5+150 (50 % slow)",
          "transient 0.5 strain", "transient 1 strain", "transient 2 strain"}
 CLAIMS = 50  # series with an error bar needed to judge a coverage (fewer: the stop mostly declines)
 SERIES = 1000  # as MODEL.md's table: at 300 the bounds (+-4 points) cannot tell 90 % from 93 %

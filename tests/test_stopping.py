@@ -102,15 +102,33 @@ def test_a_window_given_sums_to_it():
 
 
 def test_a_transient_still_going_at_the_search_limit_is_not_steady():
-    """mu* relaxing by 50 sigma with an e-folding of 1.5 strain in a 6-strain run: still 5
-    sigma above its mean at the latest start MSER may return (3.25), so its best start is
-    that one; the transient is not over and the run may not stop."""
+    """mu* relaxing by 50 sigma with an e-folding of 1.5 strain in a 6-strain run: still 10
+    sigma above its mean at the latest start MSER may return (2.42: MSER reads the 275
+    records from 0.5 to 3.24, and searches the first 0.7 of them), so its best start is at
+    that limit; the transient is not over and the run may not stop."""
     ts = series(n=600)
     ts["s12"] += 1.0 * np.exp(-ts["strain"] / 1.5)
     v = stopping.judge(ts, TARGETS | {"mu_star": 0.05})
     assert "mu_star" in v.unresolved and "mu_star" in v.drifting and not v.met
     assert "transient not over (MSER start at its search limit): mu_star" in v.describe()
     assert v.as_record()["unresolved"] == ["mu_star"]
+
+
+def test_the_records_whose_error_is_reported_do_not_choose_the_start():
+    """The second half of the records after the earliest start (where the window's second
+    half, the one that reports, always lies) replaced by other records, higher by 2.5
+    sigma: the same start, as MSER reads only what comes before them, and another reported
+    error."""
+    ts = series()
+    ts["s12"] += 0.2 * np.exp(-ts["strain"] / 0.5)
+    other = ts.copy()
+    late = other.index[other["strain"] >= 0.5 + (20.0 - 0.5) / 2]
+    other.loc[late, ["s12", "Phi", "Delta"]] = series(seed=7).loc[late, ["s12", "Phi", "Delta"]]
+    other.loc[late, "s12"] += 0.05  # a step MSER reading the whole series would move its start for
+    v, w = stopping.judge(ts, TARGETS), stopping.judge(other, TARGETS)
+    assert v.start == w.start and v.start > 0.5 and v.unresolved == w.unresolved == ()
+    assert np.isfinite(v.errors["mu_star"].error) and v.errors["mu_star"].error != w.errors["mu_star"].error
+    assert "mu_star" in w.drifting and not v.drifting  # the step is the drift test's to see
 
 
 def test_a_drift_beyond_the_error_is_seen_and_ends_the_run_unsteady():

@@ -5,9 +5,11 @@ The rule, in order:
 
 1. **Averaging start.** The latest of the MSER-5 starts (``steady.steady_start``) of mu*,
    Phi and Delta, and never before ``minimum`` (``ShearParams.steady_from``, or
-   ``MIN_START``): a transient of any of the three ends the window's beginning. A start at
-   MSER's search limit (the first half of the records; in practice its last tenth, where
-   the flat score's best may lie beyond) means the transient is not over: not steady yet.
+   ``MIN_START``): a transient of any of the three ends the window's beginning. MSER reads
+   the first half of the records after ``minimum`` only, so that the records whose error bar
+   is reported (rule 2) do not choose the window either. A start at MSER's search limit
+   (the first ``MSER_SEARCH`` of what it reads; in practice its last tenth, where the flat
+   score's best may lie beyond) means the transient is not over: not steady yet.
 2. **Error bar of each target, one half deciding, the other reporting.** The error of the
    window's mean is predicted from each half alone, ``sigma sqrt(2 tau_int / n)`` with the
    half's sigma and tau_int (``autocorrelation``: corrected for the subtracted mean) and
@@ -187,19 +189,28 @@ def averaging_start(ts, minimum=MIN_START):
 
 
 MSER_BATCH = 5
+# MSER reads the first half of the records after the earliest start, and searches the first
+# MSER_SEARCH of them for its start: the window's second half, whose error bar is reported,
+# then decides neither the stop nor the start (MSER reading it would drop the early records
+# that disagree with it, and choose windows whose second half looks quiet). 0.7 keeps the
+# start's search range (0.35 of the records) near MSER's usual half of a whole series, for
+# the transients of 1-2 strains that real runs have after a continuation.
+MSER_SEARCH = 0.7
 UNRESOLVED_FROM = 0.9  # of MSER's search range: a start from there on means the transient is not over
 
 
 def _start(strain, series, minimum):
     """(start, the STEADY_SERIES whose MSER start sits at its search limit)."""
-    after = strain >= minimum
-    if after.sum() < 4 * MSER_BATCH:
+    after = np.nonzero(strain >= minimum)[0]
+    read = after[: len(after) // 2]
+    if len(read) < 4 * MSER_BATCH:
         return float(minimum), ()
-    strain = strain[after]
-    # steady_start's candidates end at half the batches; its score is flat near its minimum,
-    # so a start in the last tenth of them may have its best beyond: the limit.
-    limit = strain[int(UNRESOLVED_FROM * mser_candidates(int(after.sum()), MSER_BATCH)) * MSER_BATCH]
-    starts = {n: steady_start(strain, np.asarray(series[n], dtype=float)[after], batch=MSER_BATCH) for n in STEADY_SERIES}
+    strain = strain[read]
+    # steady_start's score is flat near its minimum, so a start in the last tenth of its
+    # candidates may have its best beyond: the limit.
+    limit = strain[int(UNRESOLVED_FROM * mser_candidates(len(read), MSER_BATCH, MSER_SEARCH)) * MSER_BATCH]
+    starts = {n: steady_start(strain, np.asarray(series[n], dtype=float)[read], batch=MSER_BATCH, max_fraction=MSER_SEARCH)
+              for n in STEADY_SERIES}
     return max(float(minimum), *starts.values()), tuple(n for n, s in starts.items() if s >= limit)
 
 

@@ -165,12 +165,14 @@ def _one(args):
 def coverage_report(out, n_series=1000, seed=0, workers=1):
     """``coverage_table`` of ``CASES`` (on ``workers`` processes, one case each) as
     ``out/coverage.csv`` and ``out/report.md``; returns the report's path."""
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     from . import markdown
     jobs = [(i, n_series, seed + i) for i in range(len(CASES))]
     if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+        # spawned, not forked: a caller with threads (BLAS, a Dask client, pytest's) may deadlock a fork
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             parts = list(pool.map(_one, jobs))
     else:
         parts = [_one(j) for j in jobs]

@@ -5,7 +5,11 @@ and ``O.forces.f(i)`` after ``O.run(n)``, ``O.step()`` and a pause, against the 
 SphereNewtonIntegrator keeps the bodies in its own array and lets ``State`` lag between sync
 points; a read that missed the write-back would be at least one step behind. So each
 difference is bounded by a millionth of what one step changes (measured on the generic route),
-far above two threads' round-off at these step counts and far below a step's staleness."""
+far above two threads' round-off at these step counts and far below a step's staleness.
+
+The free run is paused a few dozen steps after it started, not after a fixed time: two
+threads' round-off grows with the steps (measured at N = 64: 4e-10 of a step's change after
+735 steps, 1.2e-7 after 6947), and a time lets a fast machine take thousands."""
 import os
 import time
 
@@ -19,6 +23,7 @@ pytestmark = pytest.mark.yade
 
 O = shear.O
 STALE_FRACTION = 1e-6
+FREE_STEPS = 30  # the free run's steps before the pause is asked for
 
 
 def _read():
@@ -43,8 +48,11 @@ def fast_reads(cache, tmp_path_factory):
     reads.append(("O.run(200)", O.iter, _read()))
     O.step()
     reads.append(("O.step()", O.iter, _read()))
+    start = O.iter
     O.run()
-    time.sleep(0.3)
+    deadline = time.monotonic() + 60
+    while O.iter < start + FREE_STEPS and time.monotonic() < deadline:
+        time.sleep(1e-4)
     shear.pause()  # O.pause() and the end of the step in progress (O.wait() returns before it)
     reads.append(("pause", O.iter, _read()))
     return reads
@@ -53,7 +61,7 @@ def fast_reads(cache, tmp_path_factory):
 @pytest.mark.slow
 def test_the_shell_reads_bodies_and_forces_of_the_current_step(cache, tmp_path, fast_reads):
     _create(cache, tmp_path, "generic")
-    assert fast_reads[-1][1] > fast_reads[-2][1] + 1, "the free run was paused before it stepped"
+    assert fast_reads[-1][1] >= fast_reads[-2][1] + FREE_STEPS, "the free run was paused before it stepped"
     for case, it, fast in fast_reads:
         if it > O.iter:  # the previous case left the generic run one step on
             O.run(it - O.iter, True)

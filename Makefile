@@ -152,7 +152,7 @@ study-local:  ## 16 of the study's state points here, then the study report (abo
 # first: capillary_law/yade-env python3 -m yade_scripts.cli.plan TABLE --cores 2 --continuation
 quasistatic-local:  ## one chain per P* = 1 and dry, I = 0.1 down to 3.16e-3 (N = 1000)
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_local.table OUT=results/quasistatic-local
-quasistatic-replicas:  ## 5 chains per P* = 1 and dry, I = 0.1 down to 1e-3 (N = 1000)
+quasistatic-replicas:  ## 5 chains per P* = 1, 0.436 and dry, I = 0.1 down to 1e-3 (N = 1000)
 	$(MAKE) study TABLE=yade_scripts/tables/quasistatic_replicas.table OUT=results/quasistatic-replicas
 
 # The quasistatic replicas the repository keeps (yade_scripts/core/reference.py: finished runs'

@@ -46,10 +46,10 @@ TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of m
           "finite_size.table": "make finite-size"}
 # make quasistatic-local: one chain per P* = 1 and dry at N = 1000, from I = 0.1 down with the
 # study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
-# replicas' table runs I = 1e-3 as K chains from K packings, each at the mu* target times
+# replicas' table runs I = 1e-3 and P* = 0.436 too, as K chains from K packings, each at the mu* target times
 # sqrt(K) and no Phi target (quasistatic_grid says why)
 QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
-QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3))
+QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3), P_star=(1.0, 0.436, math.inf))
 # make finite-size: the replicas' chains at N = 500 and 2000, down to I = 0.01 (the same
 # steps, so the same transients); N = 1000 is the replicas' own (MODEL.md, "Finite size").
 FINITE_SIZE = dict(N=(500, 2000), I=(0.1, 0.0316, 0.01))
@@ -96,9 +96,9 @@ def local_grid():
             and r["I"] in LOCAL["I"] and r["P_star"] in LOCAL["P_star"]]
 
 
-def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATIC["N"]):
-    """Chains down in I (run with ``--continuation``): N = 1000, P* = 1 and dry, the study's
-    targets, ``replicas`` seeds per state point. Replicas run at the mu* target times
+def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATIC["N"], p_stars=QUASISTATIC["P_star"]):
+    """Chains down in I (run with ``--continuation``): N = 1000, each P* of ``p_stars`` (P* = 1
+    and dry unless told), the study's targets, ``replicas`` seeds per state point. Replicas run at the mu* target times
     sqrt(replicas), so that the replicas combined meet it, and with no Phi target: at N = 1000
     Phi's correlation time is of the order of the strains a run can afford (a replica at
     I = 0.1 had no Phi error bar after 6 strains of window), so a Phi target would run every
@@ -107,7 +107,7 @@ def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATI
     rows = []
     family = "qs" if n == QUASISTATIC["N"] else f"qsN{n}"
     scale = math.sqrt(replicas)
-    for p in QUASISTATIC["P_star"]:
+    for p in p_stars:
         for seed in range(1, replicas + 1):
             for i in inertial_numbers:
                 row = _point(family, p, i, N=n, strain=QUASISTATIC["strain"], snapshot_every=None,
@@ -151,7 +151,8 @@ def tables():
             "accuracy_quick.table": table_text(accuracy_grid(quick=True), "make accuracy QUICK=1", ACCURACY_COLUMNS),
             "quasistatic_local.table": table_text(quasistatic_grid(), "make quasistatic-local", COLUMNS + ("seed",)),
             "quasistatic_replicas.table": table_text(
-                quasistatic_grid(QUASISTATIC_REPLICAS["K"], QUASISTATIC_REPLICAS["I"]), "make quasistatic-replicas",
+                quasistatic_grid(QUASISTATIC_REPLICAS["K"], QUASISTATIC_REPLICAS["I"], p_stars=QUASISTATIC_REPLICAS["P_star"]),
+                "make quasistatic-replicas",
                 COLUMNS + ("seed",)),
             "finite_size.table": table_text(finite_size_grid(), "make finite-size", COLUMNS + ("seed",))}
 

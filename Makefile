@@ -177,8 +177,11 @@ reference-report:  ## the study report of analysis/reference, into results/refer
 # checkpoints its unfinished chains continue from (commit them); campaign-restore puts them
 # back into results/CAMPAIGN on a fresh clone, where the campaign's make target goes on.
 CAMPAIGN ?= finite-size
+# The chains it keeps states for are those of the campaign's whole table (CAMPAIGN_TABLE), so
+# that a sweep run on part of it (e.g. its lines down to one I) still leaves their heads.
+CAMPAIGN_TABLE ?= yade_scripts/tables/$(subst -,_,$(CAMPAIGN)).table
 campaign-save:  ## CAMPAIGN=finite-size|quasistatic-replicas: finished runs and chain states kept in analysis/reference
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit "$$REFERENCE_COMMIT"
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit "$$REFERENCE_COMMIT" $(if $(wildcard $(CAMPAIGN_TABLE)),--table $(CAMPAIGN_TABLE))
 campaign-restore:  ## CAMPAIGN=...: analysis/reference/CAMPAIGN put back into results/CAMPAIGN to go on
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --restore
 

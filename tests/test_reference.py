@@ -146,3 +146,22 @@ def test_chain_depths_give_the_sweep_its_priorities():
     from yade_scripts.core import chains
     above = {"a1": None, "a2": "a1", "a3": "a2", "b1": None, "b2": "b1"}
     assert chains.depths(above) == {"a1": 0, "a2": 1, "a3": 2, "b1": 0, "b2": 1}
+
+
+def test_a_campaign_run_in_part_keeps_the_states_its_whole_table_goes_on_from(tmp_path):
+    # The sweep last ran the lines down to I = 0.0316 only (a level of the replicas finished
+    # first), so its own copy of the table ends each chain there: given the whole table, the
+    # export keeps the state the I = 0.01 line continues from, and the whole table beside it.
+    sweep, dest, whole = str(tmp_path / "sweep"), str(tmp_path / "ref"), str(tmp_path / "whole.table")
+    _sweep(sweep, np.random.default_rng(7), going=False)
+    runfolder.write_text(os.path.join(sweep, reference.TABLE), "".join(TABLE.splitlines(True)[:3]))
+    runfolder.write_text(whole, TABLE)
+    for name in ("qs-I0.1", "qs-I0.0316"):
+        for f in reference.STATE_FILES:
+            runfolder.write_text(os.path.join(sweep, name, f), f"{f} of {name}")
+    assert reference.chain_heads(sweep) == set()
+    assert reference.chain_heads(sweep, whole) == {"qs-I0.0316"}
+    reference.export(sweep, dest, states_too=True, table=whole)
+    kept = {n for n in os.listdir(dest) if os.path.exists(os.path.join(dest, n, reference.STATE_FILES[1]))}
+    assert kept == {"qs-I0.0316"}
+    assert open(os.path.join(dest, reference.TABLE)).read() == TABLE

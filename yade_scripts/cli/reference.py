@@ -19,6 +19,8 @@ def main(argv):
     parser.add_argument("--commit", help="the package's commit the sweep ran at (recorded in source.json)")
     parser.add_argument("--states", action="store_true",
                         help="keep the checkpoints of the finished runs that unfinished runs of the table continue from")
+    parser.add_argument("--table", help="the campaign's whole table, where the sweep last ran part of it "
+                        "(default: the sweep's copy of what it ran, SWEEP/table.txt)")
     parser.add_argument("--restore", action="store_true", help="copy DEST's runs back into SWEEP instead")
     args = parser.parse_args(argv)
     if args.restore:
@@ -28,7 +30,7 @@ def main(argv):
                  "with the checkpoint a chain continues from" if names else ""))
         return
     try:
-        names = reference.export(args.sweep, args.dest, args.commit, states_too=args.states)
+        names = reference.export(args.sweep, args.dest, args.commit, states_too=args.states, table=args.table)
     except (OSError, ValueError) as e:
         parser.exit(2, f"reference: {e}\n")
     if not names:

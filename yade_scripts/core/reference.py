@@ -48,21 +48,25 @@ def portable_params(params, siblings):
     return dict(params, continued_from=dict(above, folder=os.path.join(os.pardir, name)))
 
 
-def chain_heads(sweep):
-    """The finished runs of ``sweep`` that a run of its table (``TABLE``), not finished yet,
-    continues from."""
-    above = chains.chains(chains.table_runs(os.path.join(sweep, TABLE)))
+def chain_heads(sweep, table=None):
+    """The finished runs of ``sweep`` that a run of its table (``table``; by default the
+    sweep's copy, ``TABLE``, of what it ran last), not finished yet, continues from."""
+    above = chains.chains(chains.table_runs(table or os.path.join(sweep, TABLE)))
     final = lambda name: runfolder.RunFolder(os.path.join(sweep, name)).state() in states.FINAL  # noqa: E731
     return {up for name, up in above.items() if up is not None and not final(name) and final(up)}
 
 
-def export(sweep, dest, commit=None, states_too=False):
+def export(sweep, dest, commit=None, states_too=False, table=None):
     """Copy the finished runs of the sweep folder ``sweep`` into ``dest`` in the reference
     form (runs already there are replaced; others are kept), with ``source.json`` naming the
-    sweep and ``commit``, the package's commit it ran at. ``states_too``: with the checkpoints
-    of the chain heads (``chain_heads``), and without those of runs no longer heads. Returns
-    the names copied."""
-    names, heads = [], chain_heads(sweep) if states_too else set()
+    sweep and ``commit``, the package's commit it ran at, and the table (``table``, or the
+    sweep's copy) as ``TABLE``. ``states_too``: with the checkpoints of the chain heads
+    (``chain_heads`` of that table), and without those of runs no longer heads. Give the
+    campaign's whole ``table`` where the sweep last ran part of it (e.g. the lines down to
+    one I, to finish a level of the replicas first): the part's last runs head chains the
+    whole table goes on with. Returns the names copied."""
+    table = table or os.path.join(sweep, TABLE)
+    names, heads = [], chain_heads(sweep, table) if states_too else set()
     paths = collect.run_folders(sweep)
     siblings = {os.path.basename(p) for p in paths}
     for path in paths:
@@ -89,7 +93,6 @@ def export(sweep, dest, commit=None, states_too=False):
                 elif out.exists(f):
                     os.remove(out.file(f))
         names.append(name)
-    table = os.path.join(sweep, TABLE)
     if names and os.path.exists(table):
         with open(table) as fh:
             runfolder.write_text(os.path.join(dest, TABLE), fh.read())

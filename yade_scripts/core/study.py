@@ -46,8 +46,8 @@ TABLES = {"study.table": "the whole grid", "study_local.table": "the subset of m
           "finite_size.table": "make finite-size"}
 # make quasistatic-local: one chain per P* = 1 and dry at N = 1000, from I = 0.1 down with the
 # study's targets (what this machine reaches in a session: yade_scripts.cli.plan); the
-# replicas' table runs I = 1e-3 and P* = 0.436 too, as K chains from K packings, each at the mu* target times
-# sqrt(K) and no Phi target (quasistatic_grid says why)
+# replicas' table runs I = 1e-3 and P* = 0.436 too, as K chains from K packings, each at the
+# mu* target times sqrt(K) and no Phi target (quasistatic_grid says why)
 QUASISTATIC = dict(N=1000, P_star=(1.0, math.inf), I=(0.1, 0.0316, 0.01, 3.16e-3), strain=8.0)
 QUASISTATIC_REPLICAS = dict(K=5, I=(0.1, 0.0316, 0.01, 3.16e-3, 1e-3), P_star=(1.0, 0.436, math.inf))
 # make finite-size: the replicas' chains at N = 500 and 2000, down to I = 0.01 (the same
@@ -96,13 +96,15 @@ def local_grid():
             and r["I"] in LOCAL["I"] and r["P_star"] in LOCAL["P_star"]]
 
 
-def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATIC["N"], p_stars=QUASISTATIC["P_star"]):
+def quasistatic_grid(replicas=1, inertial_numbers=QUASISTATIC["I"], n=QUASISTATIC["N"],
+                     p_stars=QUASISTATIC["P_star"]):
     """Chains down in I (run with ``--continuation``): N = 1000, each P* of ``p_stars`` (P* = 1
-    and dry unless told), the study's targets, ``replicas`` seeds per state point. Replicas run at the mu* target times
-    sqrt(replicas), so that the replicas combined meet it, and with no Phi target: at N = 1000
-    Phi's correlation time is of the order of the strains a run can afford (a replica at
-    I = 0.1 had no Phi error bar after 6 strains of window), so a Phi target would run every
-    replica to its largest strain; the state point's Phi error is the replicas' scatter.
+    and dry unless told), the study's targets, ``replicas`` seeds per state point. Replicas
+    run at the mu* target times sqrt(replicas), so that the replicas combined meet it, and
+    with no Phi target: at N = 1000 Phi's correlation time is of the order of the strains a
+    run can afford (a replica at I = 0.1 had no Phi error bar after 6 strains of window), so
+    a Phi target would run every replica to its largest strain; the state point's Phi error
+    is the replicas' scatter.
     A cell of ``n`` grains other than ``QUASISTATIC["N"]`` is named ``qsN<n>-...``."""
     rows = []
     family = "qs" if n == QUASISTATIC["N"] else f"qsN{n}"

@@ -32,6 +32,7 @@ COSTS = plan.COSTS_FILE  # what the planner reads: us per grain-step by threads
 TOOLS = os.path.join(os.path.dirname(__file__), "..", "..", "capillary_law", "tools")
 REGIONS = os.path.join(TOOLS, "omp_regions.so")
 LATENCY = os.path.join(TOOLS, "core_latency")  # make core-latency
+TWO_THREADS_GOAL = 1.8  # issue 32: two threads against one, wet N = 4000 (bench-law keeps issue 14's 1.7)
 
 
 def case_name(wet, I, loop, busy):
@@ -122,7 +123,7 @@ def main():
                          f"{100 * r['driver_cost']:.1f}% | {top} |")
     lines.append("")
     lines += core_latency_line()
-    lines += rounds.speedup_lines([r for r in rows if not r["busy"]], "case")
+    lines += rounds.speedup_lines([r for r in rows if not r["busy"]], "case", TWO_THREADS_GOAL)
     for c in dict.fromkeys(r["case"] for r in rows if r["loop"] == "fast" and not r["busy"]):
         for n in (1, 2):
             lines.append(f"- fast route / generic route, {c[:-5]}, {n} thread(s): " + rounds.verdict(

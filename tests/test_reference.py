@@ -3,6 +3,7 @@ compressed time series, read back by the analysis as the sweep itself is."""
 import gzip
 import json
 import os
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -111,6 +112,23 @@ def test_the_run_above_is_named_relative_to_the_run_and_others_are_kept_as_writt
         open(os.path.join(sweep, "qs-I0.1", runfolder.PARAMS)).read()  # byte for byte
     lone = dict(record, continued_from=dict(above, folder="/elsewhere/other/qs-I1"))
     assert reference.portable_params(lone, {"qs-I0.1"}) == lone  # not kept here: no path to give
+
+
+def test_a_run_exported_after_the_run_above_it_names_the_kept_one(tmp_path):
+    # A chain's lower level run later, from another sweep folder (another machine): the run
+    # above is already in the reference folder, not in this sweep, and is still named so.
+    first, later, dest = str(tmp_path / "first"), str(tmp_path / "later"), str(tmp_path / "ref")
+    _sweep(first, np.random.default_rng(6), going=False)
+    reference.export(first, dest)
+    _sweep(later, np.random.default_rng(7), going=False)
+    shutil.rmtree(os.path.join(later, "qs-I0.1"))
+    params = os.path.join(later, "qs-I0.0316", runfolder.PARAMS)
+    above = dict(folder="/elsewhere/campaign/qs-I0.1", iter=7, I=0.1, strain=4.0)
+    runfolder.write_json(params, dict(json.load(open(params)), continued_from=above))
+    reference.export(later, dest)
+    got = json.load(open(os.path.join(dest, "qs-I0.0316", runfolder.PARAMS)))["continued_from"]
+    assert got == dict(above, folder=os.path.join("..", "qs-I0.1"))
+    assert os.path.isdir(os.path.join(dest, "qs-I0.0316", got["folder"]))
 
 
 def test_a_campaign_carries_the_state_its_chain_goes_on_from_and_is_put_back(tmp_path):

@@ -39,7 +39,7 @@ STATE_FILES = (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE)
 def portable_params(params, siblings):
     """``params`` (a run's ``params.json``) with ``continued_from.folder``, the run above it
     in its chain by the absolute path of the machine it ran on, as ``../<name>`` where that
-    run is one of ``siblings`` (the runs kept beside it), so that the kept data points into
+    run is one of ``siblings`` (the runs kept beside it, exported with it or before), so that the kept data points into
     itself wherever it is cloned. Other params are returned as they are."""
     above = params.get("continued_from")
     name = os.path.basename(os.path.normpath(above["folder"])) if above else None
@@ -68,7 +68,8 @@ def export(sweep, dest, commit=None, states_too=False, table=None):
     table = table or os.path.join(sweep, TABLE)
     names, heads = [], chain_heads(sweep, table) if states_too else set()
     paths = collect.run_folders(sweep)
-    siblings = {os.path.basename(p) for p in paths}
+    # the run above may be exported now or kept from before (a chain's lower part run later)
+    siblings = {os.path.basename(p) for p in paths + collect.run_folders(dest)}
     for path in paths:
         folder = runfolder.RunFolder(path)
         if folder.state() not in states.FINAL or folder.timeseries_file() is None:

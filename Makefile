@@ -162,11 +162,14 @@ quasistatic-replicas:  ## 5 chains per P* = 1, 0.436 and dry, I = 0.1 down to 1e
 REFERENCE_FROM ?= results/quasistatic-replicas
 REFERENCE_COMMIT ?= $(shell git rev-parse --short HEAD)
 REFERENCE = analysis/reference/quasistatic-replicas
+# The table kept beside the runs is the campaign's whole one: a sweep run on part of it (one
+# level first) leaves only that part in its own copy.
+REFERENCE_TABLE ?= yade_scripts/tables/quasistatic_replicas.table
 # The commit string reaches the recipes' shell through the environment, so that any text
 # (apostrophes and quotes included) passes as it is written.
 reference-data campaign-save: export REFERENCE_COMMIT := $(REFERENCE_COMMIT)
-reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=...)
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit "$$REFERENCE_COMMIT"
+reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=..., REFERENCE_TABLE=...)
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit "$$REFERENCE_COMMIT" $(if $(wildcard $(REFERENCE_TABLE)),--table $(REFERENCE_TABLE))
 stop-replay:  ## the stop of this checkout replayed on analysis/reference's replicas, with their chi-square
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-replay $(REFERENCE) --out results/stop-replay
 reference-report:  ## the study report of analysis/reference, into results/reference-report

@@ -162,14 +162,16 @@ quasistatic-replicas:  ## 5 chains per P* = 1, 0.436 and dry, I = 0.1 down to 1e
 REFERENCE_FROM ?= results/quasistatic-replicas
 REFERENCE_COMMIT ?= $(shell git rev-parse --short HEAD)
 REFERENCE = analysis/reference/quasistatic-replicas
-# The table kept beside the runs is the campaign's whole one: a sweep run on part of it (one
-# level first) leaves only that part in its own copy.
-REFERENCE_TABLE ?= yade_scripts/tables/quasistatic_replicas.table
+# A campaign's whole table (a sweep run on part of it, one level first, leaves only that part
+# in its own copy): the table kept beside its runs, and whose chains keep their states.
+campaign_table = yade_scripts/tables/$(subst -,_,$(1)).table
+table_option = $(if $(wildcard $(1)),--table $(1))
+REFERENCE_TABLE ?= $(call campaign_table,$(notdir $(REFERENCE)))
 # The commit string reaches the recipes' shell through the environment, so that any text
 # (apostrophes and quotes included) passes as it is written.
 reference-data campaign-save: export REFERENCE_COMMIT := $(REFERENCE_COMMIT)
 reference-data:  ## finished replicas copied into analysis/reference (REFERENCE_FROM=..., REFERENCE_COMMIT=..., REFERENCE_TABLE=...)
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit "$$REFERENCE_COMMIT" $(if $(wildcard $(REFERENCE_TABLE)),--table $(REFERENCE_TABLE))
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference $(REFERENCE_FROM) $(REFERENCE) --commit "$$REFERENCE_COMMIT" $(call table_option,$(REFERENCE_TABLE))
 stop-replay:  ## the stop of this checkout replayed on analysis/reference's replicas, with their chi-square
 	OMP_NUM_THREADS=1 $(YADE_ENV) python3 -m analysis stop-replay $(REFERENCE) --out results/stop-replay
 reference-report:  ## the study report of analysis/reference, into results/reference-report
@@ -182,9 +184,9 @@ reference-report:  ## the study report of analysis/reference, into results/refer
 CAMPAIGN ?= finite-size
 # The chains it keeps states for are those of the campaign's whole table (CAMPAIGN_TABLE), so
 # that a sweep run on part of it (e.g. its lines down to one I) still leaves their heads.
-CAMPAIGN_TABLE ?= yade_scripts/tables/$(subst -,_,$(CAMPAIGN)).table
+CAMPAIGN_TABLE ?= $(call campaign_table,$(CAMPAIGN))
 campaign-save:  ## CAMPAIGN=finite-size|quasistatic-replicas: finished runs and chain states kept in analysis/reference
-	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit "$$REFERENCE_COMMIT" $(if $(wildcard $(CAMPAIGN_TABLE)),--table $(CAMPAIGN_TABLE))
+	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --states --commit "$$REFERENCE_COMMIT" $(call table_option,$(CAMPAIGN_TABLE))
 campaign-restore:  ## CAMPAIGN=...: analysis/reference/CAMPAIGN put back into results/CAMPAIGN to go on
 	$(YADE_ENV) python3 -m yade_scripts.cli.reference results/$(CAMPAIGN) analysis/reference/$(CAMPAIGN) --restore
 

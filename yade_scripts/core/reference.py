@@ -39,8 +39,9 @@ STATE_FILES = (runfolder.CHECKPOINT_META, runfolder.CHECKPOINT_SCENE)
 def portable_params(params, siblings):
     """``params`` (a run's ``params.json``) with ``continued_from.folder``, the run above it
     in its chain by the absolute path of the machine it ran on, as ``../<name>`` where that
-    run is one of ``siblings`` (the runs kept beside it, exported with it or before), so that the kept data points into
-    itself wherever it is cloned. Other params are returned as they are."""
+    run is one of ``siblings`` (the runs kept beside it, exported with it or before), so that
+    the kept data points into itself wherever it is cloned. Other params are returned as
+    they are."""
     above = params.get("continued_from")
     name = os.path.basename(os.path.normpath(above["folder"])) if above else None
     if name not in siblings:

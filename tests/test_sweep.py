@@ -95,10 +95,13 @@ def test_a_stopped_sweep_spends_no_try_and_resumes(cache, tmp_path, how):
     table = tmp_path / "t.table"
     table.write_text(TABLE.format(rows="long 200 0.1 1 2 0.01 0.3\n"))
     out = tmp_path / "out"
+    stopped_at = 0.0
     for stop in range(3):
         proc = _sweep(table, out, cache, wait=False, start_new_session=True)
         try:
-            _until_checkpointed(proc, out / "long", 0.3 * (stop + 1))
+            # A checkpoint of this start's own (past the one the last stop wrote): the sweep's
+            # handler is in place; a signal before it would kill the sweep at its imports.
+            _until_checkpointed(proc, out / "long", max(0.3 * (stop + 1), stopped_at + 1e-9))
             if how == "ctrl-c":
                 os.killpg(proc.pid, signal.SIGINT)
             else:
@@ -110,6 +113,7 @@ def test_a_stopped_sweep_spends_no_try_and_resumes(cache, tmp_path, how):
         assert proc.returncode == 1 and "start it again to finish the rest" in output, output[-3000:]
         tries = json.loads((out / "long" / "attempts.json").read_text())
         assert [t.get("outcome") for t in tries] == ["stopped"] * (stop + 1), (tries, output[-3000:])
+        stopped_at = json.loads((out / "long" / "checkpoint.json").read_text())["strain"]
     last = _sweep(table, out, cache)
     assert last.returncode == 0, last.stdout[-3000:] + last.stderr[-3000:]
     tries = json.loads((out / "long" / "attempts.json").read_text())

@@ -1,5 +1,5 @@
 // Four persisting contacts of PendularLoop's table at once, in AVX2 lanes: the arithmetic of
-// pendular::pairGeometry and of pairLaw for a pair that touched last step and touches now
+// pendular::currentGeometry, addFrameRotation and pairLaw for a pair that touched last step and touches now
 // (no contact made or ended, no bridge made, no energy tracking), operation for operation,
 // so that each lane's numbers are the one-pair route's bit for bit. No FMA: a contracted
 // multiply-add rounds once where the one-pair route rounds twice. `make bench-lanes`
@@ -67,7 +67,7 @@ namespace pendular {
 
 		// The four contacts' geometry and law (Ig2_Sphere_Sphere_ScGeom with
 		// avoidGranularRatcheting): for each lane that touches now, its state is updated and
-		// its forces written to its out, as pairGeometry + pairLaw would; the bits of the lanes
+		// its forces written to its out, as currentGeometry, addFrameRotation and pairLaw would; the bits of the lanes
 		// that do not touch (their pairs go one at a time) are returned, their state untouched.
 		template <class S> __attribute__((target("avx2"))) int four(const Contact<S> (&c)[4], Real dtReal)
 		{
@@ -92,7 +92,7 @@ namespace pendular {
 			const v4d mass = lane([&](int j) { return constantsOf(*c[j].state).reducedMass; });
 			const v4d one  = v4d {} + 1.0, zero = v4d {};
 
-			// currentGeometry, then pairGeometry's frame rotation
+			// currentGeometry, then addFrameRotation
 			const V   d     = p2 - p1;
 			const v4d norm  = root(dot(d, d));
 			const V   n     = d / norm;

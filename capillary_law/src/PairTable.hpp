@@ -173,20 +173,27 @@ namespace pendular {
 	}
 
 	// The geometry of a pair from gathered body state, as Ig2_Sphere_Sphere_ScGeom::go and
-	// ScGeom::precompute compute it (all but the rotation of the contact frame since the
-	// last step). ``avoidGranularRatcheting`` as the functor's.
-	inline PairGeometry currentGeometry(const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2, const Vector3r& shiftVel, Real dt,
-	                                    bool avoidGranularRatcheting)
+	// ScGeom::precompute compute it, in three parts. First what the law reads of every pair:
+	// the normal and the overlap (negative apart).
+	inline PairGeometry separation(const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2)
 	{
-		PairGeometry g;
+		PairGeometry g {};
 		Vector3r     normal = (b2.position + shift2) - b1.position;
 		const Real   norm   = normal.norm();
 		normal /= norm;
 		g.penetrationDepth = b1.radius + b2.radius - norm;
-		g.contactPoint     = b1.position + (b1.radius - 0.5 * g.penetrationDepth) * normal;
 		g.radius1          = b1.radius;
 		g.radius2          = b2.radius;
 		g.normal           = normal;
+		return g;
+	}
+
+	// Then the contact point and the shear increment (``avoidGranularRatcheting`` as the
+	// functor's), which the law reads of a touching pair only.
+	inline void addContactGeometry(PairGeometry& g, const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2, const Vector3r& shiftVel,
+	                               Real dt, bool avoidGranularRatcheting)
+	{
+		g.contactPoint = b1.position + (b1.radius - 0.5 * g.penetrationDepth) * g.normal;
 		Vector3r relativeVelocity;
 		if (avoidGranularRatcheting) {
 			const Real alpha = (g.radius1 + g.radius2) / (g.radius1 + g.radius2 - g.penetrationDepth);
@@ -201,18 +208,23 @@ namespace pendular {
 		}
 		relativeVelocity = relativeVelocity - g.normal.dot(relativeVelocity) * g.normal;
 		g.shearInc       = relativeVelocity * dt;
-		return g;
 	}
 
-	// The step's geometry of a real pair whose normal of the last step is ``previousNormal``:
-	// with the rotation of its contact frame since then.
-	inline PairGeometry pairGeometry(const Vector3r& previousNormal, const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2,
-	                                 const Vector3r& shiftVel, Real dt, bool avoidGranularRatcheting)
+	// And, for a real pair whose normal of the last step is ``previousNormal``, the rotation of
+	// its contact frame since then (the law rotates a touching pair's shear force with it).
+	inline void addFrameRotation(PairGeometry& g, const Vector3r& previousNormal, const BodySlot& b1, const BodySlot& b2, Real dt)
 	{
-		PairGeometry g    = currentGeometry(b1, b2, shift2, shiftVel, dt, avoidGranularRatcheting);
 		g.orthonormalAxis = previousNormal.cross(g.normal);
 		const Real angle  = dt * 0.5 * previousNormal.dot(b1.angularVelocity + b2.angularVelocity);
 		g.twistAxis       = angle * previousNormal;
+	}
+
+	// All but the frame's rotation: what a sync point writes into ScGeom.
+	inline PairGeometry currentGeometry(const BodySlot& b1, const BodySlot& b2, const Vector3r& shift2, const Vector3r& shiftVel, Real dt,
+	                                    bool avoidGranularRatcheting)
+	{
+		PairGeometry g = separation(b1, b2, shift2);
+		addContactGeometry(g, b1, b2, shift2, shiftVel, dt, avoidGranularRatcheting);
 		return g;
 	}
 

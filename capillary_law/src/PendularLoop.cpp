@@ -371,7 +371,13 @@ template <class S, class C> void PendularLoop::step(std::vector<S>& states, pend
 				S&             s        = states[e.slot];
 				const bool     across   = image.across(e);
 				const Vector3r shiftVel = image.shiftVel(e);
-				const auto     g        = pendular::pairGeometry(s.normal, s1, s2, shift2, shiftVel, dt, ratchet);
+				// A pair apart this step (a distant bridge, a contact just parted) needs its normal
+				// and gap only: the law reads the rest for a touching pair.
+				auto g = pendular::separation(s1, s2, shift2);
+				if (g.penetrationDepth >= 0) {
+					pendular::addContactGeometry(g, s1, s2, shift2, shiftVel, dt, ratchet);
+					pendular::addFrameRotation(g, s.normal, s1, s2, dt);
+				}
 				s.normal                = g.normal;
 				const auto     relative = [&]() {
 					Vector3r v = s2.velocity - s1.velocity;

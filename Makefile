@@ -3,7 +3,7 @@
 YADE_ENV := capillary_law/yade-env
 PYTEST_ARGS ?=
 
-.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions core-latency bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-lanes bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
+.PHONY: help test test-fast image stop-coverage reference-data reference-report stop-replay campaign-save campaign-restore finite-size finite-size-report test-slurm slurm-up slurm-down tls-check own-yade-source card-demo quasistatic-local quasistatic-replicas step-scan step-scan-impact omp-regions core-latency bench-agreement demo batch sweep study study-local stability stability-impact accuracy profile bench-lammps bench-lanes bench-instructions bench-sweep check-table demo-batch demo-pair report bench-analysis bench-law bench-shear servo-check servo-steady setup clean
 
 
 # Every target with its line (the "## ..." beside each rule).
@@ -109,6 +109,11 @@ core-latency:  ## the core-to-core latency, one way (CPUs 0 and 1)
 # PendularLoop's lanes on and off, dry and wet, N = 4000, I = 0.1, one thread (QUICK=1: N = 1000).
 bench-lanes:  ## the step with persisting contacts four at a time (AVX2 lanes) and one at a time
 	$(YADE_ENV) python3 -m yade_scripts.bench.lanes $(if $(QUICK),--quick)
+
+# The instructions a step costs, per engine (callgrind: exact, where the host's speed drifts),
+# dry and wet, I = 0.1 and 1e-3, N = 4000, one thread (~10 min). Installs valgrind into the root on first use.
+bench-instructions:  ## instructions a step, per engine, by callgrind
+	OMP_NUM_THREADS=1 $(YADE_ENV) --with valgrind python3 -m yade_scripts.bench.instructions $(if $(QUICK),--quick)
 
 # The peer: the same dry sheared N = 4000 packing in LAMMPS (pair granular) and here, one thread,
 # interleaved; microseconds per grain-step. Installs Debian's lammps into the YADE root on first use.

@@ -24,6 +24,7 @@ class Command(NamedTuple):
 
 
 ANALYSIS = "analysis"
+BENCHES = ("agreement", "instructions", "lammps", "lanes", "law", "profile", "servo_check", "shear", "stability", "sweep")
 COMMANDS = {
     "demo": Command("yade_scripts.cli.demo_shear", "400 wet grains sheared to steady state (results/demo)", True,
                     takes_args=False),
@@ -36,8 +37,7 @@ COMMANDS = {
     "check": Command("yade_scripts.cli.check_table", "every problem of every line of parameter tables"),
     "collect": Command("yade_scripts.cli.collect", "a batch folder's summary.csv from its run folders"),
     "reference": Command("yade_scripts.cli.reference", "a sweep's finished runs kept as reference data (and back)"),
-    "bench": Command("yade_scripts.bench.{}", "a benchmark: wetgran bench NAME (agreement, lammps, law, profile, "
-                     "servo_check, shear, stability, sweep)", True),
+    "bench": Command("yade_scripts.bench.{}", f"a benchmark: wetgran bench NAME ({', '.join(BENCHES)})", True),
 }
 for _name, _help in (("report", "the report (tables, figures) of a run or a batch folder"),
                      ("study", "the study's tables and figures from a sweep folder"),
@@ -47,7 +47,6 @@ for _name, _help in (("report", "the report (tables, figures) of a run or a batc
                      ("finite-size", "mu* and Phi against N, and the 1/N trend"),
                      ("export-vtk", "a run's snapshots as VTK files for ParaView")):
     COMMANDS[_name] = Command(ANALYSIS, _help, prefix=(_name,))
-BENCHES = ("agreement", "lammps", "law", "profile", "servo_check", "shear", "stability", "sweep")
 
 
 def has_yade():

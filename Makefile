@@ -111,7 +111,7 @@ bench-lanes:  ## the step with persisting contacts four at a time (AVX2 lanes) a
 	$(YADE_ENV) python3 -m yade_scripts.bench.lanes $(if $(QUICK),--quick)
 
 # The instructions a step costs, per engine (callgrind: exact, where the host's speed drifts),
-# dry and wet, I = 0.1 and 1e-3, N = 4000, one thread (~10 min). Installs valgrind into the root on first use.
+# dry and wet, I = 0.1 and 1e-3, N = 4000, one thread (~18 min on two cores here). Installs valgrind into the root on first use.
 bench-instructions:  ## instructions a step, per engine, by callgrind
 	OMP_NUM_THREADS=1 $(YADE_ENV) --with valgrind python3 -m yade_scripts.bench.instructions $(if $(QUICK),--quick)
 

@@ -12,7 +12,7 @@ change touched, and by how much.
 Each case runs twice under callgrind, collecting inside ``Scene::moveToNextTimeStep``
 only: ``BENCH_WARMUP`` steps (200; the collider's first, full run after loading is among
 them) and ``BENCH_WARMUP + BENCH_STEPS`` (100); the difference is the steps after the
-warm-up. Under callgrind a step is about 50x slower: a case takes 1-3 minutes.
+warm-up. Under callgrind a step is about 50x slower: a case took 4-5 minutes here (both runs).
 """
 import os
 import re
